@@ -1,0 +1,1 @@
+"""Resolved motion force control on Drake."""

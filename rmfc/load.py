@@ -1,0 +1,38 @@
+"""What the controller knows about everything beyond the wrist sensor (spec, step 1)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.multibody.tree import SpatialInertia
+
+
+@dataclasses.dataclass(frozen=True)
+class LoadModel:
+    """Mass properties of hand + object, as seen from the sensor frame S.
+
+    Attributes:
+        mass: m_e, total mass beyond the sensor (kg).
+        X_SM: pose of the mass-centre frame M in S; M's origin is the centre of mass
+            and its axes are principal axes of inertia ("MASS" in the seed).
+        I_M: principal moments (Ixx, Iyy, Izz) about M's axes (kg m^2), shape (3,).
+    """
+
+    mass: float
+    X_SM: RigidTransform
+    I_M: np.ndarray
+
+    def mass_matrix(self) -> np.ndarray:
+        """The seed's M, in Drake's [rotational; translational] order."""
+        return np.diag(np.concatenate([self.I_M, np.full(3, self.mass)]))
+
+    @staticmethod
+    def from_spatial_inertia(M_SSo_S: SpatialInertia) -> LoadModel:
+        """Principal-axis load model from a spatial inertia about S's origin, in S."""
+        mass = M_SSo_S.get_mass()
+        p_SM_S = M_SSo_S.get_com()
+        I_SM_S = M_SSo_S.Shift(p_SM_S).CalcRotationalInertia()
+        moments, R_SM = I_SM_S.CalcPrincipalMomentsAndAxesOfInertia()
+        return LoadModel(mass, RigidTransform(R_SM, p_SM_S), np.asarray(moments))

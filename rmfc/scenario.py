@@ -1,0 +1,222 @@
+"""The scenario: every parameter of a run, as typed dataclasses loaded strictly from YAML.
+
+The defaults are the paper's scenario (spec, "The paper's scenario"); values the seed
+leaves open carry the spec's defaults and are marked *open* in the field comments.
+``scenarios/paper.yaml`` is the same scenario written out with comments.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+from pathlib import Path
+from typing import List
+
+import numpy as np
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.math import RigidTransform, RotationMatrix
+
+INCH = 0.0254
+
+
+class ScenarioError(ValueError):
+    """Bad input, with the place it was found (file, key or set point) in the message."""
+
+
+@dataclasses.dataclass
+class SetPoint:
+    """A pose of the control point C in W, as the seed prints it."""
+
+    name: str = ""
+    # Three rows [n_i, o_i, a_i, p_i] of the homogeneous matrix: rotation columns n, o, a
+    # and the position p (in trajectory.length_unit).
+    rows: List[List[float]] = dataclasses.field(default_factory=list)
+
+
+def _paper_set_points() -> List[SetPoint]:
+    up = [[0, 1, 0, 30], [0.6, 0, 0.8, 10], [0.8, 0, -0.6, 0]]
+    down = [[0, 1, 0, 30], [0.8, 0, -0.6, -10], [-0.6, 0, -0.8, 0]]
+
+    def at(rows, z):
+        return [list(rows[0]), list(rows[1]), rows[2][:3] + [z]]
+
+    # POSC3 takes POSC4's rotation: the seed's printed POSC3 is not a rotation.
+    return [
+        SetPoint("POSC1", at(up, 2)),
+        SetPoint("POSC2", at(up, 4)),
+        SetPoint("POSC3", at(down, 4)),
+        SetPoint("POSC4", at(down, 2)),
+    ]
+
+
+@dataclasses.dataclass
+class TrajectoryConfig:
+    set_points: List[SetPoint] = dataclasses.field(default_factory=_paper_set_points)
+    length_unit: str = "inch"  # unit of the set points' positions: inch | m
+    segment_time: float = 1.0  # T, s, per segment (open)
+    transition_time: float = 0.2  # tau, s, half-width of each transition (open)
+    settle_time: float = 1.5  # s after the motion; "final" error is taken at its end (open)
+
+
+@dataclasses.dataclass
+class PayloadConfig:
+    """The object held beyond the hand: a solid cube (seed: 4 x 4 x 4 inch)."""
+
+    mass: float = 0.0  # kg; 0 means no load (the hand alone)
+    edge: float = 4 * INCH  # m, cube edge
+    p_SP: List[float] = dataclasses.field(
+        default_factory=lambda: [0.0, 0.0, 0.06 + 2 * INCH]
+    )  # m, cube centre in the sensor frame S (on the flange axis, against the hand)
+    rpy_SP: List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])  # rad
+
+
+@dataclasses.dataclass
+class ControllerConfig:
+    N: int = 2  # force-convergent compare-add steps per servo period, 1..servo/sensor
+    servo_period: float = 2e-3  # s (open)
+    wn: float = 20.0  # rad/s, servo natural frequency (open)
+    m_g: float = 0.0  # kg, drives' reflected mass in zeta = (m_a + m_e)/m_e (open)
+    add_gain: float = 1.0  # gain on the compare-add step (not in the seed)
+    p_SC: List[float] = dataclasses.field(
+        default_factory=lambda: [INCH, INCH, 0.1616]
+    )  # m, control point C in S = E, with E's orientation
+
+
+@dataclasses.dataclass
+class SensorConfig:
+    model: str = "physical"  # physical (plant reaction wrench) | paper (seed eq. 20)
+    period: float = 1e-3  # s, dS, sample period of encoders and wrist sensor
+
+
+@dataclasses.dataclass
+class PlantConfig:
+    model: str = "package://rmfc/stanford_arm.urdf"
+    time_step: float = 2.5e-4  # s, the MultibodyPlant's discrete step
+    initial_q: List[float] = dataclasses.field(
+        default_factory=lambda: [-0.35, 1.75, 0.74, -0.70, -1.75, -1.90]
+    )  # rad (m for joint 3): IK guess for the first set point; picks the arm's branch
+    # (shoulder right, wrist bent -100 deg: all four set points on one branch)
+
+
+@dataclasses.dataclass
+class Scenario:
+    name: str = "paper"
+    plant: PlantConfig = dataclasses.field(default_factory=PlantConfig)
+    trajectory: TrajectoryConfig = dataclasses.field(default_factory=TrajectoryConfig)
+    payload: PayloadConfig = dataclasses.field(default_factory=PayloadConfig)
+    controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
+    sensor: SensorConfig = dataclasses.field(default_factory=SensorConfig)
+
+    def with_(self, **overrides) -> Scenario:
+        """A deep copy with dotted-path overrides, e.g. ``{"controller.N": 1}``.
+
+        The caller's scenario is never changed.
+        """
+        result = copy.deepcopy(self)
+        for path, value in overrides.items():
+            *parents, leaf = path.split(".")
+            node = result
+            for key in parents:
+                node = getattr(node, key)
+            if not hasattr(node, leaf):
+                raise ScenarioError(f"override {path}: no such key")
+            setattr(node, leaf, value)
+        return result
+
+
+def load_scenario(filename: str | Path) -> Scenario:
+    """Loads and validates a scenario; unknown keys and wrong types are errors."""
+    filename = Path(filename)
+    if not filename.is_file():
+        raise ScenarioError(f"{filename}: no such file")
+    try:
+        scenario = yaml_load_typed(schema=Scenario, filename=str(filename))
+    except Exception as e:  # pydrake raises RuntimeError; PyYAML its own errors
+        message = " ".join(str(e).split())
+        raise ScenarioError(f"{filename}: {message}") from None
+    validate(scenario, where=str(filename))
+    return scenario
+
+
+def set_point_pose(scenario: Scenario, index: int) -> RigidTransform:
+    """The validated pose X_WC of one set point, in metres."""
+    point = scenario.trajectory.set_points[index]
+    rows = np.asarray(point.rows, dtype=float)
+    scale = INCH if scenario.trajectory.length_unit == "inch" else 1.0
+    return RigidTransform(RotationMatrix(rows[:, :3]), scale * rows[:, 3])
+
+
+def set_point_poses(scenario: Scenario) -> List[RigidTransform]:
+    return [set_point_pose(scenario, i) for i in range(len(scenario.trajectory.set_points))]
+
+
+def _check(condition: bool, where: str, key: str, what: str) -> None:
+    if not condition:
+        raise ScenarioError(f"{where}: {key}: {what}")
+
+
+def _is_multiple(big: float, small: float) -> bool:
+    ratio = big / small
+    return small > 0 and abs(ratio - round(ratio)) < 1e-9 and round(ratio) >= 1
+
+
+def _validate_set_point(point: SetPoint, key: str, where: str) -> None:
+    rows = np.asarray(point.rows, dtype=float)
+    _check(rows.shape == (3, 4), where, key, f"needs 3 rows of 4 numbers, got shape {rows.shape}")
+    R = rows[:, :3]
+    off = np.max(np.abs(R @ R.T - np.eye(3)))
+    det = np.linalg.det(R)
+    _check(
+        off < 1e-6 and det > 0,
+        where,
+        key,
+        f"rotation is not a rotation (max |R R^T - I| = {off:.3g}, det = {det:.3g})",
+    )
+
+
+def validate(scenario: Scenario, where: str = "scenario") -> None:
+    """Checks what YAML types cannot express; the message names the offending key."""
+    traj, ctrl, sensor, plant = (
+        scenario.trajectory,
+        scenario.controller,
+        scenario.sensor,
+        scenario.plant,
+    )
+    _check(traj.length_unit in ("inch", "m"), where, "trajectory.length_unit", "must be inch or m")
+    _check(len(traj.set_points) >= 2, where, "trajectory.set_points", "needs at least 2")
+    for i, point in enumerate(traj.set_points):
+        _validate_set_point(point, f"trajectory.set_points[{i}] ({point.name})", where)
+    _check(traj.transition_time > 0, where, "trajectory.transition_time", "must be > 0")
+    _check(
+        traj.segment_time >= 2 * traj.transition_time,
+        where,
+        "trajectory.segment_time",
+        f"{traj.segment_time} s is shorter than twice the transition time "
+        f"({traj.transition_time} s)",
+    )
+    _check(traj.settle_time >= 0, where, "trajectory.settle_time", "must be >= 0")
+    payload = scenario.payload
+    _check(payload.mass >= 0, where, "payload.mass", f"must be >= 0 kg, got {payload.mass}")
+    _check(payload.edge > 0, where, "payload.edge", f"must be > 0 m, got {payload.edge}")
+    _check(len(payload.p_SP) == 3, where, "payload.p_SP", "needs 3 numbers")
+    _check(len(payload.rpy_SP) == 3, where, "payload.rpy_SP", "needs 3 numbers")
+    _check(len(ctrl.p_SC) == 3, where, "controller.p_SC", "needs 3 numbers")
+    _check(ctrl.wn > 0, where, "controller.wn", f"must be > 0 rad/s, got {ctrl.wn}")
+    _check(ctrl.m_g >= 0, where, "controller.m_g", f"must be >= 0 kg, got {ctrl.m_g}")
+    _check(0 < ctrl.add_gain < 2, where, "controller.add_gain", "must be in (0, 2)")
+    _check(sensor.model in ("physical", "paper"), where, "sensor.model", "must be physical or paper")
+    _check(sensor.period > 0, where, "sensor.period", "must be > 0")
+    _check(
+        _is_multiple(ctrl.servo_period, sensor.period),
+        where,
+        "controller.servo_period",
+        f"{ctrl.servo_period} s is not a multiple of sensor.period ({sensor.period} s)",
+    )
+    steps = round(ctrl.servo_period / sensor.period)
+    _check(1 <= ctrl.N <= steps, where, "controller.N", f"must be in 1..{steps}, got {ctrl.N}")
+    _check(
+        _is_multiple(sensor.period, plant.time_step),
+        where,
+        "plant.time_step",
+        f"{plant.time_step} s does not divide sensor.period ({sensor.period} s)",
+    )

@@ -1,0 +1,55 @@
+"""Spatial-vector algebra shared by the stages (spec, stages 1-3).
+
+Convention everywhere in code (Drake's): a twist is ``[w; v]`` (angular first), a
+wrench is ``[n; f]`` (moment first), both 6-vectors. The seed writes force first; the
+only place its order appears is in the prose of the docs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+
+
+def rotation_vector(R: RotationMatrix) -> np.ndarray:
+    """The exact log map of a rotation: axis times angle (rad), in R's frame."""
+    angle_axis = R.ToAngleAxis()
+    return angle_axis.angle() * angle_axis.axis()
+
+
+def small_angle_vector(R: RotationMatrix) -> np.ndarray:
+    """The seed's eq. 2-3 reading of a near-identity rotation: [R32, R13, R21]."""
+    m = R.matrix()
+    return np.array([m[2, 1], m[0, 2], m[1, 0]])
+
+
+def transfer_motion(delta_d: np.ndarray, X_EM: RigidTransform) -> np.ndarray:
+    """Moves a small motion or twist ``[delta; d]`` of frame E to frame M.
+
+    Paul's differential transform (seed eq. 4, also eqs. 6-7 for twists): the input is
+    expressed in E, the result is the motion of M's origin, expressed in M:
+    ``delta_M = R_EM^T delta``, ``d_M = R_EM^T (d + delta x p_EM)``.
+    """
+    R_ME = X_EM.rotation().inverse()
+    delta, d = delta_d[:3], delta_d[3:]
+    return np.concatenate([R_ME @ delta, R_ME @ (d + np.cross(delta, X_EM.translation()))])
+
+
+def transfer_wrench(F_M: np.ndarray, X_SM: RigidTransform) -> np.ndarray:
+    """Moves a wrench ``[n; f]`` about M, expressed in M, to the origin of S in S (eq. 12)."""
+    R_SM = X_SM.rotation()
+    f_S = R_SM @ F_M[3:]
+    n_S = R_SM @ F_M[:3] + np.cross(X_SM.translation(), f_S)
+    return np.concatenate([n_S, f_S])
+
+
+def gravity_holding_wrench(
+    R_WS: RotationMatrix, p_SM_S: np.ndarray, mass: float, gravity_W: np.ndarray
+) -> np.ndarray:
+    """The wrench at S, in S, that holds a mass at p_SM_S still against gravity (eq. 16).
+
+    ``f_S = -R_WS^T (m g_W)``, ``n_S = p_SM_S x f_S``: the load's weight as the sensor
+    feels it, with the sign of the wrench the arm applies to the load.
+    """
+    f_S = -(R_WS.inverse() @ (mass * np.asarray(gravity_W)))
+    return np.concatenate([np.cross(p_SM_S, f_S), f_S])

@@ -1,0 +1,1 @@
+"""One LeafSystem per stage of the RMFC scheme."""

@@ -1,0 +1,58 @@
+"""Stage 5: joint torques from the wrist wrench (spec, seed eq. 13)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.framework import LeafSystem
+
+
+class JacobianTransposeMap(LeafSystem):
+    """``tau = J_S(q)^T F_S_applied``, for any number of joints.
+
+    .. pydrake_system::
+
+        name: JacobianTransposeMap
+        input_ports:
+        - estimated_state
+        - F_S_applied
+        output_ports:
+        - actuation
+
+    ``J_S`` is the geometric Jacobian of the sensor frame S (origin), expressed in S,
+    with respect to the generalized velocities, rows [angular; linear]. No mass matrix,
+    no inverse kinematics, no inverse Jacobian.
+
+    Args:
+        plant: the controller's MultibodyPlant model (kinematics only); every joint
+            is actuated, by one actuator each.
+        sensor_frame: S in ``plant``.
+
+    ``F_S_applied`` is [moment; force] about S in S (N m, N); ``actuation`` has one entry
+    per actuator (N m or N), in the plant's actuator order.
+    """
+
+    def __init__(self, plant, sensor_frame):
+        super().__init__()
+        self._plant = plant
+        self._plant_context = plant.CreateDefaultContext()  # scratch cache only
+        self._S = sensor_frame
+        # u = B^T tau: B maps actuators to generalized forces (a permutation here).
+        self._B_T = plant.MakeActuationMatrix().T
+        self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
+        self._F = self.DeclareVectorInputPort("F_S_applied", 6)
+        self.DeclareVectorOutputPort(
+            "actuation", plant.num_actuators(), self._calc, {self.all_input_ports_ticket()}
+        )
+
+    def _calc(self, context, output):
+        self._plant.SetPositionsAndVelocities(self._plant_context, self._state.Eval(context))
+        J_S = self._plant.CalcJacobianSpatialVelocity(
+            self._plant_context,
+            JacobianWrtVariable.kV,
+            self._S,
+            np.zeros(3),
+            self._plant.world_frame(),
+            self._S,
+        )
+        output.SetFromVector(self._B_T @ (J_S.T @ self._F.Eval(context)))

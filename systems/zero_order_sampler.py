@@ -1,0 +1,41 @@
+"""The sampler: a zero-order hold of a vector signal with a given initial value."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+
+class ZeroOrderSampler(LeafSystem):
+    """Samples its input every ``period`` seconds (from t = 0) and holds it.
+
+    .. pydrake_system::
+
+        name: ZeroOrderSampler
+        input_ports:
+        - <input_name>
+        output_ports:
+        - <output_name>
+
+    Unlike Drake's ZeroOrderHold, the held value before the first sample is
+    ``initial_value`` rather than zero, so that a default context is already
+    consistent with the plant's initial state (an encoder reading q = 0 would
+    command garbage torques during the first plant step).
+
+    Args:
+        period: sample period (s).
+        initial_value: the held value until the first sample, shape (size,).
+        input_name, output_name: port names, e.g. ``measured_state`` and
+            ``estimated_state`` for the joint encoders.
+    """
+
+    def __init__(self, period: float, initial_value, input_name: str, output_name: str):
+        super().__init__()
+        initial_value = np.asarray(initial_value, dtype=float)
+        self._input = self.DeclareVectorInputPort(input_name, len(initial_value))
+        state = self.DeclareDiscreteState(BasicVector(initial_value))
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._sample)
+        self.DeclareStateOutputPort(output_name, state)
+
+    def _sample(self, context, discrete_state):
+        discrete_state.set_value(self._input.Eval(context))
