@@ -5,14 +5,13 @@ leaves open carry the spec's defaults and are marked *open* in the field comment
 ``scenarios/paper.yaml`` is the same scenario written out with comments.
 """
 
-from __future__ import annotations
-
 import copy
 import dataclasses
 from pathlib import Path
-from typing import List
+from typing import Union, get_args, get_origin
 
 import numpy as np
+import yaml
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.math import RigidTransform, RotationMatrix
 
@@ -30,10 +29,10 @@ class SetPoint:
     name: str = ""
     # Three rows [n_i, o_i, a_i, p_i] of the homogeneous matrix: rotation columns n, o, a
     # and the position p (in trajectory.length_unit).
-    rows: List[List[float]] = dataclasses.field(default_factory=list)
+    rows: list[list[float]] = dataclasses.field(default_factory=list)
 
 
-def _paper_set_points() -> List[SetPoint]:
+def _paper_set_points() -> list[SetPoint]:
     up = [[0, 1, 0, 30], [0.6, 0, 0.8, 10], [0.8, 0, -0.6, 0]]
     down = [[0, 1, 0, 30], [0.8, 0, -0.6, -10], [-0.6, 0, -0.8, 0]]
 
@@ -51,7 +50,7 @@ def _paper_set_points() -> List[SetPoint]:
 
 @dataclasses.dataclass
 class TrajectoryConfig:
-    set_points: List[SetPoint] = dataclasses.field(default_factory=_paper_set_points)
+    set_points: list[SetPoint] = dataclasses.field(default_factory=_paper_set_points)
     length_unit: str = "inch"  # unit of the set points' positions: inch | m
     segment_time: float = 1.0  # T, s, per segment (open)
     transition_time: float = 0.2  # tau, s, half-width of each transition (open)
@@ -64,20 +63,23 @@ class PayloadConfig:
 
     mass: float = 0.0  # kg; 0 means no load (the hand alone)
     edge: float = 4 * INCH  # m, cube edge
-    p_SP: List[float] = dataclasses.field(
+    p_SP: list[float] = dataclasses.field(
         default_factory=lambda: [0.0, 0.0, 0.06 + 2 * INCH]
     )  # m, cube centre in the sensor frame S (on the flange axis, against the hand)
-    rpy_SP: List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])  # rad
+    rpy_SP: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])  # rad
 
 
 @dataclasses.dataclass
 class ControllerConfig:
     N: int = 2  # force-convergent compare-add steps per servo period, 1..servo/sensor
     servo_period: float = 2e-3  # s (open)
-    wn: float = 20.0  # rad/s, servo natural frequency (open)
+    # rad/s, servo natural frequency (open). The spec's 20 leaves the no-load case
+    # unstable: with zeta = 42.5 the velocity loop's Kv dt = 2 zeta wn dt = 3.4 > 2.
+    # 10 gives Kv dt = 1.7 for the lightest load (README, "Choice of wn").
+    wn: float = 10.0
     m_g: float = 0.0  # kg, drives' reflected mass in zeta = (m_a + m_e)/m_e (open)
     add_gain: float = 1.0  # gain on the compare-add step (not in the seed)
-    p_SC: List[float] = dataclasses.field(
+    p_SC: list[float] = dataclasses.field(
         default_factory=lambda: [INCH, INCH, 0.1616]
     )  # m, control point C in S = E, with E's orientation
 
@@ -92,7 +94,7 @@ class SensorConfig:
 class PlantConfig:
     model: str = "package://rmfc/stanford_arm.urdf"
     time_step: float = 2.5e-4  # s, the MultibodyPlant's discrete step
-    initial_q: List[float] = dataclasses.field(
+    initial_q: list[float] = dataclasses.field(
         default_factory=lambda: [-0.35, 1.75, 0.74, -0.70, -1.75, -1.90]
     )  # rad (m for joint 3): IK guess for the first set point; picks the arm's branch
     # (shoulder right, wrist bent -100 deg: all four set points on one branch)
@@ -107,7 +109,7 @@ class Scenario:
     controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
     sensor: SensorConfig = dataclasses.field(default_factory=SensorConfig)
 
-    def with_(self, **overrides) -> Scenario:
+    def with_(self, **overrides) -> "Scenario":
         """A deep copy with dotted-path overrides, e.g. ``{"controller.N": 1}``.
 
         The caller's scenario is never changed.
@@ -124,18 +126,52 @@ class Scenario:
         return result
 
 
-def load_scenario(filename: str | Path) -> Scenario:
+def load_scenario(filename: Union[str, Path]) -> Scenario:
     """Loads and validates a scenario; unknown keys and wrong types are errors."""
     filename = Path(filename)
     if not filename.is_file():
         raise ScenarioError(f"{filename}: no such file")
     try:
+        _check_keys(yaml.safe_load(filename.read_text()) or {}, Scenario, "")
         scenario = yaml_load_typed(schema=Scenario, filename=str(filename))
+    except ScenarioError as e:
+        raise ScenarioError(f"{filename}: {e}") from None
     except Exception as e:  # pydrake raises RuntimeError; PyYAML its own errors
         message = " ".join(str(e).split())
         raise ScenarioError(f"{filename}: {message}") from None
     validate(scenario, where=str(filename))
     return scenario
+
+
+_SCALARS = (int, float, str, bool)
+
+
+def _is_a(value, kind) -> bool:
+    if kind is float:  # YAML writes 1 for 1.0
+        return isinstance(value, (int, float)) and not isinstance(value, bool)
+    return isinstance(value, kind) and (kind is bool or not isinstance(value, bool))
+
+
+def _check_keys(data, schema, path: str) -> None:
+    """Rejects keys that ``schema`` (a dataclass) lacks, naming the dotted path.
+
+    pydrake's loader refuses them too, but without saying which key.
+    """
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{path or 'top level'}: expected a mapping, got {data!r}")
+    fields = {f.name: f.type for f in dataclasses.fields(schema)}
+    for key, value in data.items():
+        where = f"{path}.{key}" if path else str(key)
+        if key not in fields:
+            raise ScenarioError(f"{where}: unknown key (known: {', '.join(fields)})")
+        kind = fields[key]
+        if kind in _SCALARS and not _is_a(value, kind):
+            raise ScenarioError(f"{where}: expected {kind.__name__}, got {value!r}")
+        if dataclasses.is_dataclass(kind):
+            _check_keys(value, kind, where)
+        elif get_origin(kind) is list and dataclasses.is_dataclass(get_args(kind)[0]):
+            for i, item in enumerate(value or []):
+                _check_keys(item, get_args(kind)[0], f"{where}[{i}]")
 
 
 def set_point_pose(scenario: Scenario, index: int) -> RigidTransform:
@@ -146,7 +182,7 @@ def set_point_pose(scenario: Scenario, index: int) -> RigidTransform:
     return RigidTransform(RotationMatrix(rows[:, :3]), scale * rows[:, 3])
 
 
-def set_point_poses(scenario: Scenario) -> List[RigidTransform]:
+def set_point_poses(scenario: Scenario) -> list[RigidTransform]:
     return [set_point_pose(scenario, i) for i in range(len(scenario.trajectory.set_points))]
 
 

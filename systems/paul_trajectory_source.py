@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import math
-
-import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import BasicVector, LeafSystem
 
 from rmfc.paul import PaulPath
 
@@ -23,13 +20,14 @@ class PaulTrajectorySource(LeafSystem):
         - V_WC_desired
         - A_WC_desired
 
-    The outputs are the path evaluated at the latest servo tick ``k * period <= t``,
-    so that the servo sees the desired motion at the instant its encoders were
-    sampled. This is a pure function of time: the source has no state.
+    The path is sampled at each servo tick ``k * period`` (discrete state: the tick's
+    time) and held, like the encoders, so that every signal of the controller changes
+    at the same instants and the servo compares desired and measured motion of the
+    same instant.
 
     Args:
         path: the drive-transform path through the set points (rmfc.paul.PaulPath).
-        period: servo period (s); the outputs change only at its multiples.
+        period: servo period (s).
 
     Outputs: ``X_WC_desired`` (RigidTransform), ``V_WC_desired`` = [w; v] of C in W,
     ``A_WC_desired`` = its time derivative in W (6-vectors, rad/s, m/s, rad/s^2, m/s^2).
@@ -37,21 +35,24 @@ class PaulTrajectorySource(LeafSystem):
 
     def __init__(self, path: PaulPath, period: float):
         super().__init__()
-        self._path = path
-        self._period = period
-        self._memo = (None, None)  # (tick, path sample): a cache, never state
         self.path = path
+        self._memo = (None, None)  # (sample time, path sample): a cache, never state
+        self._tick = self.DeclareDiscreteState(BasicVector([0.0]))
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._sample_time)
+        held = {self.discrete_state_ticket(self._tick)}
         self.DeclareAbstractOutputPort(
-            "X_WC_desired", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose
+            "X_WC_desired", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose, held
         )
-        self.DeclareVectorOutputPort("V_WC_desired", 6, self._calc_velocity)
-        self.DeclareVectorOutputPort("A_WC_desired", 6, self._calc_acceleration)
+        self.DeclareVectorOutputPort("V_WC_desired", 6, self._calc_velocity, held)
+        self.DeclareVectorOutputPort("A_WC_desired", 6, self._calc_acceleration, held)
+
+    def _sample_time(self, context, discrete_state):
+        discrete_state.set_value([context.get_time()])
 
     def _sample(self, context):
-        # The 1e-9 guards a tick time such as 0.006 that floats store as 0.0059999.
-        tick = math.floor(context.get_time() / self._period + 1e-9)
-        if self._memo[0] != tick:
-            self._memo = (tick, self._path.evaluate(tick * self._period))
+        t = context.get_discrete_state(self._tick).GetAtIndex(0)
+        if self._memo[0] != t:
+            self._memo = (t, self.path.evaluate(t))
         return self._memo[1]
 
     def _calc_pose(self, context, output):

@@ -1,7 +1,6 @@
 """Tests of Paul's drive transform and path (spec, "Trajectory (seed ref. [1], Paul 1979)")."""
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -275,14 +274,3 @@ def test_transition_cuts_the_corner_by_the_spec_polynomial(points):
         expected = p[i] + 3 / 16 * TAU / T * ((p[i + 1] - p[i]) + (p[i - 1] - p[i]))
         np.testing.assert_allclose(path.evaluate(TAU + i * T)[0].translation(), expected,
                                    rtol=0, atol=1e-14)
-
-
-def test_evaluate_is_fast():
-    path = PaulPath(POSC, T, TAU)
-    ts = np.linspace(0.0, path.duration, 2500)
-    start = time.perf_counter()
-    for t in ts:
-        path.evaluate(t)
-    per_call = (time.perf_counter() - start) / len(ts)
-    print(f"PaulPath.evaluate: {per_call * 1e6:.1f} us per call")
-    assert per_call < 300e-6

@@ -1,0 +1,161 @@
+"""Figures, table and metrics of a set of runs, written atomically."""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Dict, List, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")  # headless: figures go to files
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from rmfc.simulate import RunResult, metrics  # noqa: E402
+
+AXES = "XYZ"
+# The seed's figures 2-4 are the no-load X, Y, Z errors.
+PAPER_FIGURE = {"X": "fig2", "Y": "fig3", "Z": "fig4"}
+
+
+def write_atomically(path: Path, data: bytes) -> None:
+    """Writes to a temporary file beside ``path``, then renames: never half a file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+
+
+def _figure_bytes(fig) -> bytes:
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110)
+    plt.close(fig)
+    return buffer.getvalue()
+
+
+def _load_label(load_kg: float) -> str:
+    return "no load" if load_kg == 0 else f"{load_kg:g} kg"
+
+
+def _load_slug(load_kg: float) -> str:
+    return "noload" if load_kg == 0 else f"{load_kg:g}kg"
+
+
+def error_figure(results: Sequence[RunResult], axis: int) -> bytes:
+    """Control-point position error along one axis of W vs time, one line per run."""
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    for r in results:
+        ax.plot(r.t, r.p_error[axis] * 1e3, label=f"N = {r.scenario.controller.N}")
+    ax.axvline(results[0].motion_end, color="0.6", ls=":", lw=1, label="end of motion")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(f"{AXES[axis]} error (mm)")
+    load = _load_label(results[0].scenario.payload.mass)
+    ax.set_title(f"Control-point error along {AXES[axis]}, {load}")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    return _figure_bytes(fig)
+
+
+def overview_figure(groups: Dict[float, List[RunResult]]) -> bytes:
+    """Error norm vs time (log scale) for every load and N: the whole grid at a glance."""
+    fig, ax = plt.subplots(figsize=(8, 4.2))
+    for load, results in groups.items():
+        for r in results:
+            style = "-" if r.scenario.controller.N > 1 else "--"
+            norm = np.linalg.norm(r.p_error, axis=0) * 1e3
+            ax.semilogy(
+                r.t, np.maximum(norm, 1e-5), style, lw=1,
+                label=f"{_load_label(load)}, N = {r.scenario.controller.N}",
+            )
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("|position error| (mm)")
+    ax.set_title("Control-point position error, all loads")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    return _figure_bytes(fig)
+
+
+def force_figure(results: Sequence[RunResult]) -> bytes:
+    """F_o against F_mw: time series of the force parts, and F_o vs F_mw per sample."""
+    fig, axes = plt.subplots(len(results), 2, figsize=(10, 3.0 * len(results)), squeeze=False)
+    for (left, right), r in zip(axes, results):
+        label = f"{_load_label(r.scenario.payload.mass)}, N = {r.scenario.controller.N}"
+        for i, colour in zip(range(3, 6), ("C0", "C1", "C2")):
+            left.plot(r.t, r.F_S_desired[i], color=colour, lw=1.2, label=f"F_mw {AXES[i - 3]}")
+            left.plot(r.t, r.F_S_observed[i], color=colour, lw=0.6, ls="--", label=f"F_o {AXES[i - 3]}")
+            right.plot(r.F_S_desired[i], r.F_S_observed[i], ".", ms=1, color=colour)
+        lim = np.max(np.abs(r.F_S_desired[3:])) * 1.1 or 1.0
+        right.plot([-lim, lim], [-lim, lim], "k-", lw=0.5, label="F_o = F_mw")
+        right.set_xlim(-lim, lim)
+        right.set_ylim(-lim, lim)
+        left.set_title(f"desired F_mw and observed F_o at the sensor (in S), {label}", fontsize=9)
+        left.set_xlabel("time (s)")
+        left.set_ylabel("force (N)")
+        left.legend(fontsize=6, ncol=3)
+        right.set_title("F_o vs F_mw, every sample", fontsize=9)
+        right.set_xlabel("F_mw (N)")
+        right.set_ylabel("F_o (N)")
+        right.legend(fontsize=7)
+        for a in (left, right):
+            a.grid(alpha=0.3)
+    fig.tight_layout()
+    return _figure_bytes(fig)
+
+
+def table_markdown(records: Sequence[dict]) -> str:
+    head = (
+        "| load | N | sensor | peak X | peak Y | peak Z | peak norm | RMS | final "
+        "| peak orient. | force ratio |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n"
+    )
+    rows = []
+    for m in records:
+        p = m["peak_error_mm"]
+        rows.append(
+            f"| {_load_label(m['load_kg'])} | {m['N']} | {m['sensor']} | {p['x']:.3f} | "
+            f"{p['y']:.3f} | {p['z']:.3f} | {p['norm']:.3f} | {m['rms_error_mm']:.3f} | "
+            f"{m['final_error_mm']:.4f} | {m['peak_orientation_error_deg']:.3f} | "
+            f"{m['force_tracking_rms_ratio']:.3f} |"
+        )
+    note = (
+        "\nErrors of the control point against its desired trajectory, in mm "
+        "(orientation in degrees), over the motion and the settle; *final* at the end "
+        "of the settle. *force ratio* = RMS|F_mw - F_o| / RMS|F_mw| of the force parts "
+        "over the motion.\n"
+    )
+    return head + "\n".join(rows) + "\n" + note
+
+
+def write_report(results: Sequence[RunResult], out: Path, extra: dict) -> List[dict]:
+    """Writes figures per load, the force figure, table.md and metrics.json into ``out``."""
+    groups: Dict[float, List[RunResult]] = {}
+    for r in sorted(results, key=lambda r: (r.scenario.payload.mass, r.scenario.controller.N)):
+        groups.setdefault(r.scenario.payload.mass, []).append(r)
+    files: Dict[str, bytes] = {}
+    for load, runs in groups.items():
+        for axis, name in enumerate(AXES):
+            figure = error_figure(runs, axis)
+            files[f"error_{name.lower()}_{_load_slug(load)}.png"] = figure
+            if load == 0:
+                files[f"{PAPER_FIGURE[name]}_error_{name.lower()}_noload.png"] = figure
+    files["error_norm_all.png"] = overview_figure(groups)
+    # The loop's convergence, for the lightest and heaviest load at the largest N.
+    ends = [groups[min(groups)][-1]] + ([groups[max(groups)][-1]] if len(groups) > 1 else [])
+    files["force_convergence.png"] = force_figure(ends)
+    records = [metrics(r) for runs in groups.values() for r in runs]
+    files["table.md"] = table_markdown(records).encode()
+    files["metrics.json"] = (json.dumps({**extra, "runs": records}, indent=2) + "\n").encode()
+    for name, data in files.items():
+        write_atomically(out / name, data)
+    return records

@@ -1,0 +1,61 @@
+# The paper's scenario (Park, Bae, Park; spec "The paper's scenario"), written out in
+# full. It is identical to the built-in default `rmfc.scenario.Scenario()`, which a test
+# checks. Every key is optional: a missing key keeps its default, an unknown key is an
+# error. Values the seed leaves open are marked (open).
+name: paper
+
+plant:
+  # The Stanford arm (JPL/Scheinman) with the hand welded beyond the wrist sensor.
+  model: package://rmfc/stanford_arm.urdf
+  # s, the MultibodyPlant's discrete step; must divide sensor.period. Halving it changes
+  # the peak error by well under 5 % (tests/test_closed_loop.py).
+  time_step: 0.00025
+  # IK starting guess (rad; joint 3 in m) for the first set point: picks the branch with
+  # the shoulder to the right and the wrist bent about -100 deg, on which all four set
+  # points lie with about 30 deg of margin on joint 5.
+  initial_q: [-0.35, 1.75, 0.74, -0.70, -1.75, -1.90]
+
+trajectory:
+  # Set points of the control point C in W (the DH base frame 0, at the foot of the
+  # 0.412 m pedestal). Each row is [n_i, o_i, a_i, p_i] of the homogeneous matrix:
+  # rotation columns n, o, a and the position p, in length_unit.
+  length_unit: inch
+  set_points:
+    - name: POSC1
+      rows: [[0, 1, 0, 30], [0.6, 0, 0.8, 10], [0.8, 0, -0.6, 2]]
+    - name: POSC2
+      rows: [[0, 1, 0, 30], [0.6, 0, 0.8, 10], [0.8, 0, -0.6, 4]]
+    # The seed prints POSC3 with rows [-0.8, 0, -0.6] and [-0.6, 0, -0.8]: not a
+    # rotation (det -0.28), and rmfc refuses it. Corrected to POSC4's rotation, so that
+    # 3 -> 4 is a pure 2-inch descent mirroring 1 -> 2.
+    - name: POSC3
+      rows: [[0, 1, 0, 30], [0.8, 0, -0.6, -10], [-0.6, 0, -0.8, 4]]
+    - name: POSC4
+      rows: [[0, 1, 0, 30], [0.8, 0, -0.6, -10], [-0.6, 0, -0.8, 2]]
+  segment_time: 1.0      # T, s per segment (open)
+  transition_time: 0.2   # tau, s: each transition lasts 2 tau around its set point (open)
+  settle_time: 1.5       # s after the motion; "final" error is taken at its end (open)
+
+payload:
+  # The 4 x 4 x 4 inch solid cube beyond the hand. mass 0 = no load (hand only, 0.5 kg);
+  # `rmfc paper` runs 0, 1, 3 (aluminium) and 8 kg (steel) (open: "different masses").
+  mass: 0.0
+  edge: 0.1016                  # m
+  p_SP: [0.0, 0.0, 0.1108]      # m, cube centre in the sensor frame S: 0.06 + 0.0508
+  rpy_SP: [0.0, 0.0, 0.0]       # rad, cube orientation in S
+
+controller:
+  N: 2                   # compare-add steps per servo period, 1 .. servo_period/sensor.period
+  servo_period: 0.002    # s, dt (open)
+  # rad/s (open). The spec's default 20 leaves the no-load case unstable: the paper's
+  # zeta = (m_a + m_e)/m_e = 42.5 gives Kv dt = 2 zeta wn dt = 3.4 > 2. 10 gives 1.7.
+  wn: 10.0
+  m_g: 0.0               # kg, drives' reflected mass in m_a = sum m_i + m_g (open)
+  add_gain: 1.0          # gain of the compare-add step (not in the seed)
+  p_SC: [0.0254, 0.0254, 0.1616]  # m, control point C in S (= E), with E's orientation
+
+sensor:
+  # physical: the wrench the plant's sensor weld transmits; paper: the seed's eq. 20
+  # estimate M (Xdot_ma(t) - Xdot_ma(t - dS)) / dS from the measured twist.
+  model: physical
+  period: 0.001          # s, dS: encoders and wrist sensor are sampled every dS

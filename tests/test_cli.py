@@ -1,0 +1,65 @@
+"""The rmfc command as a user runs it: exit codes, one-line errors, outputs."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def rmfc(*args, cwd):
+    return subprocess.run(
+        [sys.executable, "-m", "rmfc.cli", *args], cwd=cwd, capture_output=True, text=True
+    )
+
+
+def test_seed_posc3_is_refused_with_one_line_and_nothing_written(tmp_path):
+    text = (REPO / "scenarios" / "paper.yaml").read_text()
+    bad = text.replace(
+        "rows: [[0, 1, 0, 30], [0.8, 0, -0.6, -10], [-0.6, 0, -0.8, 4]]",
+        "rows: [[0, 1, 0, 30], [-0.8, 0, -0.6, -10], [-0.6, 0, -0.8, 4]]",
+    )
+    assert bad != text
+    (tmp_path / "seed.yaml").write_text(bad)
+    result = rmfc("run", "seed.yaml", "--out", "out", cwd=tmp_path)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith("rmfc: error: seed.yaml: trajectory.set_points[2] (POSC3)")
+    assert "not a rotation" in lines[0]
+    assert not (tmp_path / "out").exists()
+
+
+def test_unknown_key_names_file_and_key(tmp_path):
+    (tmp_path / "typo.yaml").write_text("controller:\n  wm: 10\n")
+    result = rmfc("run", "typo.yaml", cwd=tmp_path)
+    assert result.returncode == 2
+    assert result.stderr.strip() == (
+        "rmfc: error: typo.yaml: controller.wm: unknown key "
+        "(known: N, servo_period, wn, m_g, add_gain, p_SC)"
+    )
+
+
+def test_missing_file_is_refused(tmp_path):
+    result = rmfc("run", "nope.yaml", cwd=tmp_path)
+    assert (result.returncode, result.stderr.strip()) == (2, "rmfc: error: nope.yaml: no such file")
+
+
+@pytest.mark.slow
+def test_run_writes_metrics_table_and_figures(tmp_path):
+    (tmp_path / "short.yaml").write_text(
+        "name: short\npayload:\n  mass: 8.0\ntrajectory:\n  settle_time: 0.2\n"
+    )
+    result = rmfc("run", "short.yaml", "--out", "res", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    (run,) = json.loads((tmp_path / "res" / "metrics.json").read_text())["runs"]
+    assert (run["load_kg"], run["N"], run["sensor"], run["controller"]) == (8.0, 2, "physical", "rmfc")
+    assert set(run["peak_error_mm"]) == {"x", "y", "z", "norm"}
+    assert run["peak_error_mm"]["norm"] >= max(run["peak_error_mm"][k] for k in "xyz")
+    assert 0 < run["force_tracking_rms_ratio"] < 1
+    assert abs(run["sim_s"] - 3.6) < 2e-3
+    for name in ("table.md", "force_convergence.png", "error_x_8kg.png", "error_z_8kg.png"):
+        assert (tmp_path / "res" / name).stat().st_size > 0
