@@ -25,6 +25,9 @@ def _parser() -> argparse.ArgumentParser:
     run = commands.add_parser("run", help="one scenario from a YAML file")
     run.add_argument("scenario", type=Path)
     run.add_argument("--out", type=Path, help="default: out/<scenario name>")
+    graph = commands.add_parser("diagram", help="write the block diagram as Graphviz dot")
+    graph.add_argument("--scenario", type=Path, help="default: built-in paper")
+    graph.add_argument("--out", type=Path, default=Path("out/diagram.dot"))
     return parser
 
 
@@ -55,10 +58,20 @@ def _run(args) -> None:
     print(f"rmfc: wrote {out}/ ({wall:.1f} s)")
 
 
+def _diagram(args) -> None:
+    from rmfc.diagrams.rmfc_diagram import MakeRmfcDiagram
+    from rmfc.report import write_atomically
+
+    scenario = load_scenario(args.scenario) if args.scenario else Scenario()
+    dot = MakeRmfcDiagram(scenario).GetGraphvizString(max_depth=1)
+    write_atomically(args.out, dot.encode())
+    print(f"rmfc: wrote {args.out} (render: dot -Tpng {args.out} -o diagram.png)")
+
+
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     try:
-        {"paper": _paper, "run": _run}[args.command](args)
+        {"paper": _paper, "run": _run, "diagram": _diagram}[args.command](args)
     except ScenarioError as e:
         if args.debug:
             raise

@@ -29,7 +29,13 @@ class RunResult:
     wall_s: float
 
 
-def _control_point_errors(diagram, context, log):
+def control_point_errors(diagram, context):
+    """Position error (3, k) in W and orientation error angle (k,) of the logged run.
+
+    Actual: the plant's ``control_point`` frame at each logged state; desired: the
+    trajectory's path at the same instant.
+    """
+    log = diagram.GetSubsystemByName("state_log").FindLog(context)
     plant = diagram.GetSubsystemByName("plant")
     path = diagram.GetSubsystemByName("trajectory").path
     frame = plant.GetFrameByName("control_point")
@@ -73,7 +79,7 @@ def simulate(
     def log(name):
         return diagram.GetSubsystemByName(name).FindLog(context)
 
-    p_error, angle = _control_point_errors(diagram, context, log("state_log"))
+    p_error, angle = control_point_errors(diagram, context)
     return RunResult(
         scenario=scenario,
         t=log("state_log").sample_times(),

@@ -1,0 +1,19 @@
+# The two commands: `make paper` runs the paper's scenario, `make test` runs the tests.
+# Each creates .venv and installs what it needs on a fresh machine.
+PYTHON ?= python3
+VENV := .venv
+STAMP := $(VENV)/.installed
+
+.PHONY: paper test
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install -q --upgrade pip
+	$(VENV)/bin/pip install -q -e ".[test]"
+	touch $(STAMP)
+
+paper: $(STAMP)
+	$(VENV)/bin/rmfc paper --out out/paper
+
+test: $(STAMP)
+	$(VENV)/bin/pytest -q

@@ -1,0 +1,32 @@
+"""Build the RMFC diagram from a scenario, simulate it, plot the control-point error.
+
+    python examples/quickstart.py [SECONDS]      # default: the whole scenario
+"""
+
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from pydrake.systems.analysis import Simulator  # noqa: E402
+
+from rmfc.diagrams import MakeRmfcDiagram  # noqa: E402
+from rmfc.scenario import load_scenario  # noqa: E402
+from rmfc.simulate import control_point_errors  # noqa: E402
+
+scenario = load_scenario("scenarios/paper.yaml").with_(**{"payload.mass": 8.0})
+diagram = MakeRmfcDiagram(scenario)  # pass meshcat=Meshcat() to watch it
+simulator = Simulator(diagram)
+duration = float(sys.argv[1]) if len(sys.argv) > 1 else 4.9
+simulator.AdvanceTo(duration)
+
+context = simulator.get_context()
+t = diagram.GetSubsystemByName("state_log").FindLog(context).sample_times()
+p_error, _ = control_point_errors(diagram, context)
+plt.plot(t, p_error.T * 1e3, label=["X", "Y", "Z"])
+plt.xlabel("time (s)")
+plt.ylabel("control-point error (mm)")
+plt.legend()
+plt.savefig("quickstart.png", dpi=100)
+print(f"final error {1e3 * abs(p_error[:, -1]).max():.4f} mm after {duration} s")
