@@ -13,11 +13,7 @@ from pydrake.multibody.tree import FixedOffsetFrame
 from rmfc.load import LoadModel
 from rmfc.models import add_rmfc_package
 from rmfc.models.payload import AddCubePayload
-from rmfc.scenario import Scenario
-
-BASE_BODY = "base"
-HAND_BODY = "hand"
-SENSOR_WELD = "wrist_sensor_weld"
+from rmfc.scenario import Scenario, ScenarioError
 
 
 @dataclasses.dataclass
@@ -32,26 +28,58 @@ class ArmPlant:
     load: LoadModel  # true mass properties beyond S (hand + payload)
     arm_mass: float  # sum of the moving links' masses (kg), the seed's sum m_i
 
+    def effort_limits(self) -> np.ndarray:
+        """Each actuator's effort limit from the model (N m or N)."""
+        plant = self.plant
+        return np.array([plant.get_joint_actuator(i).effort_limit() for i in plant.GetJointActuatorIndices()])
+
+
+def _parse_model(parser, model: str):
+    try:
+        if "://" in model:
+            (instance,) = parser.AddModels(url=model)
+        else:
+            (instance,) = parser.AddModels(file_name=model)
+    except Exception as e:  # Drake's parser raises RuntimeError with the file's problem
+        raise ScenarioError(f"plant.model: {model}: {' '.join(str(e).split())}") from None
+    return instance
+
+
+def _named(getter, key: str, name: str, instance):
+    try:
+        return getter(name, instance)
+    except Exception:
+        raise ScenarioError(f"{key}: no body or frame named {name!r} in the model") from None
+
+
+def _sensor_weld(plant, hand):
+    welds = [
+        plant.get_joint(j)
+        for j in plant.GetJointIndices()
+        if plant.get_joint(j).child_body().index() == hand.index()
+        and plant.get_joint(j).type_name() == "weld"
+    ]
+    if len(welds) != 1:
+        raise ScenarioError(
+            f"plant.hand_body: {hand.name()!r} must be welded to the last link (the sensor weld)"
+        )
+    return welds[0]
+
 
 def AddArmPlant(builder, scenario: Scenario) -> ArmPlant:
     """Adds the arm of ``scenario.plant`` with its payload and frames, and finalizes it."""
-    plant, scene_graph = AddMultibodyPlant(
-        MultibodyPlantConfig(time_step=scenario.plant.time_step), builder
-    )
+    config = scenario.plant
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=config.time_step), builder)
     parser = Parser(plant)
     add_rmfc_package(parser)
-    (instance,) = parser.AddModels(url=scenario.plant.model)
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(BASE_BODY, instance))
-    hand = plant.GetBodyByName(HAND_BODY, instance)
+    instance = _parse_model(parser, config.model)
+    base = _named(plant.GetFrameByName, "plant.base_frame", config.base_frame, instance)
+    plant.WeldFrames(plant.world_frame(), base)
+    hand = _named(plant.GetBodyByName, "plant.hand_body", config.hand_body, instance)
     beyond_sensor = [hand]
     payload = scenario.payload
     if payload.mass > 0:
-        beyond_sensor.append(
-            AddCubePayload(
-                plant, hand.body_frame(), payload.mass, payload.edge, payload.p_SP,
-                payload.rpy_SP, instance,
-            )
-        )
+        beyond_sensor.append(AddCubePayload(plant, hand.body_frame(), payload, instance))
     X_SC = RigidTransform(np.asarray(scenario.controller.p_SC, dtype=float))
     control_point = plant.AddFrame(FixedOffsetFrame("control_point", hand.body_frame(), X_SC))
     plant.Finalize()
@@ -70,7 +98,7 @@ def AddArmPlant(builder, scenario: Scenario) -> ArmPlant:
         scene_graph=scene_graph,
         sensor_frame=hand.body_frame(),
         control_point=control_point,
-        weld=plant.GetJointByName(SENSOR_WELD, instance),
+        weld=_sensor_weld(plant, hand),
         load=load,
         arm_mass=arm_mass,
     )

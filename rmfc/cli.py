@@ -22,13 +22,63 @@ def _parser() -> argparse.ArgumentParser:
     paper.add_argument("--out", type=Path, default=Path("out/paper"))
     paper.add_argument("--scenario", type=Path, help="base scenario (default: built-in paper)")
     paper.add_argument("--workers", type=int, default=0, help="processes (default: cores)")
+    _add_meshcat_flags(paper, "FILE.html: also record every run, as FILE_<load>_N<N>.html")
     run = commands.add_parser("run", help="one scenario from a YAML file")
     run.add_argument("scenario", type=Path)
     run.add_argument("--out", type=Path, help="default: out/<scenario name>")
+    _add_meshcat_flags(run, "write a self-contained HTML replay of the run (plays offline)")
     graph = commands.add_parser("diagram", help="write the block diagram as Graphviz dot")
     graph.add_argument("--scenario", type=Path, help="default: built-in paper")
     graph.add_argument("--out", type=Path, default=Path("out/diagram.dot"))
     return parser
+
+
+def _add_meshcat_flags(command, record_help: str) -> None:
+    group = command.add_argument_group("Meshcat (Drake's browser viewer, on localhost only)")
+    group.add_argument("--meshcat", action="store_true", help="watch the run live; prints the URL")
+    group.add_argument("--port", type=int, default=7000, help="Meshcat port; a busy one falls back to a free one (default 7000)")
+    group.add_argument("--realtime", type=float, default=1.0, metavar="RATE", help="with --meshcat: target real-time rate, 0 = as fast as it goes (default 1.0)")
+    group.add_argument("--hold", type=float, metavar="SECONDS", help="with --meshcat: keep serving this long after the run (default: until Ctrl-C)")
+    group.add_argument("--record", type=Path, metavar="FILE.html", help=record_help)
+
+
+def _live_meshcat(args):
+    """With --meshcat: Meshcat on localhost (URL printed) and its pause/stop buttons."""
+    from rmfc.viewer import RunControls, start_meshcat
+
+    if not args.meshcat:
+        return None, None
+    meshcat = start_meshcat(args.port, say=lambda line: print(line, flush=True))
+    print(f"rmfc: Meshcat at {meshcat.web_url()} (Space pauses, Escape stops)", flush=True)
+    return meshcat, RunControls(meshcat)
+
+
+def _paper_replays(args, scenarios) -> dict:
+    """Replay files of the grid: the no-load runs always, every run with --record."""
+    from rmfc.viewer import replay_name
+
+    replays = {s.name: args.out / replay_name(s) for s in scenarios if s.payload.mass == 0}
+    if args.record:
+        stem = args.record.with_suffix("")
+        replays.update({s.name: stem.parent / replay_name(s, stem.name) for s in scenarios})
+    return replays
+
+
+def _paper_live(scenarios, replays, meshcat, controls, rate):
+    """Runs the grid one by one through one Meshcat; stops early on its Stop button."""
+    from rmfc.simulate import simulate
+    from rmfc.viewer import write_replay
+
+    results = []
+    for i, s in enumerate(scenarios):
+        if controls.stop_requested():
+            break
+        print(f"rmfc: run {i + 1}/{len(scenarios)}: {s.name}", flush=True)
+        path = replays.get(s.name)
+        results.append(simulate(s, meshcat, realtime_rate=rate, controls=controls, record=bool(path)))
+        if path:
+            write_replay(meshcat, path)
+    return results
 
 
 def _paper(args) -> None:
@@ -38,11 +88,22 @@ def _paper(args) -> None:
     base = load_scenario(args.scenario) if args.scenario else Scenario()
     validate(base)
     scenarios = paper_grid(base)
+    replays = _paper_replays(args, scenarios)
+    meshcat, controls = _live_meshcat(args)
     start = time.perf_counter()
-    results = run_all(scenarios, args.workers)
+    if meshcat is None:
+        from rmfc.viewer import SimulateRecording
+
+        results = run_all(scenarios, args.workers, fn=SimulateRecording(replays))
+    else:
+        results = _paper_live(scenarios, replays, meshcat, controls, args.realtime)
     wall = time.perf_counter() - start
     write_report(results, args.out, {"command": "rmfc paper", "wall_s_total": wall})
-    print(f"rmfc: wrote {args.out}/ ({len(results)} runs, {wall:.1f} s)")
+    print(f"rmfc: wrote {args.out}/ ({len(results)} runs, {len(replays)} replays, {wall:.1f} s)", flush=True)
+    if meshcat is not None:
+        from rmfc.viewer import hold
+
+        hold(meshcat, args.hold, controls, say=lambda line: print(line, flush=True))
 
 
 def _run(args) -> None:
@@ -51,11 +112,30 @@ def _run(args) -> None:
 
     scenario = load_scenario(args.scenario)
     out = args.out or Path("out") / scenario.name
+    meshcat, controls = _live_meshcat(args)
     start = time.perf_counter()
-    results = run_all([scenario], workers=1)
+    if meshcat is None and not args.record:
+        results = run_all([scenario], workers=1)
+    else:
+        from rmfc.simulate import simulate
+        from rmfc.viewer import start_meshcat, write_replay
+
+        live = meshcat is not None
+        meshcat = meshcat or start_meshcat(0, quiet=True)  # headless, for --record only
+        results = [
+            simulate(scenario, meshcat, realtime_rate=args.realtime if live else 0.0,
+                     controls=controls, record=bool(args.record))
+        ]
+        if args.record:
+            size = write_replay(meshcat, args.record)
+            print(f"rmfc: wrote {args.record} ({size / 1e6:.1f} MB replay)", flush=True)
     wall = time.perf_counter() - start
     write_report(results, out, {"command": f"rmfc run {args.scenario}", "wall_s_total": wall})
-    print(f"rmfc: wrote {out}/ ({wall:.1f} s)")
+    print(f"rmfc: wrote {out}/ ({wall:.1f} s)", flush=True)
+    if controls is not None:
+        from rmfc.viewer import hold
+
+        hold(meshcat, args.hold, controls, say=lambda line: print(line, flush=True))
 
 
 def _diagram(args) -> None:
@@ -77,6 +157,11 @@ def main(argv=None) -> int:
             raise
         print(f"rmfc: error: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        if args.debug:
+            raise
+        print("rmfc: interrupted", file=sys.stderr)
+        return 130
     return 0
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from typing import List, Sequence
+from typing import Callable, List, Sequence
 
 from tqdm import tqdm
 
@@ -22,9 +22,13 @@ def paper_grid(base: Scenario) -> List[Scenario]:
     ]
 
 
-def run_all(scenarios: Sequence[Scenario], workers: int = 0) -> List[RunResult]:
+def run_all(
+    scenarios: Sequence[Scenario], workers: int = 0,
+    fn: Callable[[Scenario], RunResult] = simulate,
+) -> List[RunResult]:
     """Simulates every scenario; ``workers`` processes (0: one per core, at most 8).
 
+    ``fn`` runs one scenario (default ``simulate``; a picklable callable for workers).
     Each worker builds its own diagram (spawned processes share nothing). Results come
     back in the order of ``scenarios``.
     """
@@ -33,12 +37,12 @@ def run_all(scenarios: Sequence[Scenario], workers: int = 0) -> List[RunResult]:
     results: List[RunResult] = [None] * len(scenarios)
     if workers == 1:
         for i, s in enumerate(scenarios):
-            results[i] = simulate(s)
+            results[i] = fn(s)
             bar.update()
     else:
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(workers, mp_context=context) as pool:
-            futures = {pool.submit(simulate, s): i for i, s in enumerate(scenarios)}
+            futures = {pool.submit(fn, s): i for i, s in enumerate(scenarios)}
             for future in as_completed(futures):
                 results[futures[future]] = future.result()
                 bar.set_postfix_str(scenarios[futures[future]].name)

@@ -10,15 +10,20 @@ from rmfc.spatial import rotation_vector
 
 
 def solve_pose_ik(
-    plant, frame, X_WF_target: RigidTransform, q_guess, iterations: int = 100, tol=1e-12
+    plant, frame, X_WF_target: RigidTransform, q_guess, iterations: int = 100, tol=1e-12,
+    clip: bool = True,
 ):
     """Damped Newton iterations on the plant's kinematics, from ``q_guess``.
 
     Returns (q, residual) where residual is the norm of the 6-vector pose error
-    (rad, m) left at the end; the caller decides what is close enough.
+    (rad, m) left at the end; the caller decides what is close enough. With ``clip``
+    the iterates stay within the joint limits; without, the caller can measure by how
+    much a pose needs to leave them.
     """
     context = plant.CreateDefaultContext()
     lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
+    if not clip:
+        lower, upper = np.full_like(lower, -np.inf), np.full_like(upper, np.inf)
     q = np.clip(np.asarray(q_guess, dtype=float), lower, upper)
     for _ in range(iterations):
         plant.SetPositions(context, q)

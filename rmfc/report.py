@@ -162,3 +162,83 @@ def write_report(results: Sequence[RunResult], out: Path, extra: dict) -> List[d
     for name, data in files.items():
         write_atomically(out / name, data)
     return records
+
+
+def _ok(records):
+    return [r for r in records if "error" not in r]
+
+
+def sweep_table(records: Sequence[dict]) -> str:
+    """One row per run: what was overridden, and what it achieved."""
+    head = (
+        "| run | controller | model knowledge | load | N | peak (mm) | RMS (mm) | final (mm) "
+        "| force ratio | diverged |\n|---|---|---|---|---|---|---|---|---|---|\n"
+    )
+    rows = []
+    for r in records:
+        label = ", ".join(f"{k}={v}" for k, v in r["overrides"].items() if k != "name")
+        if "error" in r:
+            rows.append(f"| {label} | failed: {r['error'].splitlines()[0]} |||||||||")
+            continue
+        ratio = r["force_tracking_rms_ratio"]
+        rows.append(
+            f"| {label} | {r['controller']} | {r.get('model_knowledge', '')} | "
+            f"{_load_label(r['load_kg'])} | {r['N']} | {r['peak_error_mm']['norm']:.3f} | "
+            f"{r['rms_error_mm']:.3f} | {r['final_error_mm']:.4f} | "
+            f"{'-' if ratio is None else f'{ratio:.3f}'} | {'yes' if r['diverged'] else 'no'} |"
+        )
+    return head + "\n".join(rows) + "\n"
+
+
+def error_vs_load_figure(records: Sequence[dict]) -> bytes:
+    """Peak and final error against load, one line per controller (and N for RMFC)."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
+    lines: Dict[str, List[dict]] = {}
+    for r in _ok(records):
+        key = r["controller"] + (f", N = {r['N']}" if r["controller"].startswith("rmfc") else "")
+        lines.setdefault(key, []).append(r)
+    for key, runs in sorted(lines.items()):
+        runs = sorted(runs, key=lambda r: r["load_kg"])
+        loads = [r["load_kg"] for r in runs]
+        axes[0].semilogy(loads, [r["peak_error_mm"]["norm"] for r in runs], "o-", label=key)
+        axes[1].semilogy(loads, [max(r["final_error_mm"], 1e-5) for r in runs], "o-", label=key)
+    for ax, what in zip(axes, ("peak", "final")):
+        ax.set_xlabel("payload mass (kg)")
+        ax.set_ylabel(f"{what} control-point error (mm)")
+        ax.grid(alpha=0.3, which="both")
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    return _figure_bytes(fig)
+
+
+def error_vs_N_figure(records: Sequence[dict]) -> bytes:
+    """RMFC's peak and final error against N, one line per load."""
+    fig, ax = plt.subplots(figsize=(6, 3.8))
+    loads: Dict[float, List[dict]] = {}
+    for r in _ok(records):
+        if r["controller"] == "rmfc":
+            loads.setdefault(r["load_kg"], []).append(r)
+    for load, runs in sorted(loads.items()):
+        runs = sorted(runs, key=lambda r: r["N"])
+        Ns = [r["N"] for r in runs]
+        line, = ax.semilogy(Ns, [r["peak_error_mm"]["norm"] for r in runs], "o-", label=f"{_load_label(load)} peak")
+        ax.semilogy(Ns, [max(r["final_error_mm"], 1e-5) for r in runs], "s--", color=line.get_color(), label=f"{_load_label(load)} final")
+    ax.set_xlabel("N (compare-add steps per servo period)")
+    ax.set_ylabel("control-point error (mm)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    return _figure_bytes(fig)
+
+
+def write_sweep_report(records: Sequence[dict], out: Path, table: bool = True) -> None:
+    """results.jsonl, table.md (unless ``table`` is off) and the two sweep plots.
+
+    Each file is written atomically.
+    """
+    lines = "".join(json.dumps({k: v for k, v in r.items() if k != "traceback"}) + "\n" for r in records)
+    write_atomically(out / "results.jsonl", lines.encode())
+    if table:
+        write_atomically(out / "table.md", sweep_table(records).encode())
+    write_atomically(out / "error_vs_load.png", error_vs_load_figure(records))
+    write_atomically(out / "error_vs_N.png", error_vs_N_figure(records))

@@ -67,6 +67,17 @@ class PayloadConfig:
         default_factory=lambda: [0.0, 0.0, 0.06 + 2 * INCH]
     )  # m, cube centre in the sensor frame S (on the flange axis, against the hand)
     rpy_SP: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])  # rad
+    # kg m^2, principal moments about the cube's centre along its axes; empty = solid cube
+    inertia: list[float] = dataclasses.field(default_factory=list)
+
+
+@dataclasses.dataclass
+class LoadErrorConfig:
+    """How wrongly the controller knows the load (the plant keeps the true one)."""
+
+    mass_factor: float = 1.0  # controller's m_e = factor x true m_e
+    com_offset: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])  # m, in S
+    inertia_factor: float = 1.0  # controller's principal moments = factor x true ones
 
 
 @dataclasses.dataclass
@@ -79,6 +90,11 @@ class ControllerConfig:
     wn: float = 10.0
     m_g: float = 0.0  # kg, drives' reflected mass in zeta = (m_a + m_e)/m_e (open)
     add_gain: float = 1.0  # gain on the compare-add step (not in the seed)
+    # Which blocks make the controller (ablations and baselines):
+    kind: str = "rmfc"  # rmfc | osc | jt_gravity | joint_inverse_dynamics
+    estimator: str = "force_convergent"  # force_convergent | feedforward (F_mw + F_gw) | none (F_mw)
+    damping: str = "paper_zeta"  # paper_zeta: zeta = (m_a + m_e)/m_e | unit: zeta = 1
+    load_error: LoadErrorConfig = dataclasses.field(default_factory=LoadErrorConfig)
     p_SC: list[float] = dataclasses.field(
         default_factory=lambda: [INCH, INCH, 0.1616]
     )  # m, control point C in S = E, with E's orientation
@@ -88,16 +104,34 @@ class ControllerConfig:
 class SensorConfig:
     model: str = "physical"  # physical (plant reaction wrench) | paper (seed eq. 20)
     period: float = 1e-3  # s, dS, sample period of encoders and wrist sensor
+    # Faults, all off by default. Six numbers each, in [moment; force] order, in S.
+    noise_sigma: list[float] = dataclasses.field(default_factory=list)  # N m, N; white
+    bias: list[float] = dataclasses.field(default_factory=list)  # N m, N; constant
+    saturation: list[float] = dataclasses.field(default_factory=list)  # N m, N; |reading| cap
+    dropout_probability: float = 0.0  # a sample is lost (the last one held) with this p
+    seed: int = 0  # of the noise and dropout draws
 
 
 @dataclasses.dataclass
 class PlantConfig:
-    model: str = "package://rmfc/stanford_arm.urdf"
+    model: str = "package://rmfc/stanford_arm.urdf"  # URDF or SDFormat, URL or path
+    base_frame: str = "base"  # welded to the world, which is the task frame W
+    hand_body: str = "hand"  # welded beyond the sensor; its body frame is the sensor frame S
+    # N m (N for prismatic joints) per actuator; empty = the model's effort limits
+    torque_limits: list[float] = dataclasses.field(default_factory=list)
     time_step: float = 2.5e-4  # s, the MultibodyPlant's discrete step
     initial_q: list[float] = dataclasses.field(
         default_factory=lambda: [-0.35, 1.75, 0.74, -0.70, -1.75, -1.90]
     )  # rad (m for joint 3): IK guess for the first set point; picks the arm's branch
     # (shoulder right, wrist bent -100 deg: all four set points on one branch)
+
+
+@dataclasses.dataclass
+class MonitorConfig:
+    """Stops a run that diverges (exit code 3 from the CLI)."""
+
+    max_position_error: float = 0.1  # m, control point against its desired position
+    max_joint_velocity: float = 10.0  # rad/s (m/s for prismatic joints)
 
 
 @dataclasses.dataclass
@@ -108,6 +142,7 @@ class Scenario:
     payload: PayloadConfig = dataclasses.field(default_factory=PayloadConfig)
     controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
     sensor: SensorConfig = dataclasses.field(default_factory=SensorConfig)
+    monitor: MonitorConfig = dataclasses.field(default_factory=MonitorConfig)
 
     def with_(self, **overrides) -> "Scenario":
         """A deep copy with dotted-path overrides, e.g. ``{"controller.N": 1}``.
@@ -119,10 +154,14 @@ class Scenario:
             *parents, leaf = path.split(".")
             node = result
             for key in parents:
-                node = getattr(node, key)
-            if not hasattr(node, leaf):
+                node = getattr(node, key, None)
+            if not dataclasses.is_dataclass(node) or not hasattr(node, leaf):
                 raise ScenarioError(f"override {path}: no such key")
-            setattr(node, leaf, value)
+            current = getattr(node, leaf)
+            kind = type(current)
+            if kind in _SCALARS and not _is_a(value, kind) or isinstance(current, list) != isinstance(value, list):
+                raise ScenarioError(f"override {path}: expected {kind.__name__}, got {value!r}")
+            setattr(node, leaf, float(value) if kind is float else value)
         return result
 
 
@@ -186,9 +225,32 @@ def set_point_poses(scenario: Scenario) -> list[RigidTransform]:
     return [set_point_pose(scenario, i) for i in range(len(scenario.trajectory.set_points))]
 
 
-def _check(condition: bool, where: str, key: str, what: str) -> None:
-    if not condition:
-        raise ScenarioError(f"{where}: {key}: {what}")
+# The blocks a scenario can choose; diagrams/rmfc_diagram.py has one constructor each.
+CHOICES = {
+    "controller.kind": ("rmfc", "osc", "jt_gravity", "joint_inverse_dynamics"),
+    "controller.estimator": ("force_convergent", "feedforward", "none"),
+    "controller.damping": ("paper_zeta", "unit"),
+    "sensor.model": ("physical", "paper"),
+    "trajectory.length_unit": ("inch", "m"),
+}
+
+
+class _Checker:
+    """Raises ScenarioError("<where>: <key>: <what>") on the first failed check."""
+
+    def __init__(self, where: str):
+        self.where = where
+
+    def __call__(self, condition: bool, key: str, what: str) -> None:
+        if not condition:
+            raise ScenarioError(f"{self.where}: {key}: {what}")
+
+    def choice(self, value: str, key: str) -> None:
+        self(value in CHOICES[key], key, f"{value!r} is not one of {', '.join(CHOICES[key])}")
+
+    def sized(self, values, n: int, key: str, optional: bool = False) -> None:
+        ok = len(values) == n or (optional and not values)
+        self(ok, key, f"needs {n} numbers{' or none' if optional else ''}, got {len(values)}")
 
 
 def _is_multiple(big: float, small: float) -> bool:
@@ -196,63 +258,97 @@ def _is_multiple(big: float, small: float) -> bool:
     return small > 0 and abs(ratio - round(ratio)) < 1e-9 and round(ratio) >= 1
 
 
-def _validate_set_point(point: SetPoint, key: str, where: str) -> None:
+def _validate_set_point(point: SetPoint, key: str, check: _Checker) -> None:
+    check(bool(point.rows), f"{key}.rows", "missing required field")
     rows = np.asarray(point.rows, dtype=float)
-    _check(rows.shape == (3, 4), where, key, f"needs 3 rows of 4 numbers, got shape {rows.shape}")
+    check(rows.shape == (3, 4), key, f"needs 3 rows of 4 numbers, got shape {rows.shape}")
     R = rows[:, :3]
     off = np.max(np.abs(R @ R.T - np.eye(3)))
     det = np.linalg.det(R)
-    _check(
+    check(
         off < 1e-6 and det > 0,
-        where,
         key,
         f"rotation is not a rotation (max |R R^T - I| = {off:.3g}, det = {det:.3g})",
     )
 
 
-def validate(scenario: Scenario, where: str = "scenario") -> None:
-    """Checks what YAML types cannot express; the message names the offending key."""
-    traj, ctrl, sensor, plant = (
-        scenario.trajectory,
-        scenario.controller,
-        scenario.sensor,
-        scenario.plant,
-    )
-    _check(traj.length_unit in ("inch", "m"), where, "trajectory.length_unit", "must be inch or m")
-    _check(len(traj.set_points) >= 2, where, "trajectory.set_points", "needs at least 2")
+def _validate_trajectory(traj: TrajectoryConfig, check: _Checker) -> None:
+    check.choice(traj.length_unit, "trajectory.length_unit")
+    check(len(traj.set_points) >= 2, "trajectory.set_points", "needs at least 2")
     for i, point in enumerate(traj.set_points):
-        _validate_set_point(point, f"trajectory.set_points[{i}] ({point.name})", where)
-    _check(traj.transition_time > 0, where, "trajectory.transition_time", "must be > 0")
-    _check(
+        check(bool(point.name), f"trajectory.set_points[{i}].name", "missing required field")
+        _validate_set_point(point, f"trajectory.set_points[{i}] ({point.name})", check)
+    check(traj.transition_time > 0, "trajectory.transition_time", "must be > 0")
+    check(
         traj.segment_time >= 2 * traj.transition_time,
-        where,
         "trajectory.segment_time",
         f"{traj.segment_time} s is shorter than twice the transition time "
         f"({traj.transition_time} s)",
     )
-    _check(traj.settle_time >= 0, where, "trajectory.settle_time", "must be >= 0")
-    payload = scenario.payload
-    _check(payload.mass >= 0, where, "payload.mass", f"must be >= 0 kg, got {payload.mass}")
-    _check(payload.edge > 0, where, "payload.edge", f"must be > 0 m, got {payload.edge}")
-    _check(len(payload.p_SP) == 3, where, "payload.p_SP", "needs 3 numbers")
-    _check(len(payload.rpy_SP) == 3, where, "payload.rpy_SP", "needs 3 numbers")
-    _check(len(ctrl.p_SC) == 3, where, "controller.p_SC", "needs 3 numbers")
-    _check(ctrl.wn > 0, where, "controller.wn", f"must be > 0 rad/s, got {ctrl.wn}")
-    _check(ctrl.m_g >= 0, where, "controller.m_g", f"must be >= 0 kg, got {ctrl.m_g}")
-    _check(0 < ctrl.add_gain < 2, where, "controller.add_gain", "must be in (0, 2)")
-    _check(sensor.model in ("physical", "paper"), where, "sensor.model", "must be physical or paper")
-    _check(sensor.period > 0, where, "sensor.period", "must be > 0")
-    _check(
+    check(traj.settle_time >= 0, "trajectory.settle_time", "must be >= 0")
+
+
+def _validate_payload(payload: PayloadConfig, check: _Checker) -> None:
+    check(payload.mass >= 0, "payload.mass", f"must be >= 0 kg (0: no load), got {payload.mass}")
+    check(payload.edge > 0, "payload.edge", f"must be > 0 m, got {payload.edge}")
+    check.sized(payload.p_SP, 3, "payload.p_SP")
+    check.sized(payload.rpy_SP, 3, "payload.rpy_SP")
+    check.sized(payload.inertia, 3, "payload.inertia", optional=True)
+    if payload.inertia:
+        check(payload.mass > 0, "payload.inertia", "given for a payload of mass 0")
+        I = sorted(payload.inertia)
+        check(
+            I[0] > 0 and I[0] + I[1] >= I[2],
+            "payload.inertia",
+            f"{payload.inertia} is not physically valid (needs positive moments with "
+            "each at most the sum of the other two)",
+        )
+
+
+def _validate_controller(ctrl: ControllerConfig, sensor: SensorConfig, check: _Checker) -> None:
+    for key in ("controller.kind", "controller.estimator", "controller.damping"):
+        check.choice(getattr(ctrl, key.split(".")[1]), key)
+    check.sized(ctrl.p_SC, 3, "controller.p_SC")
+    check(ctrl.wn > 0, "controller.wn", f"must be > 0 rad/s, got {ctrl.wn}")
+    check(ctrl.m_g >= 0, "controller.m_g", f"must be >= 0 kg, got {ctrl.m_g}")
+    check(0 < ctrl.add_gain < 2, "controller.add_gain", "must be in (0, 2)")
+    check(
         _is_multiple(ctrl.servo_period, sensor.period),
-        where,
         "controller.servo_period",
         f"{ctrl.servo_period} s is not a multiple of sensor.period ({sensor.period} s)",
     )
     steps = round(ctrl.servo_period / sensor.period)
-    _check(1 <= ctrl.N <= steps, where, "controller.N", f"must be in 1..{steps}, got {ctrl.N}")
-    _check(
-        _is_multiple(sensor.period, plant.time_step),
-        where,
+    check(1 <= ctrl.N <= steps, "controller.N", f"must be in 1..{steps}, got {ctrl.N}")
+    error = ctrl.load_error
+    check(error.mass_factor > 0, "controller.load_error.mass_factor", "must be > 0")
+    check(error.inertia_factor > 0, "controller.load_error.inertia_factor", "must be > 0")
+    check.sized(error.com_offset, 3, "controller.load_error.com_offset")
+
+
+def _validate_sensor(sensor: SensorConfig, check: _Checker) -> None:
+    check.choice(sensor.model, "sensor.model")
+    check(sensor.period > 0, "sensor.period", "must be > 0")
+    for key in ("noise_sigma", "bias", "saturation"):
+        check.sized(getattr(sensor, key), 6, f"sensor.{key}", optional=True)
+    check(min(sensor.noise_sigma, default=0) >= 0, "sensor.noise_sigma", "must be >= 0")
+    check(min(sensor.saturation, default=1) > 0, "sensor.saturation", "must be > 0")
+    check(0 <= sensor.dropout_probability < 1, "sensor.dropout_probability", "must be in [0, 1)")
+
+
+def validate(scenario: Scenario, where: str = "scenario") -> None:
+    """Checks what YAML types cannot express; the message names the offending key."""
+    check = _Checker(where)
+    _validate_trajectory(scenario.trajectory, check)
+    _validate_payload(scenario.payload, check)
+    _validate_controller(scenario.controller, scenario.sensor, check)
+    _validate_sensor(scenario.sensor, check)
+    plant = scenario.plant
+    check(
+        _is_multiple(scenario.sensor.period, plant.time_step),
         "plant.time_step",
-        f"{plant.time_step} s does not divide sensor.period ({sensor.period} s)",
+        f"{plant.time_step} s does not divide sensor.period ({scenario.sensor.period} s)",
     )
+    check(min(plant.torque_limits, default=1) > 0, "plant.torque_limits", "must be > 0")
+    monitor = scenario.monitor
+    check(monitor.max_position_error > 0, "monitor.max_position_error", "must be > 0")
+    check(monitor.max_joint_velocity > 0, "monitor.max_joint_velocity", "must be > 0")

@@ -7,10 +7,12 @@ import time
 from typing import Callable, Optional
 
 import numpy as np
+from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import EventStatus
 
 from rmfc.diagrams.rmfc_diagram import MakeRmfcDiagram
-from rmfc.scenario import Scenario
+from rmfc.scenario import ControllerConfig, Scenario
 from rmfc.spatial import rotation_vector
 
 
@@ -22,10 +24,14 @@ class RunResult:
     t: np.ndarray  # (k,) s
     p_error: np.ndarray  # (3, k) m, control point position error along W's X, Y, Z
     angle_error: np.ndarray  # (k,) rad, control point orientation error angle
-    F_S_desired: np.ndarray  # (6, k) F_mw, [moment; force] in S
-    F_S_observed: np.ndarray  # (6, k) F_o
-    F_S_applied: np.ndarray  # (6, k) F_aw
+    actuation: np.ndarray  # (n, k) commanded, before the torque limits
+    applied_actuation: np.ndarray  # (n, k) after the torque limits
+    F_S_desired: Optional[np.ndarray]  # (6, k) F_mw, [moment; force] in S (RMFC only)
+    F_S_observed: Optional[np.ndarray]  # (6, k) F_o
+    F_S_applied: Optional[np.ndarray]  # (6, k) F_aw
+    dropouts: int  # wrist-sensor samples lost
     motion_end: float  # s, end of the commanded motion (the settle starts there)
+    diverged: Optional[str]  # why the monitor stopped the run, or None
     wall_s: float
 
 
@@ -50,45 +56,112 @@ def control_point_errors(diagram, context):
     return np.array(p_error).T, np.array(angle)
 
 
+def _divergence_monitor(diagram, scenario: Scenario, verdict: list):
+    """A Simulator monitor that stops the run when the error or a joint speed is too big."""
+    plant = diagram.GetSubsystemByName("plant")
+    path = diagram.GetSubsystemByName("trajectory").path
+    frame = plant.GetFrameByName("control_point")
+    bounds = scenario.monitor
+
+    def monitor(root_context):
+        context = plant.GetMyContextFromRoot(root_context)
+        t = root_context.get_time()
+        error = np.linalg.norm(
+            frame.CalcPoseInWorld(context).translation() - path.evaluate(t)[0].translation()
+        )
+        speed = np.max(np.abs(plant.GetVelocities(context)))
+        if error > bounds.max_position_error or speed > bounds.max_joint_velocity:
+            verdict.append(
+                f"diverged at t = {t:.3f} s: control-point error {error * 1e3:.1f} mm "
+                f"(bound {bounds.max_position_error * 1e3:g}), joint speed {speed:.2f} "
+                f"(bound {bounds.max_joint_velocity:g})"
+            )
+            return EventStatus.ReachedTermination(diagram, verdict[-1])
+        return EventStatus.Succeeded()
+
+    return monitor
+
+
+def _start_recording(diagram):
+    """Starts a fresh recording on the diagram's MeshcatVisualizer; returns it."""
+    (visualizer,) = [s for s in diagram.GetSystems() if isinstance(s, MeshcatVisualizer)]
+    visualizer.DeleteRecording()
+    visualizer.StartRecording()
+    return visualizer
+
+
+def _stop_requested(controls, simulator) -> bool:
+    """Waits while ``controls`` asks for a pause; True once it asks to stop."""
+    if controls.pause_requested():
+        while controls.pause_requested() and not controls.stop_requested():
+            time.sleep(0.05)
+        simulator.ResetStatistics()  # real-time pacing restarts: no rush to catch up
+    return controls.stop_requested()
+
+
 def simulate(
     scenario: Scenario,
     meshcat=None,
     progress: Optional[Callable[[float], None]] = None,
     duration: Optional[float] = None,
+    realtime_rate: float = 0.0,
+    controls=None,
+    record: bool = False,
 ) -> RunResult:
     """Simulates ``scenario`` from rest at its first set point through the settle time.
 
     ``progress(simulated_seconds_since_last_call)`` is called every 0.1 s of sim time;
     ``duration`` overrides the length (motion + settle) for short demonstration runs.
+    A run that diverges (``scenario.monitor``) stops there, with ``diverged`` set and
+    its logs up to that instant.
+
+    With ``meshcat``: ``realtime_rate`` paces the run (0: as fast as it goes);
+    ``controls`` (``rmfc.viewer.RunControls``) pauses it, or stops it cleanly with its
+    logs up to then; ``record`` records it with ``MeshcatVisualizer.StartRecording`` and
+    publishes the recording at the end (``rmfc.viewer.write_replay`` saves it).
     """
     start = time.perf_counter()
     diagram = MakeRmfcDiagram(scenario, meshcat)
     motion_end = diagram.GetSubsystemByName("trajectory").path.duration
     end = duration if duration is not None else motion_end + scenario.trajectory.settle_time
     simulator = Simulator(diagram)
+    verdict = []
+    simulator.set_monitor(_divergence_monitor(diagram, scenario, verdict))
+    simulator.set_target_realtime_rate(realtime_rate)
+    visualizer = _start_recording(diagram) if record else None
     simulator.Initialize()
     t = 0.0
-    while t < end - 1e-12:
+    while t < end - 1e-12 and not verdict:
+        if controls is not None and _stop_requested(controls, simulator):
+            break
         step = min(0.1, end - t)
         simulator.AdvanceTo(t + step)
         t += step
         if progress:
             progress(step)
+    if visualizer is not None:
+        visualizer.StopRecording()
+        visualizer.PublishRecording()
     context = simulator.get_context()
-
-    def log(name):
-        return diagram.GetSubsystemByName(name).FindLog(context)
-
+    logs = {
+        system.get_name()[: -len("_log")]: system.FindLog(context).data()
+        for system in diagram.GetSystems()
+        if system.get_name().endswith("_log")
+    }
     p_error, angle = control_point_errors(diagram, context)
     return RunResult(
         scenario=scenario,
-        t=log("state_log").sample_times(),
+        t=diagram.GetSubsystemByName("state_log").FindLog(context).sample_times(),
         p_error=p_error,
         angle_error=angle,
-        F_S_desired=log("F_S_desired_log").data(),
-        F_S_observed=log("F_S_observed_log").data(),
-        F_S_applied=log("F_S_applied_log").data(),
+        actuation=logs["actuation"],
+        applied_actuation=logs["applied_actuation"],
+        F_S_desired=logs.get("F_S_desired"),
+        F_S_observed=logs.get("F_S_observed"),
+        F_S_applied=logs.get("F_S_applied"),
+        dropouts=int(logs["dropouts"][0, -1]) if "dropouts" in logs else 0,
         motion_end=motion_end,
+        diverged=verdict[0] if verdict else None,
         wall_s=time.perf_counter() - start,
     )
 
@@ -97,22 +170,41 @@ def _rms(x: np.ndarray) -> float:
     return float(np.sqrt(np.mean(x**2))) if x.size else 0.0
 
 
+def controller_label(scenario: Scenario) -> str:
+    """``rmfc``, a baseline's kind, or the RMFC ablation, e.g. ``rmfc[estimator=none]``."""
+    ctrl = scenario.controller
+    if ctrl.kind != "rmfc":
+        return ctrl.kind
+    default = ControllerConfig()
+    swaps = [f"{k}={getattr(ctrl, k)}" for k in ("estimator", "damping") if getattr(ctrl, k) != getattr(default, k)]
+    return f"rmfc[{','.join(swaps)}]" if swaps else "rmfc"
+
+
+def _force_ratios(result: RunResult) -> dict:
+    """RMS|F_mw - F_o| / RMS|F_mw| over the motion, force and moment parts (RMFC only)."""
+    if result.F_S_desired is None:
+        return {"force_tracking_rms_ratio": None, "moment_tracking_rms_ratio": None}
+    in_motion = result.t <= result.motion_end
+    ratios = {}
+    for key, rows in (("force", slice(3, 6)), ("moment", slice(0, 3))):
+        desired = result.F_S_desired[rows, in_motion]
+        mismatch = np.linalg.norm(desired - result.F_S_observed[rows, in_motion], axis=0)
+        ratios[f"{key}_tracking_rms_ratio"] = _rms(mismatch) / _rms(np.linalg.norm(desired, axis=0))
+    return ratios
+
+
 def metrics(result: RunResult) -> dict:
     """The metrics.json record of one run (mm, deg; force ratio of the force parts)."""
     s = result.scenario
     norm = np.linalg.norm(result.p_error, axis=0)
-    in_motion = result.t <= result.motion_end
-    f_error = np.linalg.norm(result.F_S_desired[3:] - result.F_S_observed[3:], axis=0)
-    n_error = np.linalg.norm(result.F_S_desired[:3] - result.F_S_observed[:3], axis=0)
-    f_desired = np.linalg.norm(result.F_S_desired[3:], axis=0)
-    n_desired = np.linalg.norm(result.F_S_desired[:3], axis=0)
     peak = np.max(np.abs(result.p_error), axis=1) * 1e3
+    clamped = np.abs(result.actuation - result.applied_actuation) > 1e-9
     return {
         "name": s.name,
         "load_kg": s.payload.mass,
         "N": s.controller.N,
         "sensor": s.sensor.model,
-        "controller": "rmfc",
+        "controller": controller_label(s),
         "peak_error_mm": {
             "x": float(peak[0]), "y": float(peak[1]), "z": float(peak[2]),
             "norm": float(np.max(norm) * 1e3),
@@ -121,8 +213,11 @@ def metrics(result: RunResult) -> dict:
         "rms_error_mm": float(_rms(norm) * 1e3),
         "peak_orientation_error_deg": float(np.degrees(np.max(result.angle_error))),
         "final_orientation_error_deg": float(np.degrees(result.angle_error[-1])),
-        "force_tracking_rms_ratio": _rms(f_error[in_motion]) / _rms(f_desired[in_motion]),
-        "moment_tracking_rms_ratio": _rms(n_error[in_motion]) / _rms(n_desired[in_motion]),
+        **_force_ratios(result),
+        "diverged": result.diverged is not None,
+        "diverged_reason": result.diverged,
+        "sensor_dropouts": result.dropouts,
+        "torque_saturated_fraction": float(np.mean(np.any(clamped, axis=0))),
         "servo_period_s": s.controller.servo_period,
         "wn": s.controller.wn,
         "sim_s": float(result.t[-1]),

@@ -6,6 +6,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from rmfc.load import LoadModel
+from rmfc.sensor_faults import SensorFaults
 from rmfc.spatial import gravity_holding_wrench, transfer_wrench
 
 
@@ -19,12 +20,14 @@ class PaperWristSensor(LeafSystem):
         - measured_state
         output_ports:
         - F_S_measured
+        - dropouts
 
     The twist of M is differenced in W and the result expressed in M (differencing
     moving-frame components would add a spurious rotating-frame term), multiplied by
     the seed's diagonal M and moved to S. The load's weight support F_gw is added so
     that the output means what a real sensor's does: the wrench the arm applies to the
     load, [moment; force] about S in S (N m, N), sampled every ``period`` and held.
+    ``faults`` act on each sample; ``dropouts`` counts lost ones.
 
     Args:
         plant: the simulated MultibodyPlant (kinematics only).
@@ -33,6 +36,7 @@ class PaperWristSensor(LeafSystem):
         period: dS (s).
         initial_F_S_measured: the reading before the first sample, shape (6,).
         gravity: gravity in W (m/s^2), shape (3,).
+        faults: what each sample goes through (default: none).
     """
 
     def __init__(
@@ -43,6 +47,7 @@ class PaperWristSensor(LeafSystem):
         period: float,
         initial_F_S_measured,
         gravity=(0.0, 0.0, -9.81),
+        faults=None,
     ):
         super().__init__()
         self._plant = plant
@@ -52,18 +57,18 @@ class PaperWristSensor(LeafSystem):
         self._M = load.mass_matrix()
         self._period = period
         self._g_W = np.asarray(gravity, dtype=float)
+        self._faults = faults or SensorFaults()
         self._state = self.DeclareVectorInputPort("measured_state", plant.num_multibody_states())
-        # State: [V_WM_W at the previous sample (6); the held reading (6)].
-        initial = np.concatenate([np.zeros(6), np.asarray(initial_F_S_measured, float)])
+        # State: [V_WM_W at the previous sample (6); the held reading (6); dropouts].
+        initial = np.concatenate([np.zeros(6), np.asarray(initial_F_S_measured, float), [0.0]])
         state = self.DeclareDiscreteState(BasicVector(initial))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._sample)
+        held = {self.discrete_state_ticket(state)}
         self.DeclareVectorOutputPort(
-            "F_S_measured",
-            6,
-            lambda context, output: output.SetFromVector(
-                context.get_discrete_state(state).value()[6:]
-            ),
-            {self.discrete_state_ticket(state)},
+            "F_S_measured", 6, lambda c, o: o.SetFromVector(c.get_discrete_state(state).value()[6:12]), held
+        )
+        self.DeclareVectorOutputPort(
+            "dropouts", 1, lambda c, o: o.SetFromVector(c.get_discrete_state(state).value()[12:]), held
         )
 
     def _sample(self, context, discrete_state):
@@ -72,11 +77,14 @@ class PaperWristSensor(LeafSystem):
         V_WS = self._S.CalcSpatialVelocityInWorld(self._plant_context)
         p_SM_W = X_WS.rotation() @ self._load.X_SM.translation()
         V_WM = np.concatenate([V_WS.rotational(), V_WS.Shift(p_SM_W).translational()])
-        V_prev = context.get_discrete_state_vector().value()[:6]
+        state = context.get_discrete_state_vector().value()
+        V_prev = state[:6]
         R_MW = (X_WS @ self._load.X_SM).rotation().inverse()
         A_WM = (V_WM - V_prev) / self._period
         A_M = np.concatenate([R_MW @ A_WM[:3], R_MW @ A_WM[3:]])
         F_S = transfer_wrench(self._M @ A_M, self._load.X_SM) + gravity_holding_wrench(
             X_WS.rotation(), self._load.X_SM.translation(), self._load.mass, self._g_W
         )
-        discrete_state.set_value(np.concatenate([V_WM, F_S]))
+        tick = round(context.get_time() / self._period)
+        reading, dropped = self._faults.apply(F_S, state[6:12], tick)
+        discrete_state.set_value(np.concatenate([V_WM, reading, [state[12] + dropped]]))

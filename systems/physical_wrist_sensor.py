@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from rmfc.sensor_faults import SensorFaults
+
 
 def _joint_slot(joint) -> int:
     # Drake >= 1.5x orders per-joint outputs by ordinal; older releases by index.
@@ -21,11 +23,13 @@ class PhysicalWristSensor(LeafSystem):
         - reaction_forces
         output_ports:
         - F_S_measured
+        - dropouts
 
     The plant's reaction force at ``weld`` is ``F_CJc_Jc``: the wrench on the child body
     (the hand, with everything welded to it) at the child frame, which is the sensor
     frame S. ``F_S_measured`` = [moment; force] about S in S (N m, N), sampled every
-    ``period`` from t = 0 and held; it includes the load's weight support.
+    ``period`` from t = 0 and held; it includes the load's weight support. ``faults``
+(noise, bias, saturation, dropout) act on each sample; ``dropouts`` counts lost ones.
 
     Args:
         plant: the simulated MultibodyPlant (finalized); its reaction-forces port feeds
@@ -35,18 +39,33 @@ class PhysicalWristSensor(LeafSystem):
         period: dS (s).
         initial_F_S_measured: the reading held before the first sample, shape (6,)
             (F_gw at the initial pose: the arm at rest holding its load).
+        faults: what each sample goes through (default: none).
     """
 
-    def __init__(self, plant, weld, period: float, initial_F_S_measured):
+    def __init__(self, plant, weld, period: float, initial_F_S_measured, faults=None):
         super().__init__()
         self._slot = _joint_slot(weld)
+        self._period = period
+        self._faults = faults or SensorFaults()
         self._reactions = self.DeclareAbstractInputPort(
             "reaction_forces", plant.get_reaction_forces_output_port().Allocate()
         )
-        state = self.DeclareDiscreteState(BasicVector(np.asarray(initial_F_S_measured, float)))
+        # State: [the held reading (6); the count of dropped samples].
+        state = self.DeclareDiscreteState(
+            BasicVector(np.append(np.asarray(initial_F_S_measured, float), 0.0))
+        )
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._sample)
-        self.DeclareStateOutputPort("F_S_measured", state)
+        held = {self.discrete_state_ticket(state)}
+        self.DeclareVectorOutputPort(
+            "F_S_measured", 6, lambda c, o: o.SetFromVector(c.get_discrete_state(state).value()[:6]), held
+        )
+        self.DeclareVectorOutputPort(
+            "dropouts", 1, lambda c, o: o.SetFromVector(c.get_discrete_state(state).value()[6:]), held
+        )
 
     def _sample(self, context, discrete_state):
-        F_CJc_Jc = self._reactions.Eval(context)[self._slot]
-        discrete_state.set_value(F_CJc_Jc.get_coeffs())
+        clean = self._reactions.Eval(context)[self._slot].get_coeffs()
+        held = context.get_discrete_state_vector().value()
+        tick = round(context.get_time() / self._period)
+        reading, dropped = self._faults.apply(clean, held[:6], tick)
+        discrete_state.set_value(np.append(reading, held[6] + dropped))

@@ -37,10 +37,9 @@ def test_unknown_key_names_file_and_key(tmp_path):
     (tmp_path / "typo.yaml").write_text("controller:\n  wm: 10\n")
     result = rmfc("run", "typo.yaml", cwd=tmp_path)
     assert result.returncode == 2
-    assert result.stderr.strip() == (
-        "rmfc: error: typo.yaml: controller.wm: unknown key "
-        "(known: N, servo_period, wn, m_g, add_gain, p_SC)"
-    )
+    (line,) = result.stderr.strip().splitlines()
+    assert line.startswith("rmfc: error: typo.yaml: controller.wm: unknown key (known: N, ")
+    assert " wn, " in line
 
 
 def test_missing_file_is_refused(tmp_path):

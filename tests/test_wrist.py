@@ -56,7 +56,7 @@ def test_physical_sensor_reads_the_static_load(payload_mass, rng):
         dut.get_input_port().FixValue(
             dut_context, plant.get_reaction_forces_output_port().Eval(context)
         )
-        F = dut.EvalUniquePeriodicDiscreteUpdate(dut_context).value()
+        F = dut.EvalUniquePeriodicDiscreteUpdate(dut_context).value()[:6]
         R_WS = arm.sensor_frame.CalcPoseInWorld(context).rotation()
         total = arm.load.mass
         np.testing.assert_allclose(total, payload_mass + 0.5, rtol=1e-14)
@@ -76,7 +76,7 @@ def test_paper_sensor_at_rest_reads_the_weight_support(arm, rng):
     arm.plant.SetPositions(plant_context, q)
     R_WS = arm.sensor_frame.CalcPoseInWorld(plant_context).rotation()
     n_S, f_S = _expected(R_WS, arm.load.mass, arm.load.X_SM.translation())
-    np.testing.assert_allclose(state[9:], f_S, atol=1e-12)
+    np.testing.assert_allclose(state[9:12], f_S, atol=1e-12)
     np.testing.assert_allclose(state[6:9], n_S, atol=1e-12)
 
 
@@ -96,7 +96,7 @@ def test_paper_sensor_differences_the_twist_in_W(arm, rng):
     )
     v = np.linalg.solve(J, [0, 0, 0, 1e-3, 0, 0])
     dut.get_input_port().FixValue(context, np.concatenate([q, v]))
-    F = dut.EvalUniquePeriodicDiscreteUpdate(context).value()[6:]
+    F = dut.EvalUniquePeriodicDiscreteUpdate(context).value()[6:12]
     f_S = X_WS.rotation().inverse() @ np.array([arm.load.mass * 1e-3 / 1e-3, 0, 0])
     np.testing.assert_allclose(F[3:], f_S, atol=1e-10)
     np.testing.assert_allclose(F[:3], np.cross(p_SM_S, f_S), atol=1e-10)

@@ -1,0 +1,119 @@
+"""The RMFC controller's blocks, each chosen by the scenario from a small table."""
+
+from __future__ import annotations
+
+import dataclasses
+
+from rmfc.load import LoadModel, perceived_load
+from rmfc.scenario import Scenario
+from rmfc.sensor_faults import SensorFaults
+from rmfc.spatial import gravity_holding_wrench
+from rmfc.systems.force_convergent_estimator import ForceConvergentEstimator
+from rmfc.systems.jacobian_transpose_map import JacobianTransposeMap
+from rmfc.systems.mass_centre_error import MassCentreError
+from rmfc.systems.mass_centre_servo import MassCentreServo, paper_zeta
+from rmfc.systems.paper_wrist_sensor import PaperWristSensor
+from rmfc.systems.physical_wrist_sensor import PhysicalWristSensor
+from rmfc.systems.wrist_gravity_model import WristGravityModel
+from rmfc.systems.wrist_wrench_feedforward import WristWrenchFeedforward
+from rmfc.diagrams.arm_plant import ArmPlant
+
+GRAVITY_W = (0.0, 0.0, -9.81)
+
+
+def ControllerLoad(scenario: Scenario, arm: ArmPlant) -> LoadModel:
+    """The load as the controller knows it: the true one, or off by ``load_error``."""
+    return perceived_load(arm.load, **dataclasses.asdict(scenario.controller.load_error))
+
+
+def GravityWrench(arm: ArmPlant, load: LoadModel, q) -> list:
+    """F_gw of ``load`` with the arm at ``q`` (the reading of a sensor holding it still)."""
+    context = arm.plant.CreateDefaultContext()
+    arm.plant.SetPositions(context, q)
+    R_WS = arm.sensor_frame.CalcPoseInWorld(context).rotation()
+    return gravity_holding_wrench(R_WS, load.X_SM.translation(), load.mass, GRAVITY_W)
+
+
+def _physical_sensor(builder, arm, scenario, F0):
+    faults = SensorFaults.from_config(scenario.sensor)
+    sensor = PhysicalWristSensor(arm.plant, arm.weld, scenario.sensor.period, F0, faults)
+    sensor = builder.AddNamedSystem("wrist_sensor", sensor)
+    builder.Connect(arm.plant.get_reaction_forces_output_port(), sensor.get_input_port())
+    return sensor
+
+
+def _paper_sensor(builder, arm, scenario, F0):
+    faults = SensorFaults.from_config(scenario.sensor)
+    sensor = PaperWristSensor(
+        arm.plant, arm.sensor_frame, arm.load, scenario.sensor.period, F0, GRAVITY_W, faults
+    )
+    sensor = builder.AddNamedSystem("wrist_sensor", sensor)
+    builder.Connect(arm.plant.get_state_output_port(), sensor.get_input_port())
+    return sensor
+
+
+# Each table maps a scenario choice (rmfc.scenario.CHOICES) to one constructor.
+SENSOR_MODELS = {"physical": _physical_sensor, "paper": _paper_sensor}
+
+DAMPING = {
+    "paper_zeta": lambda arm, ctrl, load: paper_zeta(arm.arm_mass, ctrl.m_g, load.mass),
+    "unit": lambda arm, ctrl, load: 1.0,
+}
+
+ESTIMATORS = {
+    "force_convergent": lambda scenario, F_gw0: ForceConvergentEstimator(
+        scenario.controller.servo_period,
+        scenario.sensor.period,
+        scenario.controller.N,
+        F_gw0,
+        scenario.controller.add_gain,
+        compute_offset=0.5 * scenario.plant.time_step,
+    ),
+    "feedforward": lambda scenario, F_gw0: WristWrenchFeedforward(gravity_gain=1.0),
+    "none": lambda scenario, F_gw0: WristWrenchFeedforward(gravity_gain=0.0),
+}
+
+
+def AddRmfcController(builder, scenario: Scenario, arm: ArmPlant, q0, samplers) -> dict:
+    """Adds stages 1-5 and the wrist sensor; returns the output ports to log by name.
+
+    ``samplers`` holds the ``trajectory``, ``encoders`` and ``servo_encoders`` systems.
+    """
+    ctrl, plant = scenario.controller, arm.plant
+    load = ControllerLoad(scenario, arm)
+    X_SC = arm.control_point.GetFixedPoseInBodyFrame()
+    error = builder.AddNamedSystem(
+        "mass_centre_error", MassCentreError(plant, arm.sensor_frame, load.X_SM, X_SC)
+    )
+    zeta = DAMPING[ctrl.damping](arm, ctrl, load)
+    servo = builder.AddNamedSystem("servo", MassCentreServo(load, ctrl.wn, zeta))
+    gravity = builder.AddNamedSystem(
+        "wrist_gravity", WristGravityModel(plant, arm.sensor_frame, load, GRAVITY_W)
+    )
+    sensor = SENSOR_MODELS[scenario.sensor.model](
+        builder, arm, scenario, GravityWrench(arm, arm.load, q0)
+    )
+    estimator = builder.AddNamedSystem(
+        "estimator", ESTIMATORS[ctrl.estimator](scenario, GravityWrench(arm, load, q0))
+    )
+    jt = builder.AddNamedSystem("jacobian_transpose", JacobianTransposeMap(plant, arm.sensor_frame))
+
+    trajectory, encoders = samplers["trajectory"], samplers["encoders"]
+    builder.Connect(samplers["servo_encoders"].get_output_port(), error.GetInputPort("estimated_state"))
+    for name in ("X_WC_desired", "V_WC_desired", "A_WC_desired"):
+        builder.Connect(trajectory.GetOutputPort(name), error.GetInputPort(name))
+    for name in ("X_me", "Xdot_me", "Xddot_md"):
+        builder.Connect(error.GetOutputPort(name), servo.GetInputPort(name))
+    builder.Connect(encoders.get_output_port(), gravity.GetInputPort("estimated_state"))
+    builder.Connect(servo.GetOutputPort("F_S_desired"), estimator.GetInputPort("F_S_desired"))
+    builder.Connect(sensor.GetOutputPort("F_S_measured"), estimator.GetInputPort("F_S_measured"))
+    builder.Connect(gravity.GetOutputPort("F_S_gravity"), estimator.GetInputPort("F_S_gravity"))
+    builder.Connect(encoders.get_output_port(), jt.GetInputPort("estimated_state"))
+    builder.Connect(estimator.GetOutputPort("F_S_applied"), jt.GetInputPort("F_S_applied"))
+    return {
+        "actuation": jt.GetOutputPort("actuation"),
+        "F_S_desired": servo.GetOutputPort("F_S_desired"),
+        "F_S_observed": estimator.GetOutputPort("F_S_observed"),
+        "F_S_applied": estimator.GetOutputPort("F_S_applied"),
+        "dropouts": sensor.GetOutputPort("dropouts"),
+    }

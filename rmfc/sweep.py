@@ -1,0 +1,175 @@
+"""Sweeps: the cross product of scenario overrides, run in parallel, resumable.
+
+A sweep file (YAML) names a base scenario and the overrides to combine::
+
+    name: loads_vs_controllers
+    base: paper.yaml          # optional, relative to this file; default: built-in paper
+    grid:                     # cross product of these lists of values
+      payload.mass: [0.0, 1.0, 3.0, 8.0]
+    variants:                 # optional: each is crossed with the grid
+      - {controller.kind: rmfc, controller.N: 2}
+      - {controller.kind: osc}
+
+Each finished run is written at once to ``runs/<id>.json`` (metrics and overrides) and
+``runs/<id>.npz`` (its logs), by atomic rename; a sweep started again skips the runs
+that are done. A run that fails is recorded with its error, does not stop the sweep,
+and is tried again next time.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import io
+import itertools
+import json
+import multiprocessing
+import traceback
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+from typing import Dict, List, Optional
+
+import numpy as np
+import yaml
+from tqdm import tqdm
+
+from rmfc.report import write_atomically
+from rmfc.scenario import Scenario, ScenarioError, load_scenario, validate
+from rmfc.simulate import RunResult, metrics, simulate
+
+SWEEP_KEYS = ("name", "base", "grid", "variants")
+
+
+@dataclasses.dataclass
+class Sweep:
+    name: str
+    base: Scenario
+    runs: List[Dict[str, object]]  # one override dict per run, in order
+
+
+def run_id(overrides: Dict[str, object]) -> str:
+    """A stable name for a run: the hash of its overrides."""
+    text = json.dumps(overrides, sort_keys=True)
+    return hashlib.sha1(text.encode()).hexdigest()[:12]
+
+
+def expand(grid: Dict[str, list], variants: Optional[List[dict]] = None) -> List[dict]:
+    """The cross product of ``grid``'s value lists, crossed with ``variants``."""
+    keys = list(grid)
+    points = [dict(zip(keys, values)) for values in itertools.product(*grid.values())]
+    return [{**point, **variant} for variant in (variants or [{}]) for point in points]
+
+
+def make_sweep(name: str, base: Scenario, runs: List[dict], where: str = "sweep") -> Sweep:
+    """Checks every run's overrides before anything runs (nothing half-done)."""
+    for overrides in runs:
+        try:
+            validate(base.with_(**overrides), where=f"{where}: run {overrides}")
+        except ScenarioError as e:
+            raise ScenarioError(str(e)) from None
+    return Sweep(name, base, runs)
+
+
+def load_sweep(filename) -> Sweep:
+    filename = Path(filename)
+    if not filename.is_file():
+        raise ScenarioError(f"{filename}: no such file")
+    data = yaml.safe_load(filename.read_text()) or {}
+    unknown = set(data) - set(SWEEP_KEYS)
+    if unknown:
+        raise ScenarioError(f"{filename}: {sorted(unknown)[0]}: unknown key (known: {', '.join(SWEEP_KEYS)})")
+    grid = data.get("grid") or {}
+    if not all(isinstance(v, list) and v for v in grid.values()):
+        raise ScenarioError(f"{filename}: grid: each key needs a non-empty list of values")
+    base = load_scenario(filename.parent / data["base"]) if data.get("base") else Scenario()
+    runs = expand(grid, data.get("variants"))
+    return make_sweep(data.get("name", filename.stem), base, runs, where=str(filename))
+
+
+def _save_result(result: RunResult, path: Path) -> None:
+    arrays = {
+        k: v for k, v in dataclasses.asdict(result).items()
+        if isinstance(v, np.ndarray)
+    }
+    scalars = {"motion_end": result.motion_end, "dropouts": result.dropouts, "wall_s": result.wall_s}
+    buffer = io.BytesIO()
+    np.savez_compressed(buffer, **arrays, **scalars, diverged=result.diverged or "")
+    write_atomically(path, buffer.getvalue())
+
+
+def load_result(base: Scenario, overrides: dict, path: Path) -> RunResult:
+    """A saved run's logs, with its scenario rebuilt from the base and overrides."""
+    with np.load(path) as data:
+        fields = {k: data[k] for k in data.files}
+    optional = ("F_S_desired", "F_S_observed", "F_S_applied")
+    return RunResult(
+        scenario=base.with_(**overrides),
+        **{k: fields[k] for k in ("t", "p_error", "angle_error", "actuation", "applied_actuation")},
+        **{k: fields.get(k) for k in optional},
+        dropouts=int(fields["dropouts"]),
+        motion_end=float(fields["motion_end"]),
+        diverged=str(fields["diverged"]) or None,
+        wall_s=float(fields["wall_s"]),
+    )
+
+
+def run_one(base: Scenario, overrides: dict, runs_dir: str) -> dict:
+    """Simulates one run and writes its record and logs; a failure is recorded too."""
+    path = Path(runs_dir) / run_id(overrides)
+    try:
+        result = simulate(base.with_(**overrides))
+        _save_result(result, path.with_suffix(".npz"))
+        record = {**metrics(result), "overrides": overrides}
+    except Exception as e:  # one run's failure must not stop the sweep
+        record = {"overrides": overrides, "error": f"{type(e).__name__}: {e}",
+                  "traceback": traceback.format_exc()}
+    write_atomically(path.with_suffix(".json"), (json.dumps(record, indent=1) + "\n").encode())
+    return record
+
+
+def _done(runs_dir: Path, overrides: dict) -> Optional[dict]:
+    path = runs_dir / f"{run_id(overrides)}.json"
+    if not path.is_file():
+        return None
+    record = json.loads(path.read_text())
+    return None if "error" in record else record
+
+
+def _local_pool(workers: int):
+    return ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
+
+
+def execute(sweep: Sweep, out: Path, workers: int = 1, scheduler: Optional[str] = None) -> List[dict]:
+    """Runs what is not done yet; returns every run's record in the sweep's order."""
+    runs_dir = out / "runs"
+    runs_dir.mkdir(parents=True, exist_ok=True)
+    records = {run_id(o): _done(runs_dir, o) for o in sweep.runs}
+    pending = [o for o in sweep.runs if records[run_id(o)] is None]
+    if len(pending) < len(sweep.runs):
+        print(f"rmfc: {len(sweep.runs) - len(pending)} of {len(sweep.runs)} runs already done, skipped")
+    bar = tqdm(total=len(pending), unit="run", desc=sweep.name, dynamic_ncols=True)
+    for record in _submit_all(sweep.base, pending, str(runs_dir), workers, scheduler):
+        records[run_id(record["overrides"])] = record
+        bar.set_postfix_str(record.get("controller", "failed"))
+        bar.update()
+    bar.close()
+    return [records[run_id(o)] for o in sweep.runs]
+
+
+def _submit_all(base, pending, runs_dir, workers, scheduler):
+    """Yields records as runs finish: in this process, a process pool, or Dask."""
+    if scheduler:
+        from distributed import Client, as_completed as dask_completed
+
+        with Client(scheduler) as client:
+            futures = [client.submit(run_one, base, o, runs_dir, pure=False) for o in pending]
+            for future in dask_completed(futures):
+                yield future.result()
+    elif workers <= 1 or len(pending) <= 1:
+        for overrides in pending:
+            yield run_one(base, overrides, runs_dir)
+    else:
+        with _local_pool(min(workers, len(pending))) as pool:
+            futures = [pool.submit(run_one, base, o, runs_dir) for o in pending]
+            for future in as_completed(futures):
+                yield future.result()

@@ -1,0 +1,46 @@
+"""Ablation of stage 4: apply the desired wrench open loop, with no force loop."""
+
+from __future__ import annotations
+
+from pydrake.systems.framework import LeafSystem
+
+
+class WristWrenchFeedforward(LeafSystem):
+    """``F_S_applied = F_mw + gravity_gain F_gw``: the estimator's ports, no compare-add.
+
+    .. pydrake_system::
+
+        name: WristWrenchFeedforward
+        input_ports:
+        - F_S_desired
+        - F_S_measured
+        - F_S_gravity
+        output_ports:
+        - F_S_applied
+        - F_S_observed
+
+    With ``gravity_gain = 1`` the load's weight is compensated from the model
+    (``feedforward``); with 0 the servo's wrench is applied alone (``none``). Nothing
+    learns the arm's own gravity or inertia. ``F_S_observed = F_S_measured -
+    F_S_gravity`` is reported for comparison only. Wrenches are [moment; force] about S
+    in S (N m, N).
+
+    Args:
+        gravity_gain: 1 to add F_gw, 0 to leave it out.
+    """
+
+    def __init__(self, gravity_gain: float):
+        super().__init__()
+        self._gain = gravity_gain
+        self._F_mw = self.DeclareVectorInputPort("F_S_desired", 6)
+        self._F_meas = self.DeclareVectorInputPort("F_S_measured", 6)
+        self._F_gw = self.DeclareVectorInputPort("F_S_gravity", 6)
+        inputs = {self.all_input_ports_ticket()}
+        self.DeclareVectorOutputPort("F_S_applied", 6, self._calc_applied, inputs)
+        self.DeclareVectorOutputPort("F_S_observed", 6, self._calc_observed, inputs)
+
+    def _calc_applied(self, context, output):
+        output.SetFromVector(self._F_mw.Eval(context) + self._gain * self._F_gw.Eval(context))
+
+    def _calc_observed(self, context, output):
+        output.SetFromVector(self._F_meas.Eval(context) - self._F_gw.Eval(context))

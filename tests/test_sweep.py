@@ -1,0 +1,69 @@
+"""Sweeps: cross products, resumable runs, recorded failures, local and Dask executors."""
+
+import json
+import os
+
+import pytest
+
+from rmfc.scenario import Scenario, ScenarioError
+from rmfc.sweep import execute, expand, load_sweep, make_sweep, run_id
+
+# A short version of the paper's path: 3 x 0.4 s segments and a 0.1 s settle.
+SHORT = Scenario().with_(
+    **{"trajectory.segment_time": 0.4, "trajectory.transition_time": 0.1, "trajectory.settle_time": 0.1}
+)
+
+
+def test_expand_is_the_cross_product_crossed_with_variants():
+    runs = expand({"payload.mass": [0.0, 8.0], "controller.N": [1, 2]}, [{"sensor.model": "paper"}, {}])
+    assert len(runs) == 8
+    assert runs[0] == {"payload.mass": 0.0, "controller.N": 1, "sensor.model": "paper"}
+    assert len({run_id(r) for r in runs}) == 8
+
+
+def test_a_bad_override_is_refused_before_anything_runs(tmp_path):
+    with pytest.raises(ScenarioError, match=r"run \{'controller.N': 3\}.*controller\.N: must be in 1\.\.2"):
+        make_sweep("bad", SHORT, [{"controller.N": 1}, {"controller.N": 3}])
+
+
+def test_sweep_file_unknown_key(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text("name: x\ngird:\n  controller.N: [1]\n")
+    with pytest.raises(ScenarioError, match=r"s\.yaml: gird: unknown key"):
+        load_sweep(path)
+
+
+@pytest.mark.slow
+def test_runs_are_written_one_by_one_and_a_restart_skips_them(tmp_path, capsys):
+    sweep = make_sweep("resume", SHORT, [{"payload.mass": 8.0, "controller.N": n} for n in (1, 2)])
+    first = execute(sweep, tmp_path)
+    assert [r["N"] for r in first] == [1, 2]
+    assert first[1]["peak_error_mm"]["norm"] < first[0]["peak_error_mm"]["norm"]
+    kept = tmp_path / "runs" / f"{run_id(sweep.runs[0])}.json"
+    stamp = kept.stat().st_mtime_ns
+    os.remove(tmp_path / "runs" / f"{run_id(sweep.runs[1])}.json")  # as if killed before it
+    again = execute(sweep, tmp_path)
+    assert "1 of 2 runs already done" in capsys.readouterr().out
+    assert kept.stat().st_mtime_ns == stamp
+    assert again == first or again[1]["peak_error_mm"] == first[1]["peak_error_mm"]
+
+
+@pytest.mark.slow
+def test_a_failing_run_is_recorded_and_the_sweep_goes_on(tmp_path):
+    sweep = make_sweep("fail", SHORT, [{"plant.torque_limits": [1.0, 2.0]}, {"payload.mass": 8.0}])
+    bad, good = execute(sweep, tmp_path)
+    assert "plant.torque_limits: needs 6 numbers, got 2" in bad["error"]
+    assert good["final_error_mm"] < 1.0
+    saved = json.loads((tmp_path / "runs" / f"{run_id(sweep.runs[0])}.json").read_text())
+    assert saved["error"] == bad["error"]
+
+
+@pytest.mark.slow
+def test_process_pool_and_dask_local_cluster_give_the_same_numbers(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    runs = [{"payload.mass": m} for m in (3.0, 8.0)]
+    pool = execute(make_sweep("pool", SHORT, runs), tmp_path / "pool", workers=2)
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True) as cluster:
+        dask = execute(make_sweep("dask", SHORT, runs), tmp_path / "dask", scheduler=cluster.scheduler_address)
+    for a, b in zip(pool, dask):
+        assert a["peak_error_mm"] == b["peak_error_mm"]  # deterministic runs: the same floats
