@@ -16,4 +16,5 @@ paper: $(STAMP)
 	$(VENV)/bin/rmfc paper --out out/paper
 
 test: $(STAMP)
+	bash .ci/ensure-chromium  # the browser test's chromium: apt-installs it, or says why not
 	$(VENV)/bin/pytest -q

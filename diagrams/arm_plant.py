@@ -9,11 +9,12 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.multibody.tree import FixedOffsetFrame
+from pydrake.systems.framework import DiagramBuilder
 
 from rmfc.load import LoadModel
 from rmfc.models import add_rmfc_package
 from rmfc.models.payload import AddCubePayload
-from rmfc.scenario import Scenario, ScenarioError
+from rmfc.scenario import PayloadConfig, Scenario, ScenarioError
 
 
 @dataclasses.dataclass
@@ -25,8 +26,9 @@ class ArmPlant:
     sensor_frame: object  # S = the hand's body frame, at the flange E
     control_point: object  # C, fixed to the hand
     weld: object  # the joint that the physical wrist sensor reads
-    load: LoadModel  # true mass properties beyond S (hand + payload)
+    load: LoadModel  # mass properties beyond S (hand + payload) in this plant
     arm_mass: float  # sum of the moving links' masses (kg), the seed's sum m_i
+    owner: object = None  # the DiagramBuilder that owns a plant built for a controller
 
     def effort_limits(self) -> np.ndarray:
         """Each actuator's effort limit from the model (N m or N)."""
@@ -102,3 +104,29 @@ def AddArmPlant(builder, scenario: Scenario) -> ArmPlant:
         load=load,
         arm_mass=arm_mass,
     )
+
+
+def PerceivedPayload(payload: PayloadConfig, error) -> PayloadConfig:
+    """The payload as a controller that knows it wrongly (controller.load_error) sees it."""
+    if payload.mass == 0:
+        return payload
+    inertia = payload.inertia or [payload.mass * payload.edge**2 / 6] * 3  # solid cube
+    return dataclasses.replace(
+        payload,
+        mass=payload.mass * error.mass_factor,
+        p_SP=list(np.add(payload.p_SP, error.com_offset)),
+        inertia=[I * error.inertia_factor for I in inertia],
+    )
+
+
+def ControlArm(scenario: Scenario) -> ArmPlant:
+    """The controller's own model: the same arm and hand, the payload as it believes it.
+
+    The plant lives in a builder of its own, never simulated; the simulated plant keeps
+    the true payload.
+    """
+    payload = PerceivedPayload(scenario.payload, scenario.controller.load_error)
+    builder = DiagramBuilder()
+    arm = AddArmPlant(builder, dataclasses.replace(scenario, payload=payload))
+    arm.owner = builder
+    return arm

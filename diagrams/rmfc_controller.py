@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import dataclasses
-
-from rmfc.load import LoadModel, perceived_load
+from rmfc.load import LoadModel
 from rmfc.scenario import Scenario
 from rmfc.sensor_faults import SensorFaults
 from rmfc.spatial import gravity_holding_wrench
@@ -19,11 +17,6 @@ from rmfc.systems.wrist_wrench_feedforward import WristWrenchFeedforward
 from rmfc.diagrams.arm_plant import ArmPlant
 
 GRAVITY_W = (0.0, 0.0, -9.81)
-
-
-def ControllerLoad(scenario: Scenario, arm: ArmPlant) -> LoadModel:
-    """The load as the controller knows it: the true one, or off by ``load_error``."""
-    return perceived_load(arm.load, **dataclasses.asdict(scenario.controller.load_error))
 
 
 def GravityWrench(arm: ArmPlant, load: LoadModel, q) -> list:
@@ -74,18 +67,19 @@ ESTIMATORS = {
 }
 
 
-def AddRmfcController(builder, scenario: Scenario, arm: ArmPlant, q0, samplers) -> dict:
+def AddRmfcController(builder, scenario: Scenario, arm: ArmPlant, model: ArmPlant, q0, samplers) -> dict:
     """Adds stages 1-5 and the wrist sensor; returns the output ports to log by name.
 
+    ``arm`` is the simulated plant (its kinematics serve the stages too: they are the
+    same as the model's); ``model`` the controller's own, whose load the stages use.
     ``samplers`` holds the ``trajectory``, ``encoders`` and ``servo_encoders`` systems.
     """
-    ctrl, plant = scenario.controller, arm.plant
-    load = ControllerLoad(scenario, arm)
+    ctrl, plant, load = scenario.controller, arm.plant, model.load
     X_SC = arm.control_point.GetFixedPoseInBodyFrame()
     error = builder.AddNamedSystem(
         "mass_centre_error", MassCentreError(plant, arm.sensor_frame, load.X_SM, X_SC)
     )
-    zeta = DAMPING[ctrl.damping](arm, ctrl, load)
+    zeta = DAMPING[ctrl.damping](model, ctrl, load)
     servo = builder.AddNamedSystem("servo", MassCentreServo(load, ctrl.wn, zeta))
     gravity = builder.AddNamedSystem(
         "wrist_gravity", WristGravityModel(plant, arm.sensor_frame, load, GRAVITY_W)

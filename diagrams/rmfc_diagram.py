@@ -10,7 +10,12 @@ from pydrake.systems.primitives import LogVectorOutput, Saturation
 from rmfc.ik import solve_pose_ik
 from rmfc.paul import PaulPath
 from rmfc.scenario import Scenario, ScenarioError, set_point_poses, validate
-from rmfc.diagrams.arm_plant import AddArmPlant, ArmPlant
+from rmfc.diagrams.arm_plant import AddArmPlant, ArmPlant, ControlArm
+from rmfc.diagrams.baselines import (
+    AddJacobianTransposePD,
+    AddJointInverseDynamics,
+    AddOperationalSpaceController,
+)
 from rmfc.diagrams.rmfc_controller import AddRmfcController
 from rmfc.systems.paul_trajectory_source import PaulTrajectorySource
 from rmfc.systems.zero_order_sampler import ZeroOrderSampler
@@ -19,7 +24,12 @@ from rmfc.systems.zero_order_sampler import ZeroOrderSampler
 PATH_CHECK_STEP = 0.01
 
 # controller.kind -> the function that adds it; each returns its ports to log by name.
-CONTROLLERS = {"rmfc": AddRmfcController}
+CONTROLLERS = {
+    "rmfc": AddRmfcController,
+    "osc": AddOperationalSpaceController,
+    "jt_gravity": AddJacobianTransposePD,
+    "joint_inverse_dynamics": AddJointInverseDynamics,
+}
 
 
 def MakePaulPath(scenario: Scenario) -> PaulPath:
@@ -90,17 +100,36 @@ def _add_samplers(builder, scenario, arm, path, x0) -> dict:
     return samplers
 
 
-def _add_actuation(builder, scenario, arm, commanded):
-    """Clamps the commanded actuation to the torque limits before the plant."""
+def _torque_limits(scenario: Scenario, arm: ArmPlant) -> np.ndarray:
     limits = np.asarray(scenario.plant.torque_limits or arm.effort_limits(), dtype=float)
     if len(limits) != arm.plant.num_actuators():
         raise ScenarioError(
             f"plant.torque_limits: needs {arm.plant.num_actuators()} numbers, got {len(limits)}"
         )
+    return limits
+
+
+def _add_actuation(builder, limits, arm, commanded):
+    """Clamps the commanded actuation to the torque limits before the plant."""
     saturation = builder.AddNamedSystem("torque_limits", Saturation(-limits, limits))
     builder.Connect(commanded, saturation.get_input_port())
     builder.Connect(saturation.get_output_port(), arm.plant.get_actuation_input_port())
     return saturation.get_output_port()
+
+
+def _plan(builder, scenario: Scenario):
+    """Everything that can be refused before simulating: the scenario, model and path."""
+    validate(scenario)
+    arm = AddArmPlant(builder, scenario)
+    path = MakePaulPath(scenario)
+    q0 = InitialPositions(scenario, arm, path)
+    CheckPathFeasible(scenario, arm, path, q0)
+    return arm, path, q0, _torque_limits(scenario, arm)
+
+
+def CheckScenario(scenario: Scenario) -> None:
+    """Raises ScenarioError for anything MakeRmfcDiagram would refuse, building nothing."""
+    _plan(DiagramBuilder(), scenario)
 
 
 def MakeRmfcDiagram(scenario: Scenario = None, meshcat=None):
@@ -116,18 +145,15 @@ def MakeRmfcDiagram(scenario: Scenario = None, meshcat=None):
     first set point, ``F_aw(0) = F_gw``. Meshcat is optional.
     """
     scenario = scenario or Scenario()
-    validate(scenario)
     builder = DiagramBuilder()
-    arm = AddArmPlant(builder, scenario)
+    arm, path, q0, limits = _plan(builder, scenario)
     plant = arm.plant
-    path = MakePaulPath(scenario)
-    q0 = InitialPositions(scenario, arm, path)
-    CheckPathFeasible(scenario, arm, path, q0)
     plant.SetDefaultPositions(q0)
     x0 = np.concatenate([q0, np.zeros(plant.num_velocities())])
     samplers = _add_samplers(builder, scenario, arm, path, x0)
-    logs = CONTROLLERS[scenario.controller.kind](builder, scenario, arm, q0, samplers)
-    logs["applied_actuation"] = _add_actuation(builder, scenario, arm, logs["actuation"])
+    model = ControlArm(scenario)
+    logs = CONTROLLERS[scenario.controller.kind](builder, scenario, arm, model, q0, samplers)
+    logs["applied_actuation"] = _add_actuation(builder, limits, arm, logs["actuation"])
     logs["state"] = plant.get_state_output_port()
     for name, port in logs.items():
         LogVectorOutput(port, builder, scenario.sensor.period).set_name(f"{name}_log")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -27,6 +28,16 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", type=Path)
     run.add_argument("--out", type=Path, help="default: out/<scenario name>")
     _add_meshcat_flags(run, "write a self-contained HTML replay of the run (plays offline)")
+    sweep = commands.add_parser("sweep", help="the cross product of scenario overrides (YAML)")
+    sweep.add_argument("sweep", type=Path)
+    sweep.add_argument("--out", type=Path, help="default: out/<sweep name>")
+    sweep.add_argument("--workers", type=int, default=0, help="local processes (default: cores)")
+    sweep.add_argument("--scheduler", help="address of a Dask scheduler (pip install rmfc[dask])")
+    robustness = commands.add_parser(
+        "robustness", help="fault levels on the paper's scenario, RMFC N = 2 and OSC"
+    )
+    robustness.add_argument("--out", type=Path, default=Path("out/robustness"))
+    robustness.add_argument("--workers", type=int, default=0, help="local processes (default: cores)")
     graph = commands.add_parser("diagram", help="write the block diagram as Graphviz dot")
     graph.add_argument("--scenario", type=Path, help="default: built-in paper")
     graph.add_argument("--out", type=Path, default=Path("out/diagram.dot"))
@@ -81,13 +92,13 @@ def _paper_live(scenarios, replays, meshcat, controls, rate):
     return results
 
 
-def _paper(args) -> None:
+def _paper(args) -> int:
     from rmfc.grid import paper_grid, run_all
     from rmfc.report import write_report
 
     base = load_scenario(args.scenario) if args.scenario else Scenario()
     validate(base)
-    scenarios = paper_grid(base)
+    scenarios = [_checked(s, args.scenario or "paper grid") for s in paper_grid(base)]
     replays = _paper_replays(args, scenarios)
     meshcat, controls = _live_meshcat(args)
     start = time.perf_counter()
@@ -104,13 +115,14 @@ def _paper(args) -> None:
         from rmfc.viewer import hold
 
         hold(meshcat, args.hold, controls, say=lambda line: print(line, flush=True))
+    return _diverged(results)
 
 
-def _run(args) -> None:
+def _run(args) -> int:
     from rmfc.grid import run_all
     from rmfc.report import write_report
 
-    scenario = load_scenario(args.scenario)
+    scenario = _checked(load_scenario(args.scenario), args.scenario)
     out = args.out or Path("out") / scenario.name
     meshcat, controls = _live_meshcat(args)
     start = time.perf_counter()
@@ -136,6 +148,42 @@ def _run(args) -> None:
         from rmfc.viewer import hold
 
         hold(meshcat, args.hold, controls, say=lambda line: print(line, flush=True))
+    return _diverged(results)
+
+
+def _workers(requested: int) -> int:
+    return requested or min(os.cpu_count() or 1, 8)
+
+
+def _execute(sweep, out: Path, workers: int, scheduler=None, table=None) -> int:
+    """Runs a sweep, writes results.jsonl, table.md and plots; 3 if a run diverged."""
+    from rmfc.report import sweep_table, write_atomically, write_sweep_report
+    from rmfc.sweep import execute
+
+    records = execute(sweep, out, _workers(workers), scheduler)
+    write_sweep_report(records, out, table=False)
+    write_atomically(out / "table.md", (table or sweep_table)(records).encode())
+    failed = [r for r in records if "error" in r]
+    diverged = [r for r in records if r.get("diverged")]
+    print(f"rmfc: wrote {out}/ ({len(records)} runs, {len(failed)} failed, {len(diverged)} diverged)")
+    return 3 if diverged else (1 if failed else 0)
+
+
+def _sweep(args) -> int:
+    from rmfc.sweep import load_sweep
+
+    sweep = load_sweep(args.sweep)
+    return _execute(sweep, args.out or Path("out") / sweep.name, args.workers, args.scheduler)
+
+
+def _robustness(args) -> int:
+    from rmfc.sweep import make_sweep, robustness_runs
+
+    from rmfc.report import robustness_table
+
+    sweep = make_sweep("robustness", Scenario(), robustness_runs())
+    code = _execute(sweep, args.out, args.workers, table=robustness_table)
+    return 0 if code == 3 else code  # a fault that makes a run diverge is a finding here
 
 
 def _diagram(args) -> None:
@@ -151,7 +199,8 @@ def _diagram(args) -> None:
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     try:
-        {"paper": _paper, "run": _run, "diagram": _diagram}[args.command](args)
+        commands = {"paper": _paper, "run": _run, "sweep": _sweep, "robustness": _robustness, "diagram": _diagram}
+        code = commands[args.command](args)
     except ScenarioError as e:
         if args.debug:
             raise
@@ -162,7 +211,27 @@ def main(argv=None) -> int:
             raise
         print("rmfc: interrupted", file=sys.stderr)
         return 130
-    return 0
+    return code or 0
+
+
+def _checked(scenario, where):
+    """The scenario, once everything that can be refused before simulating is checked."""
+    from rmfc.diagrams.rmfc_diagram import CheckScenario
+
+    try:
+        CheckScenario(scenario)
+    except ScenarioError as e:
+        message = str(e)
+        raise ScenarioError(message if message.startswith(str(where)) else f"{where}: {message}") from None
+    return scenario
+
+
+def _diverged(results) -> int:
+    """Exit code 3, with one line per diverged run, when any run diverged."""
+    reasons = [f"rmfc: {r.scenario.name}: {r.diverged}" for r in results if r.diverged]
+    for line in reasons:
+        print(line, file=sys.stderr)
+    return 3 if reasons else 0
 
 
 if __name__ == "__main__":

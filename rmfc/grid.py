@@ -33,7 +33,7 @@ def run_all(
     back in the order of ``scenarios``.
     """
     workers = workers or min(len(scenarios), os.cpu_count() or 1, 8)
-    bar = tqdm(total=len(scenarios), unit="run", desc="rmfc", dynamic_ncols=True)
+    bar = tqdm(total=len(scenarios), unit="run", desc="rmfc", dynamic_ncols=True, disable=None)
     results: List[RunResult] = [None] * len(scenarios)
     if workers == 1:
         for i, s in enumerate(scenarios):

@@ -37,11 +37,3 @@ class LoadModel:
         moments, R_SM = I_SM_S.CalcPrincipalMomentsAndAxesOfInertia()
         return LoadModel(mass, RigidTransform(R_SM, p_SM_S), np.asarray(moments))
 
-
-def perceived_load(true: LoadModel, mass_factor=1.0, com_offset=(0.0, 0.0, 0.0), inertia_factor=1.0) -> LoadModel:
-    """The load as a controller that knows it wrongly sees it (issue: faults).
-
-    Mass and principal moments scaled, centre of mass moved by ``com_offset`` (m, in S).
-    """
-    X_SM = RigidTransform(true.X_SM.rotation(), true.X_SM.translation() + np.asarray(com_offset))
-    return LoadModel(true.mass * mass_factor, X_SM, true.I_M * inertia_factor)

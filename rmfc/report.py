@@ -232,7 +232,7 @@ def error_vs_N_figure(records: Sequence[dict]) -> bytes:
 
 
 def write_sweep_report(records: Sequence[dict], out: Path, table: bool = True) -> None:
-    """results.jsonl, table.md (unless ``table`` is off) and the two sweep plots.
+    """results.jsonl, table.md (the sweep table, unless ``table`` is off), two plots.
 
     Each file is written atomically.
     """
@@ -242,3 +242,30 @@ def write_sweep_report(records: Sequence[dict], out: Path, table: bool = True) -
         write_atomically(out / "table.md", sweep_table(records).encode())
     write_atomically(out / "error_vs_load.png", error_vs_load_figure(records))
     write_atomically(out / "error_vs_N.png", error_vs_N_figure(records))
+
+
+def robustness_table(records: Sequence[dict]) -> str:
+    """Fault, level, and per controller: peak and final error, force ratio, diverged."""
+    rows: Dict[tuple, Dict[str, dict]] = {}
+    for r in _ok(records):
+        fault, level, unit = r["name"].split("|")
+        rows.setdefault((fault, level, unit), {})[r["controller"]] = r
+    controllers = sorted({c for cells in rows.values() for c in cells}, key=lambda c: c != "rmfc")
+    head = "| fault | level | " + " | ".join(
+        f"{c} peak (mm) | {c} final (mm) | {c} force ratio | {c} diverged" for c in controllers
+    )
+    lines = [head + " |", "|" + "---|" * (2 + 4 * len(controllers))]
+    for (fault, level, unit), cells in rows.items():
+        cols = []
+        for c in controllers:
+            r = cells.get(c)
+            if r is None:
+                cols += ["-"] * 4
+                continue
+            ratio = r["force_tracking_rms_ratio"]
+            cols += [
+                f"{r['peak_error_mm']['norm']:.3f}", f"{r['final_error_mm']:.4f}",
+                "-" if ratio is None else f"{ratio:.3f}", "yes" if r["diverged"] else "no",
+            ]
+        lines.append(f"| {fault} | {level} {unit} | " + " | ".join(cols) + " |")
+    return "\n".join(lines) + "\n"

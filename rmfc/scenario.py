@@ -73,9 +73,12 @@ class PayloadConfig:
 
 @dataclasses.dataclass
 class LoadErrorConfig:
-    """How wrongly the controller knows the load (the plant keeps the true one)."""
+    """How wrongly the controller knows the payload (the hand it knows exactly).
 
-    mass_factor: float = 1.0  # controller's m_e = factor x true m_e
+    The simulated plant keeps the true payload; every controller uses the wrong one.
+    """
+
+    mass_factor: float = 1.0  # controller's payload mass = factor x the true one
     com_offset: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])  # m, in S
     inertia_factor: float = 1.0  # controller's principal moments = factor x true ones
 
@@ -178,6 +181,12 @@ def load_scenario(filename: Union[str, Path]) -> Scenario:
     except Exception as e:  # pydrake raises RuntimeError; PyYAML its own errors
         message = " ".join(str(e).split())
         raise ScenarioError(f"{filename}: {message}") from None
+    model = scenario.plant.model
+    if "://" not in model and not Path(model).is_absolute():
+        # A model file given by path is relative to the scenario that names it.
+        scenario.plant.model = str((filename.parent / model).resolve())
+    if "://" not in scenario.plant.model and not Path(scenario.plant.model).is_file():
+        raise ScenarioError(f"{filename}: plant.model: {model}: no such file")
     validate(scenario, where=str(filename))
     return scenario
 

@@ -11,6 +11,7 @@ from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
+from rmfc.diagrams.baselines import MODEL_KNOWLEDGE
 from rmfc.diagrams.rmfc_diagram import MakeRmfcDiagram
 from rmfc.scenario import ControllerConfig, Scenario
 from rmfc.spatial import rotation_vector
@@ -73,8 +74,8 @@ def _divergence_monitor(diagram, scenario: Scenario, verdict: list):
         if error > bounds.max_position_error or speed > bounds.max_joint_velocity:
             verdict.append(
                 f"diverged at t = {t:.3f} s: control-point error {error * 1e3:.1f} mm "
-                f"(bound {bounds.max_position_error * 1e3:g}), joint speed {speed:.2f} "
-                f"(bound {bounds.max_joint_velocity:g})"
+                f"(bound {bounds.max_position_error * 1e3:g} mm), joint speed {speed:.2f} "
+                f"(bound {bounds.max_joint_velocity:g} rad/s or m/s)"
             )
             return EventStatus.ReachedTermination(diagram, verdict[-1])
         return EventStatus.Succeeded()
@@ -205,6 +206,7 @@ def metrics(result: RunResult) -> dict:
         "N": s.controller.N,
         "sensor": s.sensor.model,
         "controller": controller_label(s),
+        "model_knowledge": MODEL_KNOWLEDGE[s.controller.kind],
         "peak_error_mm": {
             "x": float(peak[0]), "y": float(peak[1]), "z": float(peak[2]),
             "norm": float(np.max(norm) * 1e3),

@@ -147,7 +147,7 @@ def execute(sweep: Sweep, out: Path, workers: int = 1, scheduler: Optional[str] 
     pending = [o for o in sweep.runs if records[run_id(o)] is None]
     if len(pending) < len(sweep.runs):
         print(f"rmfc: {len(sweep.runs) - len(pending)} of {len(sweep.runs)} runs already done, skipped")
-    bar = tqdm(total=len(pending), unit="run", desc=sweep.name, dynamic_ncols=True)
+    bar = tqdm(total=len(pending), unit="run", desc=sweep.name, dynamic_ncols=True, disable=None)
     for record in _submit_all(sweep.base, pending, str(runs_dir), workers, scheduler):
         records[run_id(record["overrides"])] = record
         bar.set_postfix_str(record.get("controller", "failed"))
@@ -173,3 +173,38 @@ def _submit_all(base, pending, runs_dir, workers, scheduler):
             futures = [pool.submit(run_one, base, o, runs_dir) for o in pending]
             for future in as_completed(futures):
                 yield future.result()
+
+
+# The paper's scenario with its 3 kg aluminium cube: RMFC ends within 0.2 mm without faults.
+ROBUSTNESS_BASE = {"payload.mass": 3.0}
+ROBUSTNESS_CONTROLLERS = ("rmfc", "osc")
+
+
+def _six(moment: float, force: float) -> list:
+    return [moment] * 3 + [force] * 3
+
+
+# fault -> (unit of its level, levels, the overrides of one level)
+ROBUSTNESS_FAULTS = {
+    "sensor noise sigma": ("N (N m: /10)", (0.1, 0.5, 2.0, 10.0), lambda x: {"sensor.noise_sigma": _six(x / 10, x)}),
+    "sensor bias": ("N (N m: /10)", (0.5, 2.0, 5.0, 20.0), lambda x: {"sensor.bias": _six(x / 10, x)}),
+    "sensor dropout": ("probability", (0.1, 0.3, 0.6, 0.9), lambda x: {"sensor.dropout_probability": x}),
+    "sensor saturation": ("N (N m: /10)", (100.0, 40.0, 20.0, 10.0), lambda x: {"sensor.saturation": _six(x / 10, x)}),
+    "payload mass known as": ("x true", (0.5, 0.8, 1.25, 1.5), lambda x: {"controller.load_error.mass_factor": x}),
+    "payload COM known off by": ("m along S x", (0.01, 0.03, 0.1), lambda x: {"controller.load_error.com_offset": [x, 0.0, 0.0]}),
+    "joint torque limit": ("N m or N", (200.0, 100.0, 50.0, 25.0), lambda x: {"plant.torque_limits": [x] * 6}),
+}
+
+
+def robustness_runs() -> List[dict]:
+    """Every fault level, and no fault, for RMFC (N = 2) and OSC; ``name`` says which."""
+    points = [("none", "", 0.0, {})] + [
+        (fault, unit, level, make(level))
+        for fault, (unit, levels, make) in ROBUSTNESS_FAULTS.items()
+        for level in levels
+    ]
+    return [
+        {**ROBUSTNESS_BASE, **overrides, "controller.kind": kind, "name": f"{fault}|{level:g}|{unit}"}
+        for kind in ROBUSTNESS_CONTROLLERS
+        for fault, unit, level, overrides in points
+    ]

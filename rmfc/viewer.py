@@ -18,7 +18,7 @@ from rmfc.simulate import RunResult, simulate
 DEFAULT_PORT = 7000
 # Looking at the arm's work space (W's origin is the pedestal's foot) from the front
 # right, a little above the set points.
-CAMERA_W = (1.25, -0.95, 0.75)
+CAMERA_W = (1.05, -0.8, 0.65)
 TARGET_W = (0.40, 0.0, 0.22)
 
 # Opens a replay paused at an instant: replay.html#t=2.5 (seconds into the recording).

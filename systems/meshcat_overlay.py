@@ -10,8 +10,10 @@ from pydrake.systems.framework import LeafSystem
 
 # Colours that no part of the arm model uses (the links are orange, the hand blue, the
 # pedestal dark grey, the cube steel grey), so that the arm's orange stays its own.
-F_MW_RGBA = Rgba(0.85, 0.10, 0.85, 1.0)  # magenta: F_mw, desired
-F_O_RGBA = Rgba(0.10, 0.80, 0.90, 1.0)  # cyan: F_o, measured
+# F_mw is a wide translucent sleeve and F_o a thin solid rod, so that both show where
+# the force loop has made them equal.
+F_MW_RGBA, F_MW_RADIUS = Rgba(0.85, 0.10, 0.85, 0.35), 0.009  # magenta: F_mw, desired
+F_O_RGBA, F_O_RADIUS = Rgba(0.10, 0.80, 0.90, 1.0), 0.004  # cyan: F_o, measured
 PATH_RGBA = Rgba(0.35, 0.20, 0.75, 1.0)  # violet: commanded path of C
 AXIS_RGB = ((0.9, 0.1, 0.1), (0.1, 0.75, 0.1), (0.1, 0.2, 0.9))  # x, y, z
 
@@ -55,8 +57,8 @@ class MeshcatOverlay(LeafSystem):
     Every ``publish_period`` it sets, at the context's time (so that a Meshcat recording
     keeps them), the pose of two triads: ``<prefix>/C_desired`` (X_WC_desired, thin and
     translucent) and ``<prefix>/C_actual`` (the plant's ``control_point`` frame, solid);
-    and two arrows from the sensor origin: ``<prefix>/F_mw`` (F_S_desired, magenta) and
-    ``<prefix>/F_o`` (F_S_observed, cyan), the force parts only, rotated into W, of
+    and two arrows from the sensor origin: ``<prefix>/F_mw`` (F_S_desired, a wide translucent
+    magenta sleeve) and ``<prefix>/F_o`` (F_S_observed, a thin cyan rod), force parts only, rotated into W, of
     length ``scale * |f|`` (hidden while their port is not connected: a controller
     without a force loop). The scale is the Meshcat slider "force arrows (mm per N)";
     two more sliders read out |F_mw| and |F_o| (N). At initialization it clears
@@ -79,7 +81,7 @@ class MeshcatOverlay(LeafSystem):
 
     def __init__(
         self, meshcat, plant, sensor_frame, control_point, path, publish_period=1 / 64,
-        force_scale=0.03, triad_length=0.08, path_samples=400, prefix="/rmfc",
+        force_scale=0.02, triad_length=0.08, path_samples=400, prefix="/rmfc",
     ):
         super().__init__()
         self._meshcat = meshcat
@@ -106,10 +108,11 @@ class MeshcatOverlay(LeafSystem):
         meshcat.Delete(prefix)
         self._draw_triad(f"{prefix}/C_desired", 1.5 * self._triad_length, 0.003, 0.45)
         self._draw_triad(f"{prefix}/C_actual", self._triad_length, 0.006, 1.0)
-        for name, rgba in (("F_mw", F_MW_RGBA), ("F_o", F_O_RGBA)):
-            meshcat.SetObject(f"{prefix}/{name}/shaft/cylinder", Cylinder(0.005, 1.0), rgba)
+        for name, rgba, radius in (("F_mw", F_MW_RGBA, F_MW_RADIUS), ("F_o", F_O_RGBA, F_O_RADIUS)):
+            meshcat.SetObject(f"{prefix}/{name}/shaft/cylinder", Cylinder(radius, 1.0), rgba)
             meshcat.SetTransform(f"{prefix}/{name}/shaft/cylinder", RigidTransform([0, 0, 0.5]))
-            meshcat.SetObject(f"{prefix}/{name}/head", MeshcatCone(0.03, 0.012, 0.012), rgba)
+            head = MeshcatCone(0.03, 2.5 * radius, 2.5 * radius)
+            meshcat.SetObject(f"{prefix}/{name}/head", head, rgba)
         times = np.linspace(0.0, self._path.duration, self._path_samples)
         line = np.column_stack([self._path.evaluate(t)[0].translation() for t in times])
         meshcat.SetLine(f"{prefix}/C_path", line, 3.0, PATH_RGBA)
