@@ -13,6 +13,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 paper: $(STAMP)
+	rm -rf out/paper  # a fresh run: `rmfc paper` alone resumes what is done
 	$(VENV)/bin/rmfc paper --out out/paper
 
 test: $(STAMP)

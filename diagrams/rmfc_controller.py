@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pydrake.math import RigidTransform
+
 from rmfc.load import LoadModel
 from rmfc.scenario import Scenario
 from rmfc.sensor_faults import SensorFaults
@@ -10,6 +12,7 @@ from rmfc.systems.force_convergent_estimator import ForceConvergentEstimator
 from rmfc.systems.jacobian_transpose_map import JacobianTransposeMap
 from rmfc.systems.mass_centre_error import MassCentreError
 from rmfc.systems.mass_centre_servo import MassCentreServo, paper_zeta
+from rmfc.systems.online_payload_estimator import OnlinePayloadEstimator
 from rmfc.systems.paper_wrist_sensor import PaperWristSensor
 from rmfc.systems.physical_wrist_sensor import PhysicalWristSensor
 from rmfc.systems.wrist_gravity_model import WristGravityModel
@@ -67,6 +70,37 @@ ESTIMATORS = {
 }
 
 
+def _identified_load(scenario: Scenario, model: ArmPlant, q0) -> LoadModel:
+    """Mass and centre of mass from static poses before the run; inertia as configured."""
+    from rmfc.payload_experiment import identify_payload  # builds a second plant: only here
+
+    static = identify_payload(scenario, q0)[0]
+    return LoadModel(static.mass, RigidTransform(model.load.X_SM.rotation(), static.com), model.load.I_M)
+
+
+# payload.source -> the load the stages are built with (online starts from the model's).
+LOAD_MODELS = {
+    "configured": lambda scenario, model, q0: model.load,
+    "identified": _identified_load,
+    "online": lambda scenario, model, q0: model.load,
+}
+
+
+def _add_online_estimator(builder, scenario, arm, load, encoders, sensor, gravity):
+    """RLS on the sensor while the arm moves; its estimate feeds the gravity model."""
+    online = builder.AddNamedSystem(
+        "payload_estimator",
+        OnlinePayloadEstimator(
+            arm.plant, arm.sensor_frame, scenario.sensor.period, load,
+            offset=0.25 * scenario.plant.time_step,  # after the samples, before compare-add
+        ),
+    )
+    builder.Connect(encoders.get_output_port(), online.GetInputPort("estimated_state"))
+    builder.Connect(sensor.GetOutputPort("F_S_measured"), online.GetInputPort("F_S_measured"))
+    builder.Connect(online.GetOutputPort("load_mass_com"), gravity.GetInputPort("load_mass_com"))
+    return online
+
+
 def AddRmfcController(builder, scenario: Scenario, arm: ArmPlant, model: ArmPlant, q0, samplers) -> dict:
     """Adds stages 1-5 and the wrist sensor; returns the output ports to log by name.
 
@@ -74,7 +108,8 @@ def AddRmfcController(builder, scenario: Scenario, arm: ArmPlant, model: ArmPlan
     same as the model's); ``model`` the controller's own, whose load the stages use.
     ``samplers`` holds the ``trajectory``, ``encoders`` and ``servo_encoders`` systems.
     """
-    ctrl, plant, load = scenario.controller, arm.plant, model.load
+    ctrl, plant = scenario.controller, arm.plant
+    load = LOAD_MODELS[scenario.payload.source](scenario, model, q0)
     X_SC = arm.control_point.GetFixedPoseInBodyFrame()
     error = builder.AddNamedSystem(
         "mass_centre_error", MassCentreError(plant, arm.sensor_frame, load.X_SM, X_SC)
@@ -104,7 +139,11 @@ def AddRmfcController(builder, scenario: Scenario, arm: ArmPlant, model: ArmPlan
     builder.Connect(gravity.GetOutputPort("F_S_gravity"), estimator.GetInputPort("F_S_gravity"))
     builder.Connect(encoders.get_output_port(), jt.GetInputPort("estimated_state"))
     builder.Connect(estimator.GetOutputPort("F_S_applied"), jt.GetInputPort("F_S_applied"))
-    return {
+    logs = {}
+    if scenario.payload.source == "online":
+        online = _add_online_estimator(builder, scenario, arm, load, encoders, sensor, gravity)
+        logs["load_mass_com"] = online.GetOutputPort("load_mass_com")
+    return logs | {
         "actuation": jt.GetOutputPort("actuation"),
         "F_S_desired": servo.GetOutputPort("F_S_desired"),
         "F_S_observed": estimator.GetOutputPort("F_S_observed"),

@@ -127,9 +127,12 @@ def _plan(builder, scenario: Scenario):
     return arm, path, q0, _torque_limits(scenario, arm)
 
 
-def CheckScenario(scenario: Scenario) -> None:
-    """Raises ScenarioError for anything MakeRmfcDiagram would refuse, building nothing."""
-    _plan(DiagramBuilder(), scenario)
+def CheckScenario(scenario: Scenario) -> np.ndarray:
+    """Raises ScenarioError for anything MakeRmfcDiagram would refuse, building nothing.
+
+    Returns the start configuration q0 (the arm at the first set point).
+    """
+    return _plan(DiagramBuilder(), scenario)[2]
 
 
 def MakeRmfcDiagram(scenario: Scenario = None, meshcat=None):

@@ -30,8 +30,27 @@ from __future__ import annotations
 
 import argparse
 import math
-from dataclasses import dataclass
 from pathlib import Path
+
+from rmfc.models.urdf_writer import (  # noqa: F401  (DHJoint, HAND_* and EFFORT_LIMIT re-exported)
+    DEG,
+    EFFORT_LIMIT,
+    HAND_COM,
+    HAND_INERTIA,
+    HAND_JOINT_NAME,
+    HAND_MASS,
+    HAND_SIZE,
+    NO_ROTATION as _NONE,
+    Y_AXIS as _Y_AXIS,
+    DHJoint,
+    collision_filter_xml,
+    dh_joint_xml,
+    fmt as _f,
+    hand_xml,
+    link_xml,
+    materials_xml,
+    transmission_xml,
+)
 
 __all__ = [
     "DHJoint",
@@ -52,33 +71,6 @@ __all__ = [
     "urdf_text",
     "main",
 ]
-
-DEG = math.pi / 180.0
-
-
-@dataclass(frozen=True)
-class DHJoint:
-    """One row of the standard-DH table (joint i, link i)."""
-
-    name: str
-    link: str
-    type: str  # "R" revolute or "P" prismatic
-    d: float  # m; fixed part of d_i (joint variable added for "P")
-    a: float  # m
-    alpha: float  # rad
-    theta_offset: float  # rad; fixed part of theta_i (joint variable added for "R")
-    lower: float  # rad or m (joint-variable limits)
-    upper: float  # rad or m
-    velocity_limit: float  # rad/s or m/s (nominal, not enforced by Drake's sim)
-    mass: float  # kg
-    com: tuple[float, float, float]  # m, COM in DH frame i
-    inertia: tuple[float, float, float]  # kg m^2, (Ixx, Iyy, Izz) about COM, axes of frame i
-    rotor_inertia: float  # reflected rotor inertia: kg m^2 (R) or kg (P), gear ratio 1
-
-    @property
-    def is_prismatic(self) -> bool:
-        return self.type == "P"
-
 
 # The spec's table. Joint 5 allows +-135 deg (the paper's set points need ~100 deg).
 DH_TABLE: tuple[DHJoint, ...] = (
@@ -107,74 +99,19 @@ FLANGE_OFFSET = 0.263
 #: Pedestal height (= d_1): DH frame 0 (task frame W) is at its foot.
 PEDESTAL_HEIGHT = DH_TABLE[0].d
 
-#: Hand (spec "The paper's scenario", open in the seed): solid box on the flange axis.
-HAND_MASS = 0.5
-HAND_SIZE = (0.05, 0.05, 0.06)  # m, along x, y, z of E
-HAND_COM = (0.0, 0.0, HAND_SIZE[2] / 2)  # in E: the box spans z = 0 .. 0.06
-HAND_INERTIA = (  # solid box about its centre, axes of E
-    HAND_MASS * (HAND_SIZE[1] ** 2 + HAND_SIZE[2] ** 2) / 12,
-    HAND_MASS * (HAND_SIZE[0] ** 2 + HAND_SIZE[2] ** 2) / 12,
-    HAND_MASS * (HAND_SIZE[0] ** 2 + HAND_SIZE[1] ** 2) / 12,
-)
-
 #: Pedestal mass: not in the spec; irrelevant because the base is welded to the world.
 BASE_MASS = 20.0
-#: URDF effort limit (N m or N) of every joint; large so that it never saturates.
-EFFORT_LIMIT = 1.0e4
 
 LINK_NAMES: tuple[str, ...] = ("base",) + tuple(j.link for j in DH_TABLE) + ("hand",)
 JOINT_NAMES: tuple[str, ...] = tuple(j.name for j in DH_TABLE)
 ACTUATOR_NAMES: tuple[str, ...] = tuple(f"{j.name}_actuator" for j in DH_TABLE)
-HAND_JOINT_NAME = "wrist_sensor_weld"
 
 URDF_PATH = Path(__file__).resolve().parent / "stanford_arm.urdf"
 
-# Colours (rgba).
-ORANGE = (0.95, 0.45, 0.05, 1.0)
-DARK_GREY = (0.22, 0.22, 0.24, 1.0)
-STEEL = (0.75, 0.76, 0.78, 1.0)
-BLUE = (0.15, 0.35, 0.85, 1.0)
-MATERIALS = {
-    "rmfc_orange": ORANGE,
-    "rmfc_dark_grey": DARK_GREY,
-    "rmfc_steel": STEEL,
-    "rmfc_blue": BLUE,
-}
-
-
-def _f(x: float) -> str:
-    """Shortest round-trip text of a float (exact after parsing)."""
-    if abs(x) < 1e-15:
-        x = 0.0
-    return repr(float(x))
-
-
-def _v(xs) -> str:
-    return " ".join(_f(x) for x in xs)
-
-
-def _angle_text(x: float) -> str:
-    for k, txt in ((0.0, "0"), (0.5, "pi/2"), (-0.5, "-pi/2"), (1.0, "pi"), (-1.0, "-pi")):
-        if x == k * math.pi:
-            return txt
-    return f"{_f(x)} rad"
-
-
-def _offset_text(x: float, unit: str) -> str:
-    if x == 0.0:
-        return ""
-    txt = _angle_text(x) if unit == "rad" else f"{_f(x)} m"
-    return f" - {txt[1:]}" if txt.startswith("-") else f" + {txt}"
-
-
 # ---------------------------------------------------------------------------
-# Visual / collision shapes, each in its link frame (= DH frame).
-# A shape is (kind, dims, xyz, rpy, material, collide).
-#   box: dims = (x, y, z); cylinder: dims = (radius, length), axis along z of its
-#   origin frame; sphere: dims = (radius,).
+# Visual / collision shapes, each in its link frame (= DH frame); a shape is as in
+# rmfc.models.urdf_writer.
 # ---------------------------------------------------------------------------
-_Y_AXIS = (math.pi / 2, 0.0, 0.0)  # rotates a cylinder's axis onto the y axis
-_NONE = (0.0, 0.0, 0.0)
 
 _h = PEDESTAL_HEIGHT
 
@@ -225,94 +162,7 @@ def _shapes() -> dict[str, list[tuple]]:
             ("cylinder", (0.05, 0.013), (0, 0, FLANGE_OFFSET - 0.0065), _NONE, "rmfc_steel",
              True),
         ],
-        # Frame E (= S), the hand box spans z = 0 .. 0.06.
-        "hand": [
-            ("box", HAND_SIZE, HAND_COM, _NONE, "rmfc_blue", True),
-        ],
     }
-
-
-def _geometry_xml(kind: str, dims) -> str:
-    if kind == "box":
-        return f'<box size="{_v(dims)}"/>'
-    if kind == "cylinder":
-        return f'<cylinder radius="{_f(dims[0])}" length="{_f(dims[1])}"/>'
-    if kind == "sphere":
-        return f'<sphere radius="{_f(dims[0])}"/>'
-    raise ValueError(kind)
-
-
-def _link_xml(name: str, mass: float, com, inertia, shapes) -> str:
-    ixx, iyy, izz = inertia
-    out = [f'  <link name="{name}">',
-           "    <inertial>",
-           f'      <origin xyz="{_v(com)}" rpy="0 0 0"/>',
-           f'      <mass value="{_f(mass)}"/>',
-           f'      <inertia ixx="{_f(ixx)}" ixy="0" ixz="0" iyy="{_f(iyy)}" iyz="0"'
-           f' izz="{_f(izz)}"/>',
-           "    </inertial>"]
-    for k, (kind, dims, xyz, rpy, material, collide) in enumerate(shapes):
-        geom = _geometry_xml(kind, [round(x, 9) for x in dims])
-        xyz = [round(x, 9) for x in xyz]
-        origin = f'<origin xyz="{_v(xyz)}" rpy="{_v(rpy)}"/>'
-        out += [f'    <visual name="{name}_visual{k}">',
-                f"      {origin}",
-                f"      <geometry>{geom}</geometry>",
-                f'      <material name="{material}"/>',
-                "    </visual>"]
-        if collide:
-            out += [f'    <collision name="{name}_collision{k}">',
-                    f"      {origin}",
-                    f"      <geometry>{geom}</geometry>",
-                    "    </collision>"]
-    out.append("  </link>")
-    return "\n".join(out)
-
-
-def _joint_xml(j: DHJoint, parent: str) -> str:
-    if j.type not in ("R", "P"):
-        raise ValueError(f"{j.name}: type must be 'R' or 'P', got {j.type!r}")
-    if j.type == "R" and j.a != 0.0:
-        # Rz(q) would then not commute with Tx(a): the URDF link frame could not be the
-        # DH frame. Not needed for the Stanford arm.
-        raise NotImplementedError(f"{j.name}: revolute joint with a != 0")
-    c, s = math.cos(j.theta_offset), math.sin(j.theta_offset)
-    xyz = (j.a * c, j.a * s, j.d)  # Rz(off) Tz(d) Tx(a)
-    rpy = (j.alpha, 0.0, j.theta_offset)  # Rz(off) Rx(alpha)
-    axis = (0.0, math.sin(j.alpha), math.cos(j.alpha))  # Rx(-alpha) z, in the child frame
-    kind = "prismatic" if j.is_prismatic else "revolute"
-    if j.is_prismatic:
-        var = f"d = q{_offset_text(j.d, 'm')} (m), theta = {_angle_text(j.theta_offset)}"
-    else:
-        var = f"theta = q{_offset_text(j.theta_offset, 'rad')} (rad), d = {_f(j.d)} m"
-    return "\n".join([
-        f"  <!-- {j.name}: {var}, a = {_f(j.a)} m, alpha = {_angle_text(j.alpha)};"
-        f" child frame = DH frame {j.name.removeprefix('joint')} -->",
-        f'  <joint name="{j.name}" type="{kind}">',
-        f'    <parent link="{parent}"/>',
-        f'    <child link="{j.link}"/>',
-        f'    <origin xyz="{_v(xyz)}" rpy="{_v(rpy)}"/>',
-        f'    <axis xyz="{_v(axis)}"/>',
-        f'    <limit lower="{_f(j.lower)}" upper="{_f(j.upper)}" effort="{_f(EFFORT_LIMIT)}"'
-        f' velocity="{_f(j.velocity_limit)}"/>',
-        "  </joint>",
-    ])
-
-
-def _transmission_xml(j: DHJoint, actuator: str) -> str:
-    return "\n".join([
-        f'  <transmission name="{j.name}_transmission">',
-        "    <type>transmission_interface/SimpleTransmission</type>",
-        f'    <joint name="{j.name}">',
-        "      <hardwareInterface>EffortJointInterface</hardwareInterface>",
-        "    </joint>",
-        f'    <actuator name="{actuator}">',
-        f"      <!-- reflected rotor inertia, {'kg' if j.is_prismatic else 'kg m^2'} -->",
-        f'      <drake:rotor_inertia value="{_f(j.rotor_inertia)}"/>',
-        '      <drake:gear_ratio value="1"/>',
-        "    </actuator>",
-        "  </transmission>",
-    ])
 
 
 _HEADER = """\
@@ -345,43 +195,32 @@ def urdf_text() -> str:
     """The Stanford arm URDF, generated from ``DH_TABLE``."""
     parts = [_HEADER.format(h=_f(PEDESTAL_HEIGHT), e=_f(FLANGE_OFFSET), hm=_f(HAND_MASS),
                             hx=_f(HAND_SIZE[0]), hy=_f(HAND_SIZE[1]), hz=_f(HAND_SIZE[2]))]
-    for name, rgba in MATERIALS.items():
-        parts.append(f'  <material name="{name}"><color rgba="{_v(rgba)}"/></material>')
+    parts += materials_xml()
     shapes = _shapes()
 
     # Pedestal: nominal solid cylinder inertia (irrelevant: welded to the world).
     r, ln = 0.09, PEDESTAL_HEIGHT
     i_xy = BASE_MASS * (3 * r * r + ln * ln) / 12
     parts.append("  <!-- base = DH frame 0 = task frame W (foot of the pedestal) -->")
-    parts.append(_link_xml("base", BASE_MASS, (0.0, 0.0, ln / 2),
-                           (i_xy, i_xy, BASE_MASS * r * r / 2), shapes["base"]))
+    parts.append(link_xml("base", BASE_MASS, (0.0, 0.0, ln / 2),
+                          (i_xy, i_xy, BASE_MASS * r * r / 2), shapes["base"]))
     parent = "base"
     for j, actuator in zip(DH_TABLE, ACTUATOR_NAMES):
-        parts.append(_joint_xml(j, parent))
-        parts.append(_link_xml(j.link, j.mass, j.com, j.inertia, shapes[j.link]))
+        parts.append(dh_joint_xml(j, parent))
+        parts.append(link_xml(j.link, j.mass, j.com, j.inertia, shapes[j.link]))
         parent = j.link
 
     parts.append(
         f"  <!-- {HAND_JOINT_NAME}: hand frame = flange E = DH frame 6 * Tz({_f(FLANGE_OFFSET)}),"
         " also the wrist-sensor frame S -->")
-    parts.append("\n".join([
-        f'  <joint name="{HAND_JOINT_NAME}" type="fixed">',
-        f'    <parent link="{parent}"/>',
-        '    <child link="hand"/>',
-        f'    <origin xyz="0 0 {_f(FLANGE_OFFSET)}" rpy="0 0 0"/>',
-        "  </joint>",
-    ]))
-    parts.append(_link_xml("hand", HAND_MASS, HAND_COM, HAND_INERTIA, shapes["hand"]))
+    parts.append(hand_xml(parent, FLANGE_OFFSET))
 
     for j, actuator in zip(DH_TABLE, ACTUATOR_NAMES):
-        parts.append(_transmission_xml(j, actuator))
+        parts.append(transmission_xml(j.name, actuator, j.rotor_inertia, j.is_prismatic))
 
     # Self-collision between the arm's own bodies is never wanted (the boom slides
     # through the sleeve, the wrist nests in the boom tip).
-    parts.append('  <drake:collision_filter_group name="stanford_arm_self">')
-    parts += [f'    <drake:member link="{name}"/>' for name in LINK_NAMES]
-    parts.append('    <drake:ignored_collision_filter_group name="stanford_arm_self"/>')
-    parts.append("  </drake:collision_filter_group>")
+    parts.append(collision_filter_xml("stanford_arm_self", LINK_NAMES))
     parts.append("</robot>")
     return "\n".join(parts) + "\n"
 

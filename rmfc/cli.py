@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 import time
@@ -38,6 +39,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     robustness.add_argument("--out", type=Path, default=Path("out/robustness"))
     robustness.add_argument("--workers", type=int, default=0, help="local processes (default: cores)")
+    identify = commands.add_parser(
+        "identify", help="estimate the payload from the wrist sensor (static poses, optional motion)"
+    )
+    identify.add_argument("scenario", type=Path)
+    identify.add_argument("--out", type=Path, help="default: out/<scenario name>_identify")
+    identify.add_argument("--dynamic", action="store_true", help="also an exciting motion: the inertia")
     graph = commands.add_parser("diagram", help="write the block diagram as Graphviz dot")
     graph.add_argument("--scenario", type=Path, help="default: built-in paper")
     graph.add_argument("--out", type=Path, default=Path("out/diagram.dot"))
@@ -47,10 +54,17 @@ def _parser() -> argparse.ArgumentParser:
 def _add_meshcat_flags(command, record_help: str) -> None:
     group = command.add_argument_group("Meshcat (Drake's browser viewer, on localhost only)")
     group.add_argument("--meshcat", action="store_true", help="watch the run live; prints the URL")
-    group.add_argument("--port", type=int, default=7000, help="Meshcat port; a busy one falls back to a free one (default 7000)")
+    group.add_argument("--port", type=_port, default=7000, help="Meshcat port, 1024-65535 or 0 = any; a busy one falls back to a free one (default 7000)")
     group.add_argument("--realtime", type=float, default=1.0, metavar="RATE", help="with --meshcat: target real-time rate, 0 = as fast as it goes (default 1.0)")
     group.add_argument("--hold", type=float, metavar="SECONDS", help="with --meshcat: keep serving this long after the run (default: until Ctrl-C)")
     group.add_argument("--record", type=Path, metavar="FILE.html", help=record_help)
+
+
+def _port(text: str) -> int:
+    port = int(text)
+    if port != 0 and not 1024 <= port <= 65535:  # Meshcat aborts on the others
+        raise argparse.ArgumentTypeError(f"{port} is not 0 or in 1024-65535")
+    return port
 
 
 def _live_meshcat(args):
@@ -68,11 +82,12 @@ def _paper_replays(args, scenarios) -> dict:
     """Replay files of the grid: the no-load runs always, every run with --record."""
     from rmfc.viewer import replay_name
 
-    replays = {s.name: args.out / replay_name(s) for s in scenarios if s.payload.mass == 0}
+    replays = {s.name: [args.out / replay_name(s)] if s.payload.mass == 0 else [] for s in scenarios}
     if args.record:
         stem = args.record.with_suffix("")
-        replays.update({s.name: stem.parent / replay_name(s, stem.name) for s in scenarios})
-    return replays
+        for s in scenarios:
+            replays[s.name].append(stem.parent / replay_name(s, stem.name))
+    return {name: paths for name, paths in replays.items() if paths}
 
 
 def _paper_live(scenarios, replays, meshcat, controls, rate):
@@ -85,32 +100,47 @@ def _paper_live(scenarios, replays, meshcat, controls, rate):
         if controls.stop_requested():
             break
         print(f"rmfc: run {i + 1}/{len(scenarios)}: {s.name}", flush=True)
-        path = replays.get(s.name)
-        results.append(simulate(s, meshcat, realtime_rate=rate, controls=controls, record=bool(path)))
-        if path:
+        paths = replays.get(s.name, [])
+        results.append(simulate(s, meshcat, realtime_rate=rate, controls=controls, record=bool(paths)))
+        for path in paths:
             write_replay(meshcat, path)
     return results
 
 
+def _paper_sweep(base, runs, out: Path, replays, workers: int):
+    """The grid as a resumable sweep (runs/ in ``out``), the no-load runs recorded."""
+    from rmfc.report import write_sweep_report
+    from rmfc.sweep import execute, load_result, make_sweep, result_path
+    from rmfc.viewer import SimulateRecording
+
+    sweep = make_sweep("paper", base, runs)
+    records = execute(sweep, out, _workers(workers), simulate_fn=SimulateRecording(replays))
+    write_sweep_report(records, out, table=False)
+    failed = [r for r in records if "error" in r]
+    if failed:
+        raise RuntimeError(f"{len(failed)} paper run(s) failed: {failed[0]['error']}")
+    return [load_result(base, o, result_path(out, base, o)) for o in runs]
+
+
 def _paper(args) -> int:
-    from rmfc.grid import paper_grid, run_all
     from rmfc.report import write_report
+    from rmfc.sweep import paper_runs
 
     base = load_scenario(args.scenario) if args.scenario else Scenario()
     validate(base)
-    scenarios = [_checked(s, args.scenario or "paper grid") for s in paper_grid(base)]
+    runs = paper_runs(base)
+    scenarios = [_checked(base.with_(**o), args.scenario or "paper grid") for o in runs]
     replays = _paper_replays(args, scenarios)
     meshcat, controls = _live_meshcat(args)
     start = time.perf_counter()
     if meshcat is None:
-        from rmfc.viewer import SimulateRecording
-
-        results = run_all(scenarios, args.workers, fn=SimulateRecording(replays))
+        results = _paper_sweep(base, runs, args.out, replays, args.workers)
     else:
         results = _paper_live(scenarios, replays, meshcat, controls, args.realtime)
     wall = time.perf_counter() - start
     write_report(results, args.out, {"command": "rmfc paper", "wall_s_total": wall})
-    print(f"rmfc: wrote {args.out}/ ({len(results)} runs, {len(replays)} replays, {wall:.1f} s)", flush=True)
+    n_replays = sum(len(paths) for paths in replays.values())
+    print(f"rmfc: wrote {args.out}/ ({len(results)} runs, {n_replays} replays, {wall:.1f} s)", flush=True)
     if meshcat is not None:
         from rmfc.viewer import hold
 
@@ -119,17 +149,16 @@ def _paper(args) -> int:
 
 
 def _run(args) -> int:
-    from rmfc.grid import run_all
     from rmfc.report import write_report
+    from rmfc.simulate import simulate
 
     scenario = _checked(load_scenario(args.scenario), args.scenario)
     out = args.out or Path("out") / scenario.name
     meshcat, controls = _live_meshcat(args)
     start = time.perf_counter()
     if meshcat is None and not args.record:
-        results = run_all([scenario], workers=1)
+        results = [simulate(scenario)]
     else:
-        from rmfc.simulate import simulate
         from rmfc.viewer import start_meshcat, write_replay
 
         live = meshcat is not None
@@ -186,6 +215,26 @@ def _robustness(args) -> int:
     return 0 if code == 3 else code  # a fault that makes a run diverge is a finding here
 
 
+def _identify(args) -> int:
+    from rmfc.diagrams.rmfc_diagram import CheckScenario
+    from rmfc.payload_experiment import identify_payload
+    from rmfc.report import identification_report, write_atomically
+
+    scenario = load_scenario(args.scenario)
+    try:
+        q0 = CheckScenario(scenario)
+        static, moving, truth = identify_payload(scenario, q0, dynamic=args.dynamic)
+    except (ScenarioError, ValueError) as e:  # ValueError: an unobservable pose set
+        raise ScenarioError(f"{args.scenario}: {e}") from None
+    out = args.out or Path("out") / f"{scenario.name}_identify"
+    record, text = identification_report(static, moving, truth, scenario.sensor.bias or [0.0] * 6)
+    write_atomically(out / "identification.json", (json.dumps(record, indent=2) + "\n").encode())
+    write_atomically(out / "identification.md", text.encode())
+    print(text, end="")
+    print(f"rmfc: wrote {out}/")
+    return 0
+
+
 def _diagram(args) -> None:
     from rmfc.diagrams.rmfc_diagram import MakeRmfcDiagram
     from rmfc.report import write_atomically
@@ -199,7 +248,10 @@ def _diagram(args) -> None:
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     try:
-        commands = {"paper": _paper, "run": _run, "sweep": _sweep, "robustness": _robustness, "diagram": _diagram}
+        commands = {
+            "paper": _paper, "run": _run, "sweep": _sweep, "robustness": _robustness,
+            "identify": _identify, "diagram": _diagram,
+        }
         code = commands[args.command](args)
     except ScenarioError as e:
         if args.debug:

@@ -69,6 +69,9 @@ class PayloadConfig:
     rpy_SP: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])  # rad
     # kg m^2, principal moments about the cube's centre along its axes; empty = solid cube
     inertia: list[float] = dataclasses.field(default_factory=list)
+    # What the RMFC controller uses as the load: configured (this section, through
+    # controller.load_error) | identified (static poses before the run) | online (RLS).
+    source: str = "configured"
 
 
 @dataclasses.dataclass
@@ -241,6 +244,7 @@ CHOICES = {
     "controller.damping": ("paper_zeta", "unit"),
     "sensor.model": ("physical", "paper"),
     "trajectory.length_unit": ("inch", "m"),
+    "payload.source": ("configured", "identified", "online"),
 }
 
 
@@ -299,6 +303,7 @@ def _validate_trajectory(traj: TrajectoryConfig, check: _Checker) -> None:
 
 def _validate_payload(payload: PayloadConfig, check: _Checker) -> None:
     check(payload.mass >= 0, "payload.mass", f"must be >= 0 kg (0: no load), got {payload.mass}")
+    check.choice(payload.source, "payload.source")
     check(payload.edge > 0, "payload.edge", f"must be > 0 m, got {payload.edge}")
     check.sized(payload.p_SP, 3, "payload.p_SP")
     check.sized(payload.rpy_SP, 3, "payload.rpy_SP")
@@ -351,6 +356,11 @@ def validate(scenario: Scenario, where: str = "scenario") -> None:
     _validate_payload(scenario.payload, check)
     _validate_controller(scenario.controller, scenario.sensor, check)
     _validate_sensor(scenario.sensor, check)
+    check(
+        scenario.payload.source == "configured" or scenario.controller.kind == "rmfc",
+        "payload.source",
+        f"{scenario.payload.source} needs controller.kind rmfc (the baselines take the configured model)",
+    )
     plant = scenario.plant
     check(
         _is_multiple(scenario.sensor.period, plant.time_step),

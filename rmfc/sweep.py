@@ -27,7 +27,7 @@ import multiprocessing
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
-from typing import Dict, List, Optional
+from typing import Callable, Dict, List, Optional
 
 import numpy as np
 import yaml
@@ -47,9 +47,12 @@ class Sweep:
     runs: List[Dict[str, object]]  # one override dict per run, in order
 
 
-def run_id(overrides: Dict[str, object]) -> str:
-    """A stable name for a run: the hash of its overrides."""
-    text = json.dumps(overrides, sort_keys=True)
+def run_id(base: Scenario, overrides: Dict[str, object]) -> str:
+    """A stable name for a run: the hash of the whole scenario it simulates.
+
+    The base scenario is part of it, so another base never reuses these results.
+    """
+    text = json.dumps(dataclasses.asdict(base.with_(**overrides)), sort_keys=True)
     return hashlib.sha1(text.encode()).hexdigest()[:12]
 
 
@@ -113,11 +116,15 @@ def load_result(base: Scenario, overrides: dict, path: Path) -> RunResult:
     )
 
 
-def run_one(base: Scenario, overrides: dict, runs_dir: str) -> dict:
-    """Simulates one run and writes its record and logs; a failure is recorded too."""
-    path = Path(runs_dir) / run_id(overrides)
+def run_one(base: Scenario, overrides: dict, runs_dir: str, simulate_fn: Callable = simulate) -> dict:
+    """Simulates one run and writes its record and logs; a failure is recorded too.
+
+    ``simulate_fn(scenario) -> RunResult`` (picklable) is ``simulate`` unless the caller
+    also wants, say, a replay of some runs.
+    """
+    path = Path(runs_dir) / run_id(base, overrides)
     try:
-        result = simulate(base.with_(**overrides))
+        result = simulate_fn(base.with_(**overrides))
         _save_result(result, path.with_suffix(".npz"))
         record = {**metrics(result), "overrides": overrides}
     except Exception as e:  # one run's failure must not stop the sweep
@@ -127,8 +134,8 @@ def run_one(base: Scenario, overrides: dict, runs_dir: str) -> dict:
     return record
 
 
-def _done(runs_dir: Path, overrides: dict) -> Optional[dict]:
-    path = runs_dir / f"{run_id(overrides)}.json"
+def _done(runs_dir: Path, base: Scenario, overrides: dict) -> Optional[dict]:
+    path = runs_dir / f"{run_id(base, overrides)}.json"
     if not path.is_file():
         return None
     record = json.loads(path.read_text())
@@ -139,40 +146,60 @@ def _local_pool(workers: int):
     return ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
 
 
-def execute(sweep: Sweep, out: Path, workers: int = 1, scheduler: Optional[str] = None) -> List[dict]:
+def execute(
+    sweep: Sweep, out: Path, workers: int = 1, scheduler: Optional[str] = None,
+    simulate_fn: Callable = simulate,
+) -> List[dict]:
     """Runs what is not done yet; returns every run's record in the sweep's order."""
     runs_dir = out / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
-    records = {run_id(o): _done(runs_dir, o) for o in sweep.runs}
-    pending = [o for o in sweep.runs if records[run_id(o)] is None]
+    ids = [run_id(sweep.base, o) for o in sweep.runs]
+    records = {i: _done(runs_dir, sweep.base, o) for i, o in zip(ids, sweep.runs)}
+    pending = [o for i, o in zip(ids, sweep.runs) if records[i] is None]
     if len(pending) < len(sweep.runs):
         print(f"rmfc: {len(sweep.runs) - len(pending)} of {len(sweep.runs)} runs already done, skipped")
     bar = tqdm(total=len(pending), unit="run", desc=sweep.name, dynamic_ncols=True, disable=None)
-    for record in _submit_all(sweep.base, pending, str(runs_dir), workers, scheduler):
-        records[run_id(record["overrides"])] = record
+    for record in _submit_all(sweep.base, pending, (str(runs_dir), simulate_fn), workers, scheduler):
+        records[run_id(sweep.base, record["overrides"])] = record
         bar.set_postfix_str(record.get("controller", "failed"))
         bar.update()
     bar.close()
-    return [records[run_id(o)] for o in sweep.runs]
+    return [records[i] for i in ids]
 
 
-def _submit_all(base, pending, runs_dir, workers, scheduler):
-    """Yields records as runs finish: in this process, a process pool, or Dask."""
+def _submit_all(base, pending, args, workers, scheduler):
+    """Yields records as runs finish: in this process, a process pool, or Dask.
+
+    ``args`` are run_one's arguments after the overrides.
+    """
     if scheduler:
         from distributed import Client, as_completed as dask_completed
 
         with Client(scheduler) as client:
-            futures = [client.submit(run_one, base, o, runs_dir, pure=False) for o in pending]
+            futures = [client.submit(run_one, base, o, *args, pure=False) for o in pending]
             for future in dask_completed(futures):
                 yield future.result()
     elif workers <= 1 or len(pending) <= 1:
         for overrides in pending:
-            yield run_one(base, overrides, runs_dir)
+            yield run_one(base, overrides, *args)
     else:
         with _local_pool(min(workers, len(pending))) as pool:
-            futures = [pool.submit(run_one, base, o, runs_dir) for o in pending]
+            futures = [pool.submit(run_one, base, o, *args) for o in pending]
             for future in as_completed(futures):
                 yield future.result()
+
+
+def paper_runs(base: Scenario) -> List[dict]:
+    """The paper's grid on ``base``: loads {none, 1, 3, 8 kg} x N {1, 2}, named."""
+    return [
+        {**point, "name": f"{base.name}_{point['payload.mass']:g}kg_N{point['controller.N']}"}
+        for point in expand({"payload.mass": [0.0, 1.0, 3.0, 8.0], "controller.N": [1, 2]})
+    ]
+
+
+def result_path(out: Path, base: Scenario, overrides: dict) -> Path:
+    """Where execute() saved the logs of a finished run."""
+    return out / "runs" / f"{run_id(base, overrides)}.npz"
 
 
 # The paper's scenario with its 3 kg aluminium cube: RMFC ends within 0.2 mm without faults.

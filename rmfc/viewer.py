@@ -7,7 +7,7 @@ import logging
 import math
 import time
 from pathlib import Path
-from typing import Callable, Dict, Optional
+from typing import Callable, Dict, List, Optional
 
 from pydrake.geometry import Meshcat, MeshcatParams
 
@@ -49,6 +49,8 @@ def start_meshcat(
     says which through ``say``. Sets the default camera on the arm. ``quiet`` silences
     Drake's "Meshcat listening" line (for headless recording).
     """
+    if port != 0 and not 1024 <= port <= 65535:  # Meshcat would abort the process
+        raise ValueError(f"Meshcat port {port} is not 0 or in 1024-65535")
     if quiet:
         drake_log = logging.getLogger("drake")
         level = drake_log.level
@@ -130,19 +132,20 @@ def replay_name(scenario: Scenario, stem: str = "replay") -> str:
 @dataclasses.dataclass
 class SimulateRecording:
     """Simulates one scenario; those named in ``replays`` are also recorded, headless,
-    into a Meshcat of their own (any free localhost port) and written to their path.
+    into a Meshcat of their own (any free localhost port) and written to their paths.
 
-    Picklable, so that ``rmfc.grid.run_all(..., fn=SimulateRecording(...))`` records in
+    Picklable, so that ``rmfc.sweep.execute(..., simulate_fn=SimulateRecording(...))`` records in
     its worker processes.
     """
 
-    replays: Dict[str, Path]  # scenario name -> replay file
+    replays: Dict[str, List[Path]]  # scenario name -> its replay files
 
     def __call__(self, scenario: Scenario) -> RunResult:
-        path = self.replays.get(scenario.name)
-        if path is None:
+        paths = self.replays.get(scenario.name)
+        if not paths:
             return simulate(scenario)
         meshcat = start_meshcat(0, quiet=True)
         result = simulate(scenario, meshcat, record=True)
-        write_replay(meshcat, path)
+        for path in paths:
+            write_replay(meshcat, path)
         return result

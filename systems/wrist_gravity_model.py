@@ -17,11 +17,14 @@ class WristGravityModel(LeafSystem):
         name: WristGravityModel
         input_ports:
         - estimated_state
+        - load_mass_com (optional)
         output_ports:
         - F_S_gravity
 
     ``F_S_gravity`` is the seed's F_gw, [moment; force] about S's origin, in S (N m, N):
-    force ``-R_WS^T C_g`` and moment ``p_SM_S x force``, ``C_g = m_e g``.
+    force ``-R_WS^T C_g`` and moment ``p_SM_S x force``, ``C_g = m_e g``. When the
+    optional ``load_mass_com`` = [m_e (kg), p_SM_S (m, 3)] is connected (an online
+    payload estimate), it replaces the constructor's load.
 
     Args:
         plant: the controller's MultibodyPlant model (kinematics only).
@@ -38,6 +41,7 @@ class WristGravityModel(LeafSystem):
         self._load = load
         self._g_W = np.asarray(gravity, dtype=float)
         self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
+        self._load_input = self.DeclareVectorInputPort("load_mass_com", 4)
         self.DeclareVectorOutputPort(
             "F_S_gravity", 6, self._calc, {self.all_input_ports_ticket()}
         )
@@ -45,7 +49,10 @@ class WristGravityModel(LeafSystem):
     def _calc(self, context, output):
         self._plant.SetPositionsAndVelocities(self._plant_context, self._state.Eval(context))
         R_WS = self._S.CalcPoseInWorld(self._plant_context).rotation()
-        F = gravity_holding_wrench(
-            R_WS, self._load.X_SM.translation(), self._load.mass, self._g_W
-        )
-        output.SetFromVector(F)
+        mass_com = self._mass_com(context)
+        output.SetFromVector(gravity_holding_wrench(R_WS, mass_com[1:], mass_com[0], self._g_W))
+
+    def _mass_com(self, context) -> np.ndarray:
+        if self._load_input.HasValue(context):
+            return self._load_input.Eval(context)
+        return np.concatenate([[self._load.mass], self._load.X_SM.translation()])

@@ -25,7 +25,9 @@ CHROMIUM_FLAGS = [
     "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
     "--disable-background-networking", "--disable-component-update", "--disable-sync",
     "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--window-size=1280,720",
-    "--virtual-time-budget=2000",  # ms of page time to load, connect and render
+    # ms of page time to load, connect and render. It never runs out on a page that keeps
+    # receiving messages: the live page is shot during --hold, when nothing is sent.
+    "--virtual-time-budget=2000",
 ]
 ARM_ORANGE = (0.95, 0.45, 0.05)  # models/stanford_arm.urdf, material rmfc_orange
 SHORT_RUN = "name: short\ntrajectory:\n  settle_time: 0.1\n"
@@ -51,11 +53,19 @@ def chromium():
 def screenshot(chromium, url: str, png: Path) -> np.ndarray:
     """Chromium's headless screenshot of ``url`` as RGB floats in [0, 1], (720, 1280, 3)."""
     profile = png.with_suffix(".profile")  # a fresh profile per shot
-    result = subprocess.run(
+    browser = subprocess.Popen(
         [chromium, *CHROMIUM_FLAGS, f"--user-data-dir={profile}", f"--screenshot={png}", url],
-        capture_output=True, text=True, timeout=60,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
     )
-    assert result.returncode == 0 and png.exists(), result.stderr[-2000:]
+    try:
+        _, stderr = browser.communicate(timeout=60)
+    finally:  # chromium's renderer and GPU processes go with it
+        try:
+            os.killpg(browser.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        browser.wait(timeout=10)
+    assert browser.returncode == 0 and png.exists(), stderr[-2000:]
     return np.asarray(Image.open(png).convert("RGB"), dtype=float) / 255.0
 
 

@@ -68,8 +68,11 @@ def test_meshcat_listens_on_loopback_only():
     with socket.create_connection(("127.0.0.1", meshcat.port()), timeout=2):
         pass
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
-        probe.connect(("10.255.255.255", 1))  # no packet is sent; picks the outgoing address
-        address = probe.getsockname()[0]
+        try:
+            probe.connect(("10.255.255.255", 1))  # sends nothing; picks the outgoing address
+            address = probe.getsockname()[0]
+        except OSError:
+            address = "127.0.0.1"
     if address.startswith("127."):
         pytest.skip("this machine has no non-loopback IPv4 address")
     with pytest.raises(OSError):
@@ -176,7 +179,7 @@ def test_grid_worker_writes_the_replay_of_a_recorded_run(tmp_path):
     scenario = Scenario().with_(**{"name": "short", "trajectory.settle_time": 0.1})
     assert replay_name(scenario) == "replay_noload_N2.html"
     path = tmp_path / replay_name(scenario)
-    result = SimulateRecording({"short": path})(scenario)
+    result = SimulateRecording({"short": [path]})(scenario)
     assert result.t[-1] == pytest.approx(result.motion_end + 0.1, abs=1e-9)
     (animation,) = [c for c in packed_commands(path.read_text()) if b"set_animation" in c]
     assert b"/drake/visualizer/" in animation and b"/rmfc/C_actual" in animation

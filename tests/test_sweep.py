@@ -18,7 +18,7 @@ def test_expand_is_the_cross_product_crossed_with_variants():
     runs = expand({"payload.mass": [0.0, 8.0], "controller.N": [1, 2]}, [{"sensor.model": "paper"}, {}])
     assert len(runs) == 8
     assert runs[0] == {"payload.mass": 0.0, "controller.N": 1, "sensor.model": "paper"}
-    assert len({run_id(r) for r in runs}) == 8
+    assert len({run_id(SHORT, r) for r in runs}) == 8
 
 
 def test_a_bad_override_is_refused_before_anything_runs(tmp_path):
@@ -39,9 +39,9 @@ def test_runs_are_written_one_by_one_and_a_restart_skips_them(tmp_path, capsys):
     first = execute(sweep, tmp_path)
     assert [r["N"] for r in first] == [1, 2]
     assert first[1]["peak_error_mm"]["norm"] < first[0]["peak_error_mm"]["norm"]
-    kept = tmp_path / "runs" / f"{run_id(sweep.runs[0])}.json"
+    kept = tmp_path / "runs" / f"{run_id(SHORT, sweep.runs[0])}.json"
     stamp = kept.stat().st_mtime_ns
-    os.remove(tmp_path / "runs" / f"{run_id(sweep.runs[1])}.json")  # as if killed before it
+    os.remove(tmp_path / "runs" / f"{run_id(SHORT, sweep.runs[1])}.json")  # as if killed before it
     again = execute(sweep, tmp_path)
     assert "1 of 2 runs already done" in capsys.readouterr().out
     assert kept.stat().st_mtime_ns == stamp
@@ -54,7 +54,7 @@ def test_a_failing_run_is_recorded_and_the_sweep_goes_on(tmp_path):
     bad, good = execute(sweep, tmp_path)
     assert "plant.torque_limits: needs 6 numbers, got 2" in bad["error"]
     assert good["final_error_mm"] < 1.0
-    saved = json.loads((tmp_path / "runs" / f"{run_id(sweep.runs[0])}.json").read_text())
+    saved = json.loads((tmp_path / "runs" / f"{run_id(SHORT, sweep.runs[0])}.json").read_text())
     assert saved["error"] == bad["error"]
 
 
@@ -67,3 +67,33 @@ def test_process_pool_and_dask_local_cluster_give_the_same_numbers(tmp_path):
         dask = execute(make_sweep("dask", SHORT, runs), tmp_path / "dask", scheduler=cluster.scheduler_address)
     for a, b in zip(pool, dask):
         assert a["peak_error_mm"] == b["peak_error_mm"]  # deterministic runs: the same floats
+
+
+@pytest.mark.slow
+def test_a_killed_sweep_started_again_skips_what_is_done(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    (tmp_path / "short.yaml").write_text(
+        "trajectory:\n  segment_time: 0.4\n  transition_time: 0.1\n  settle_time: 0.1\n"
+    )
+    (tmp_path / "sweep.yaml").write_text(
+        "name: k\nbase: short.yaml\ngrid:\n  payload.mass: [1.0, 3.0, 8.0]\n"
+    )
+    command = [sys.executable, "-m", "rmfc.cli", "sweep", "sweep.yaml", "--out", "out", "--workers", "1"]
+    process = subprocess.Popen(command, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    runs = tmp_path / "out" / "runs"
+    deadline = time.time() + 120
+    while time.time() < deadline and not list(runs.glob("*.json")):
+        time.sleep(0.05)
+    process.send_signal(signal.SIGKILL)
+    process.wait(timeout=30)
+    done = {p.name for p in runs.glob("*.json")}
+    assert 1 <= len(done) < 3
+    again = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0, again.stderr
+    assert f"{len(done)} of 3 runs already done, skipped" in again.stdout
+    lines = (tmp_path / "out" / "results.jsonl").read_text().splitlines()
+    assert [json.loads(line)["load_kg"] for line in lines] == [1.0, 3.0, 8.0]

@@ -28,7 +28,7 @@ def test_gravity_model_reads_mg_and_the_offset_moment(arm, rng):
     plant_context = arm.plant.CreateDefaultContext()
     for _ in range(10):
         q = random_q(arm.plant, rng)
-        dut.get_input_port().FixValue(context, np.concatenate([q, np.zeros(6)]))
+        dut.GetInputPort("estimated_state").FixValue(context, np.concatenate([q, np.zeros(6)]))
         F = dut.get_output_port().Eval(context)
         arm.plant.SetPositions(plant_context, q)
         R_WS = arm.sensor_frame.CalcPoseInWorld(plant_context).rotation()
@@ -36,6 +36,19 @@ def test_gravity_model_reads_mg_and_the_offset_moment(arm, rng):
         np.testing.assert_allclose(np.linalg.norm(F[3:]), 3.0 * G, rtol=1e-14)
         np.testing.assert_allclose(F[3:], f_S, atol=1e-12)
         np.testing.assert_allclose(F[:3], n_S, atol=1e-12)
+
+
+def test_gravity_model_takes_an_online_load_estimate_when_connected(arm, rng):
+    dut = WristGravityModel(arm.plant, arm.sensor_frame, LoadModel(3.0, RigidTransform(P_SM), np.ones(3)))
+    context = dut.CreateDefaultContext()
+    q = random_q(arm.plant, rng)
+    dut.GetInputPort("estimated_state").FixValue(context, np.concatenate([q, np.zeros(6)]))
+    dut.GetInputPort("load_mass_com").FixValue(context, [5.0, 0.0, 0.0, 0.2])
+    F = dut.get_output_port().Eval(context)
+    plant_context = arm.plant.CreateDefaultContext()
+    arm.plant.SetPositions(plant_context, q)
+    n_S, f_S = _expected(arm.sensor_frame.CalcPoseInWorld(plant_context).rotation(), 5.0, [0, 0, 0.2])
+    np.testing.assert_allclose(F, np.concatenate([n_S, f_S]), atol=1e-12)
 
 
 @pytest.mark.parametrize("payload_mass", [1.0, 8.0])

@@ -1,0 +1,56 @@
+"""The benchmark scripts run (in their --quick mode) and print and write their tables.
+
+The figures themselves are not checked: timings are not tests.
+"""
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+
+
+def _run(script: str, results: Path) -> str:
+    command = [sys.executable, str(BENCHMARKS / script), "--quick", "--results", str(results)]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """Both scripts into one results file, diagram_speed twice: (stdouts, the file)."""
+    results = tmp_path_factory.mktemp("benchmarks") / "results.md"
+    _run("diagram_speed.py", results)
+    out = {script: _run(script, results) for script in ("diagram_speed.py", "controller_cost.py")}
+    return out, results.read_text()
+
+
+def test_controller_cost_prints_a_row_per_n_and_both_exponents(runs):
+    out = runs[0]["controller_cost.py"]
+    rows = re.findall(r"^\| ([^|]+?) \|(.*)$", out, flags=re.MULTILINE)
+    assert [first for first, _ in rows[1:]] == [
+        "6", "7", "12", "24", "48", "exponent, all n", "exponent, n >= 12"
+    ]
+    for first, rest in rows[1:]:  # 5 stages, rmfc and osc (and osc / rmfc for an n)
+        assert len(re.findall(r"\| -?\d+\.\d+ ", rest + " ")) >= 7, first
+
+
+def test_diagram_speed_prints_both_rates_and_their_ratio(runs):
+    out = runs[0]["diagram_speed.py"]
+    rates = dict(re.findall(r"^\| ([^|]+?) \| (\d+\.\d+) \|$", out, flags=re.MULTILINE))
+    rmfc, floor = rates["rmfc (paper's scenario)"], rates["floor (plant + constant torque)"]
+    ratio = float(floor) / float(rmfc)
+    np.testing.assert_allclose(float(rates["ratio floor / rmfc"]), ratio, rtol=1e-3, atol=0.05)
+
+
+def test_each_script_keeps_one_section_of_the_results_file_with_its_command(runs):
+    text = runs[1]
+    for script in ("diagram_speed", "controller_cost"):
+        assert text.count(f"<!-- begin {script} -->") == 1
+        assert f"`python {BENCHMARKS / script}.py --quick --results" in text
+    assert text.index("begin diagram_speed") < text.index("begin controller_cost")
