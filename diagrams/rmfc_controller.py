@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pydrake.math import RigidTransform
+from pydrake.systems.primitives import Adder
 
 from rmfc.load import LoadModel
 from rmfc.scenario import Scenario
@@ -12,6 +13,7 @@ from rmfc.systems.force_convergent_estimator import ForceConvergentEstimator
 from rmfc.systems.jacobian_transpose_map import JacobianTransposeMap
 from rmfc.systems.mass_centre_error import MassCentreError
 from rmfc.systems.mass_centre_servo import MassCentreServo, paper_zeta
+from rmfc.systems.null_space_posture import NullSpacePosture
 from rmfc.systems.online_payload_estimator import OnlinePayloadEstimator
 from rmfc.systems.paper_wrist_sensor import PaperWristSensor
 from rmfc.systems.physical_wrist_sensor import PhysicalWristSensor
@@ -101,6 +103,23 @@ def _add_online_estimator(builder, scenario, arm, load, encoders, sensor, gravit
     return online
 
 
+def _with_null_space(builder, scenario, model, q0, encoders, actuation):
+    """J^T F_aw, plus the null-space posture term when controller.null_space is on."""
+    ctrl = scenario.controller
+    if ctrl.null_space == "none":
+        return actuation
+    term = builder.AddNamedSystem(
+        "null_space",
+        NullSpacePosture(model.plant, model.sensor_frame, q0, ctrl.null_space_stiffness,
+                         ctrl.null_space_damping, ctrl.null_space),
+    )
+    builder.Connect(encoders.get_output_port(), term.get_input_port())
+    total = builder.AddNamedSystem("actuation_sum", Adder(2, model.plant.num_actuators()))
+    builder.Connect(actuation, total.get_input_port(0))
+    builder.Connect(term.get_output_port(), total.get_input_port(1))
+    return total.get_output_port()
+
+
 def AddRmfcController(builder, scenario: Scenario, arm: ArmPlant, model: ArmPlant, q0, samplers) -> dict:
     """Adds stages 1-5 and the wrist sensor; returns the output ports to log by name.
 
@@ -139,12 +158,11 @@ def AddRmfcController(builder, scenario: Scenario, arm: ArmPlant, model: ArmPlan
     builder.Connect(gravity.GetOutputPort("F_S_gravity"), estimator.GetInputPort("F_S_gravity"))
     builder.Connect(encoders.get_output_port(), jt.GetInputPort("estimated_state"))
     builder.Connect(estimator.GetOutputPort("F_S_applied"), jt.GetInputPort("F_S_applied"))
-    logs = {}
+    logs = {"actuation": _with_null_space(builder, scenario, model, q0, encoders, jt.GetOutputPort("actuation"))}
     if scenario.payload.source == "online":
         online = _add_online_estimator(builder, scenario, arm, load, encoders, sensor, gravity)
         logs["load_mass_com"] = online.GetOutputPort("load_mass_com")
     return logs | {
-        "actuation": jt.GetOutputPort("actuation"),
         "F_S_desired": servo.GetOutputPort("F_S_desired"),
         "F_S_observed": estimator.GetOutputPort("F_S_observed"),
         "F_S_applied": estimator.GetOutputPort("F_S_applied"),

@@ -85,19 +85,18 @@ ACTUATOR_NAMES: tuple[str, ...] = tuple(f"{j.name}_actuator" for j in DH_TABLE)
 URDF_PATH = Path(__file__).resolve().parent / "iiwa_like.urdf"
 
 
-def _housing(radius: float, length: float, along_y: bool) -> tuple:
-    """The dark drive housing around a joint axis at a link frame's origin."""
-    return ("cylinder", (radius, length), (0, 0, 0), Y_AXIS if along_y else NO_ROTATION,
-            "rmfc_dark_grey", False)
+# Links whose DH frame sits on the next joint's axis (z there) carry its drive housing.
+_HOUSING_RADIUS = {"link1": 0.07, "link3": 0.06, "link5": 0.05}
 
 
 def _shapes(name: str) -> list[tuple]:
     mass, radius, length, axis, centre = _BODIES[name]
-    body = ("cylinder", (radius, length), centre, Y_AXIS if axis == Y else NO_ROTATION,
-            "rmfc_orange", True)
-    # Joint i+1's axis is z in DH frame i: a housing there for the links that end on it.
-    ends_on_axis = {"link1": 0.07, "link3": 0.06, "link5": 0.05}
-    return [body] + ([_housing(ends_on_axis[name], 0.13, False)] if name in ends_on_axis else [])
+    rpy = Y_AXIS if axis == Y else NO_ROTATION
+    shapes = [("cylinder", (radius, length), centre, rpy, "rmfc_orange", True)]
+    if name in _HOUSING_RADIUS:
+        housing = (_HOUSING_RADIUS[name], 0.13)
+        shapes.append(("cylinder", housing, (0, 0, 0), NO_ROTATION, "rmfc_dark_grey", False))
+    return shapes
 
 
 _HEADER = """\

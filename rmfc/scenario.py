@@ -101,6 +101,10 @@ class ControllerConfig:
     estimator: str = "force_convergent"  # force_convergent | feedforward (F_mw + F_gw) | none (F_mw)
     damping: str = "paper_zeta"  # paper_zeta: zeta = (m_a + m_e)/m_e | unit: zeta = 1
     load_error: LoadErrorConfig = dataclasses.field(default_factory=LoadErrorConfig)
+    # Redundancy (n > 6): a posture + damping term projected into the null space of J_S.
+    null_space: str = "none"  # none | simple (I - J^+ J) | dynamic (dynamically consistent)
+    null_space_stiffness: float = 20.0  # N m/rad towards the start posture
+    null_space_damping: float = 4.0  # N m s/rad
     p_SC: list[float] = dataclasses.field(
         default_factory=lambda: [INCH, INCH, 0.1616]
     )  # m, control point C in S = E, with E's orientation
@@ -242,6 +246,7 @@ CHOICES = {
     "controller.kind": ("rmfc", "osc", "jt_gravity", "joint_inverse_dynamics"),
     "controller.estimator": ("force_convergent", "feedforward", "none"),
     "controller.damping": ("paper_zeta", "unit"),
+    "controller.null_space": ("none", "simple", "dynamic"),
     "sensor.model": ("physical", "paper"),
     "trajectory.length_unit": ("inch", "m"),
     "payload.source": ("configured", "identified", "online"),
@@ -320,7 +325,7 @@ def _validate_payload(payload: PayloadConfig, check: _Checker) -> None:
 
 
 def _validate_controller(ctrl: ControllerConfig, sensor: SensorConfig, check: _Checker) -> None:
-    for key in ("controller.kind", "controller.estimator", "controller.damping"):
+    for key in ("controller.kind", "controller.estimator", "controller.damping", "controller.null_space"):
         check.choice(getattr(ctrl, key.split(".")[1]), key)
     check.sized(ctrl.p_SC, 3, "controller.p_SC")
     check(ctrl.wn > 0, "controller.wn", f"must be > 0 rad/s, got {ctrl.wn}")

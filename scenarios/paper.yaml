@@ -6,7 +6,10 @@ name: paper
 
 plant:
   # The Stanford arm (JPL/Scheinman) with the hand welded beyond the wrist sensor.
-  model: package://rmfc/stanford_arm.urdf
+  model: package://rmfc/stanford_arm.urdf  # a URL, or a file path relative to this file
+  base_frame: base      # welded to the world, which is the task frame W
+  hand_body: hand       # welded beyond the wrist sensor; its body frame is S (= flange E)
+  torque_limits: []     # N m (N for joint 3) per actuator; [] = the model's effort limits
   # s, the MultibodyPlant's discrete step; must divide sensor.period. Halving it changes
   # the peak error by well under 5 % (tests/test_closed_loop.py).
   time_step: 0.00025
@@ -43,6 +46,10 @@ payload:
   edge: 0.1016                  # m
   p_SP: [0.0, 0.0, 0.1108]      # m, cube centre in the sensor frame S: 0.06 + 0.0508
   rpy_SP: [0.0, 0.0, 0.0]       # rad, cube orientation in S
+  inertia: []                   # kg m^2, principal moments about the cube centre; [] = solid cube
+  # What RMFC uses as the load: configured (this section) | identified (static poses
+  # before the run, `rmfc identify`) | online (recursive least squares while moving).
+  source: configured
 
 controller:
   N: 2                   # compare-add steps per servo period, 1 .. servo_period/sensor.period
@@ -53,9 +60,32 @@ controller:
   m_g: 0.0               # kg, drives' reflected mass in m_a = sum m_i + m_g (open)
   add_gain: 1.0          # gain of the compare-add step (not in the seed)
   p_SC: [0.0254, 0.0254, 0.1616]  # m, control point C in S (= E), with E's orientation
+  # Blocks (ablations and baselines):
+  kind: rmfc             # rmfc | osc | jt_gravity | joint_inverse_dynamics
+  estimator: force_convergent  # force_convergent | feedforward (F_mw + F_gw) | none (F_mw)
+  damping: paper_zeta    # paper_zeta: zeta = (m_a + m_e)/m_e | unit: zeta = 1
+  load_error:            # how wrongly every controller knows the payload (the plant keeps the truth)
+    mass_factor: 1.0
+    com_offset: [0.0, 0.0, 0.0]   # m, in S
+    inertia_factor: 1.0
+  # Redundancy (n > 6): posture + damping projected into the null space of J_S.
+  null_space: none       # none | simple (I - J^+ J) | dynamic (dynamically consistent)
+  null_space_stiffness: 20.0   # N m/rad
+  null_space_damping: 4.0      # N m s/rad
 
 sensor:
   # physical: the wrench the plant's sensor weld transmits; paper: the seed's eq. 20
   # estimate M (Xdot_ma(t) - Xdot_ma(t - dS)) / dS from the measured twist.
   model: physical
   period: 0.001          # s, dS: encoders and wrist sensor are sampled every dS
+  # Faults, all off: six numbers each, [moment (N m); force (N)] in S.
+  noise_sigma: []        # white noise, standard deviation per axis
+  bias: []               # constant offset
+  saturation: []         # |reading| cap per axis
+  dropout_probability: 0.0  # a lost sample holds the last one (counted)
+  seed: 0                # of the noise and dropout draws
+
+monitor:
+  # A run that passes either bound stops: "diverged": true, exit code 3.
+  max_position_error: 0.1    # m, control point against its desired position
+  max_joint_velocity: 10.0   # rad/s (m/s for joint 3)

@@ -1,5 +1,6 @@
 """The many-joint arms: the iiwa-like 7-joint arm, the n-joint chains, their scenarios."""
 
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -138,7 +139,10 @@ def test_make_chain_writes_a_loadable_chain_of_n_actuated_joints(n, tmp_path):
 
 def test_make_chain_defaults_to_a_fresh_file():
     path = make_chain(3)
-    assert path.name == "chain3.urdf" and path.read_text() == chain.chain_urdf_text(3)
+    try:
+        assert path.name == "chain3.urdf" and path.read_text() == chain.chain_urdf_text(3)
+    finally:
+        shutil.rmtree(path.parent)
 
 
 def test_chain_forward_kinematics_is_a_product_of_z_y_y_rotations(tmp_path, rng):
