@@ -11,6 +11,12 @@ import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
 
+def cross(a, b) -> np.ndarray:
+    """a x b of two 3-vectors, written out: np.cross costs ~30 us a call, this ~2 us,
+    and the stages call it several times per tick."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def rotation_vector(R: RotationMatrix) -> np.ndarray:
     """The exact log map of a rotation: axis times angle (rad), in R's frame."""
     angle_axis = R.ToAngleAxis()
@@ -32,14 +38,14 @@ def transfer_motion(delta_d: np.ndarray, X_EM: RigidTransform) -> np.ndarray:
     """
     R_ME = X_EM.rotation().inverse()
     delta, d = delta_d[:3], delta_d[3:]
-    return np.concatenate([R_ME @ delta, R_ME @ (d + np.cross(delta, X_EM.translation()))])
+    return np.concatenate([R_ME @ delta, R_ME @ (d + cross(delta, X_EM.translation()))])
 
 
 def transfer_wrench(F_M: np.ndarray, X_SM: RigidTransform) -> np.ndarray:
     """Moves a wrench ``[n; f]`` about M, expressed in M, to the origin of S in S (eq. 12)."""
     R_SM = X_SM.rotation()
     f_S = R_SM @ F_M[3:]
-    n_S = R_SM @ F_M[:3] + np.cross(X_SM.translation(), f_S)
+    n_S = R_SM @ F_M[:3] + cross(X_SM.translation(), f_S)
     return np.concatenate([n_S, f_S])
 
 
@@ -52,4 +58,4 @@ def gravity_holding_wrench(
     feels it, with the sign of the wrench the arm applies to the load.
     """
     f_S = -(R_WS.inverse() @ (mass * np.asarray(gravity_W)))
-    return np.concatenate([np.cross(p_SM_S, f_S), f_S])
+    return np.concatenate([cross(p_SM_S, f_S), f_S])

@@ -7,7 +7,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
-from rmfc.spatial import rotation_vector, transfer_motion
+from rmfc.spatial import cross, rotation_vector, transfer_motion
 
 
 class MassCentreError(LeafSystem):
@@ -81,7 +81,7 @@ class MassCentreError(LeafSystem):
         V_WC_d = self._V_WC_d.Eval(context)
         w_W, v_WC_W = V_WC_d[:3], V_WC_d[3:]
         # E is fixed to C: shift the desired twist from C's origin to E's.
-        v_WE_W = v_WC_W + np.cross(w_W, X_WC_d.rotation() @ self._X_CE.translation())
+        v_WE_W = v_WC_W + cross(w_W, X_WC_d.rotation() @ self._X_CE.translation())
         R_EdW = (X_WC_d @ self._X_CE).rotation().inverse()
         V_d_E = np.concatenate([R_EdW @ w_W, R_EdW @ v_WE_W])
         error = transfer_motion(V_a_E, self._X_EM) - transfer_motion(V_d_E, self._X_EM)
@@ -92,6 +92,6 @@ class MassCentreError(LeafSystem):
         w, A = self._V_WC_d.Eval(context)[:3], self._A_WC_d.Eval(context)
         alpha, a_WC = A[:3], A[3:]
         p_CM_W = X_WC_d.rotation() @ self._X_CM.translation()
-        a_WM = a_WC + np.cross(alpha, p_CM_W) + np.cross(w, np.cross(w, p_CM_W))
+        a_WM = a_WC + cross(alpha, p_CM_W) + cross(w, cross(w, p_CM_W))
         R_MdW = (X_WC_d @ self._X_CM).rotation().inverse()
         output.SetFromVector(np.concatenate([R_MdW @ alpha, R_MdW @ a_WM]))

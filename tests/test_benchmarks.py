@@ -54,3 +54,9 @@ def test_each_script_keeps_one_section_of_the_results_file_with_its_command(runs
         assert text.count(f"<!-- begin {script} -->") == 1
         assert f"`python {BENCHMARKS / script}.py --quick --results" in text
     assert text.index("begin diagram_speed") < text.index("begin controller_cost")
+
+
+def test_sweep_speedup_prints_both_timings_and_their_ratio(tmp_path):
+    out = _run("sweep_speedup.py", tmp_path / "results.md")
+    one, two, ratio = re.search(r"\| 1 \| (\S+) \|\n\| 2 \| (\S+) \|\n\| speed-up \| (\S+)x", out).groups()
+    np.testing.assert_allclose(float(ratio), float(one) / float(two), rtol=0.02)

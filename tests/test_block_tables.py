@@ -1,0 +1,26 @@
+"""Every scenario choice has exactly one constructor, and swapped blocks share their ports."""
+
+from rmfc.diagrams.rmfc_controller import DAMPING, ESTIMATORS, LOAD_MODELS, SENSOR_MODELS
+from rmfc.diagrams.rmfc_diagram import CONTROLLERS
+from rmfc.scenario import CHOICES, Scenario
+from rmfc.systems.null_space_posture import PROJECTORS
+
+
+def test_each_choice_maps_to_one_constructor():
+    assert set(CHOICES["controller.kind"]) == set(CONTROLLERS)
+    assert set(CHOICES["controller.estimator"]) == set(ESTIMATORS)
+    assert set(CHOICES["controller.damping"]) == set(DAMPING)
+    assert set(CHOICES["sensor.model"]) == set(SENSOR_MODELS)
+    assert set(CHOICES["payload.source"]) == set(LOAD_MODELS)
+    assert set(CHOICES["controller.null_space"]) == set(PROJECTORS) | {"none"}
+
+
+def _ports(system):
+    inputs = {system.get_input_port(i).get_name() for i in range(system.num_input_ports())}
+    outputs = {system.get_output_port(i).get_name() for i in range(system.num_output_ports())}
+    return inputs, outputs
+
+
+def test_estimator_swaps_have_the_same_ports():
+    ports = {name: _ports(make(Scenario(), [0.0] * 6)) for name, make in ESTIMATORS.items()}
+    assert len({(frozenset(i), frozenset(o)) for i, o in ports.values()}) == 1, ports
