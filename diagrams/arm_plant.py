@@ -68,6 +68,25 @@ def _sensor_weld(plant, hand):
     return welds[0]
 
 
+def _require_serial(plant, base_body, hand, instance) -> None:
+    """Every moving joint must lie on the one path from the base to the hand."""
+    joints = [plant.get_joint(j) for j in plant.GetJointIndices(instance)]
+    parent_joint = {j.child_body().index(): j for j in joints}
+    on_path, body = set(), hand
+    while body.index() != base_body.index():
+        joint = parent_joint.get(body.index())
+        if joint is None:
+            raise ScenarioError(f"plant.hand_body: {hand.name()!r} is not connected to the base")
+        on_path.add(joint.index())
+        body = joint.parent_body()
+    for joint in joints:
+        if joint.num_velocities() > 0 and joint.index() not in on_path:
+            raise ScenarioError(
+                f"plant.model: not a serial chain: joint {joint.name()!r} is not between the "
+                f"base and {hand.name()!r}"
+            )
+
+
 def AddArmPlant(builder, scenario: Scenario) -> ArmPlant:
     """Adds the arm of ``scenario.plant`` with its payload and frames, and finalizes it."""
     config = scenario.plant
@@ -85,6 +104,7 @@ def AddArmPlant(builder, scenario: Scenario) -> ArmPlant:
     X_SC = RigidTransform(np.asarray(scenario.controller.p_SC, dtype=float))
     control_point = plant.AddFrame(FixedOffsetFrame("control_point", hand.body_frame(), X_SC))
     plant.Finalize()
+    _require_serial(plant, base.body(), hand, instance)
 
     context = plant.CreateDefaultContext()
     load = LoadModel.from_spatial_inertia(

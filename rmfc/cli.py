@@ -34,6 +34,7 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--out", type=Path, help="default: out/<sweep name>")
     sweep.add_argument("--workers", type=int, default=0, help="local processes (default: cores)")
     sweep.add_argument("--scheduler", help="address of a Dask scheduler (pip install rmfc[dask])")
+    sweep.add_argument("--base", type=Path, help="base scenario, instead of the sweep file's")
     robustness = commands.add_parser(
         "robustness", help="fault levels on the paper's scenario, RMFC N = 2 and OSC"
     )
@@ -201,7 +202,7 @@ def _execute(sweep, out: Path, workers: int, scheduler=None, table=None) -> int:
 def _sweep(args) -> int:
     from rmfc.sweep import load_sweep
 
-    sweep = load_sweep(args.sweep)
+    sweep = load_sweep(args.sweep, base=args.base)
     return _execute(sweep, args.out or Path("out") / sweep.name, args.workers, args.scheduler)
 
 

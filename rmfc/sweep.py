@@ -73,7 +73,8 @@ def make_sweep(name: str, base: Scenario, runs: List[dict], where: str = "sweep"
     return Sweep(name, base, runs)
 
 
-def load_sweep(filename) -> Sweep:
+def load_sweep(filename, base=None) -> Sweep:
+    """A sweep file; ``base`` (a scenario file) replaces the one the file names."""
     filename = Path(filename)
     if not filename.is_file():
         raise ScenarioError(f"{filename}: no such file")
@@ -84,7 +85,9 @@ def load_sweep(filename) -> Sweep:
     grid = data.get("grid") or {}
     if not all(isinstance(v, list) and v for v in grid.values()):
         raise ScenarioError(f"{filename}: grid: each key needs a non-empty list of values")
-    base = load_scenario(filename.parent / data["base"]) if data.get("base") else Scenario()
+    if base is None and data.get("base"):
+        base = filename.parent / data["base"]
+    base = load_scenario(base) if base else Scenario()
     runs = expand(grid, data.get("variants"))
     return make_sweep(data.get("name", filename.stem), base, runs, where=str(filename))
 
