@@ -16,7 +16,6 @@ At q = 0 the arm stands straight up.
 
 from __future__ import annotations
 
-import argparse
 import math
 from pathlib import Path
 
@@ -34,6 +33,7 @@ from rmfc.models.urdf_writer import (
     materials_xml,
     solid_cylinder_inertia,
     transmission_xml,
+    write_main,
 )
 
 X, Y, Z = 0, 1, 2
@@ -137,13 +137,7 @@ def urdf_text() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("-o", "--output", type=Path, default=URDF_PATH,
-                    help=f"output URDF (default: {URDF_PATH})")
-    args = ap.parse_args(argv)
-    args.output.write_text(urdf_text())
-    print(f"wrote {args.output}")
-    return 0
+    return write_main(__doc__.splitlines()[0], urdf_text, URDF_PATH, argv)
 
 
 if __name__ == "__main__":

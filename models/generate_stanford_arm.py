@@ -28,7 +28,6 @@ go into the URDF unchanged.
 
 from __future__ import annotations
 
-import argparse
 import math
 from pathlib import Path
 
@@ -50,6 +49,7 @@ from rmfc.models.urdf_writer import (  # noqa: F401  (DHJoint, HAND_* and EFFORT
     link_xml,
     materials_xml,
     transmission_xml,
+    write_main,
 )
 
 __all__ = [
@@ -226,13 +226,7 @@ def urdf_text() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("-o", "--output", type=Path, default=URDF_PATH,
-                    help=f"output URDF (default: {URDF_PATH})")
-    args = ap.parse_args(argv)
-    args.output.write_text(urdf_text())
-    print(f"wrote {args.output}")
-    return 0
+    return write_main(__doc__.splitlines()[0], urdf_text, URDF_PATH, argv)
 
 
 if __name__ == "__main__":

@@ -232,3 +232,17 @@ def collision_filter_xml(group: str, links) -> str:
         f'    <drake:ignored_collision_filter_group name="{group}"/>',
         "  </drake:collision_filter_group>",
     ])
+
+
+def write_main(description: str, urdf_text, default_path, argv=None) -> int:
+    """The command line of a model generator: write ``urdf_text()`` to a file."""
+    import argparse
+    from pathlib import Path
+
+    ap = argparse.ArgumentParser(description=description)
+    ap.add_argument("-o", "--output", type=Path, default=default_path,
+                    help=f"output URDF (default: {default_path})")
+    args = ap.parse_args(argv)
+    args.output.write_text(urdf_text())
+    print(f"wrote {args.output}")
+    return 0
