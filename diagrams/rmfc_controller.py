@@ -21,7 +21,10 @@ from rmfc.systems.wrist_gravity_model import WristGravityModel
 from rmfc.systems.wrist_wrench_feedforward import WristWrenchFeedforward
 from rmfc.diagrams.arm_plant import ArmPlant
 
-GRAVITY_W = (0.0, 0.0, -9.81)
+
+def _gravity(arm: ArmPlant):
+    """g in W, as the simulated plant has it (the controller assumes the same)."""
+    return arm.plant.gravity_field().gravity_vector()
 
 
 def GravityWrench(arm: ArmPlant, load: LoadModel, q) -> list:
@@ -29,7 +32,7 @@ def GravityWrench(arm: ArmPlant, load: LoadModel, q) -> list:
     context = arm.plant.CreateDefaultContext()
     arm.plant.SetPositions(context, q)
     R_WS = arm.sensor_frame.CalcPoseInWorld(context).rotation()
-    return gravity_holding_wrench(R_WS, load.X_SM.translation(), load.mass, GRAVITY_W)
+    return gravity_holding_wrench(R_WS, load.X_SM.translation(), load.mass, _gravity(arm))
 
 
 def _physical_sensor(builder, arm, scenario, F0):
@@ -43,7 +46,7 @@ def _physical_sensor(builder, arm, scenario, F0):
 def _paper_sensor(builder, arm, scenario, F0):
     faults = SensorFaults.from_config(scenario.sensor)
     sensor = PaperWristSensor(
-        arm.plant, arm.sensor_frame, arm.load, scenario.sensor.period, F0, GRAVITY_W, faults
+        arm.plant, arm.sensor_frame, arm.load, scenario.sensor.period, F0, _gravity(arm), faults
     )
     sensor = builder.AddNamedSystem("wrist_sensor", sensor)
     builder.Connect(arm.plant.get_state_output_port(), sensor.get_input_port())
@@ -136,7 +139,7 @@ def AddRmfcController(builder, scenario: Scenario, arm: ArmPlant, model: ArmPlan
     zeta = DAMPING[ctrl.damping](model, ctrl, load)
     servo = builder.AddNamedSystem("servo", MassCentreServo(load, ctrl.wn, zeta))
     gravity = builder.AddNamedSystem(
-        "wrist_gravity", WristGravityModel(plant, arm.sensor_frame, load, GRAVITY_W)
+        "wrist_gravity", WristGravityModel(plant, arm.sensor_frame, load, _gravity(arm))
     )
     sensor = SENSOR_MODELS[scenario.sensor.model](
         builder, arm, scenario, GravityWrench(arm, arm.load, q0)

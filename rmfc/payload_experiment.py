@@ -23,7 +23,6 @@ from rmfc.identify import MotionSample, identify_dynamic, identify_static
 from rmfc.scenario import Scenario
 from rmfc.sensor_faults import SensorFaults
 
-GRAVITY_W = np.array([0.0, 0.0, -9.81])
 # Wrist offsets (rad) of the static poses: 3 x 2 x 2 = 12 gravity directions in S.
 WRIST_OFFSETS = list(itertools.product((-0.9, 0.0, 0.9), (-0.6, 0.6), (-1.2, 1.2)))
 
@@ -116,6 +115,7 @@ def identify_payload(scenario: Scenario, q0, dynamic: bool = False):
     """(static estimate, dynamic estimate or None, true load) beyond the sensor."""
     with _quiet_drake():
         rig = Rig.of(scenario)
-        static = identify_static(*static_readings(rig, static_poses(q0)), gravity_W=GRAVITY_W)
-        moving = identify_dynamic(motion_samples(rig, np.asarray(q0)), gravity_W=GRAVITY_W) if dynamic else None
+        g_W = rig.arm.plant.gravity_field().gravity_vector()
+        static = identify_static(*static_readings(rig, static_poses(q0)), gravity_W=g_W)
+        moving = identify_dynamic(motion_samples(rig, np.asarray(q0)), gravity_W=g_W) if dynamic else None
     return static, moving, rig.arm.load
