@@ -112,3 +112,34 @@ def test_servo_gains_are_wn_squared_and_two_zeta_wn():
     dut.GetInputPort("Xddot_md").FixValue(context, np.zeros(6))
     F = dut.GetOutputPort("F_S_desired").Eval(context)
     np.testing.assert_allclose(F[3:], 2.0 * np.array([-100 * 1e-3, -2 * zeta * 10 * 1e-3, 0]), rtol=1e-14)
+
+
+def test_feedforward_acceleration_agrees_with_the_seeds_finite_difference(arm):
+    """Xddot_md from the path's analytic acceleration vs (Xdot_md(t + dt) - Xdot_md(t)) / dt."""
+    from rmfc.diagrams.rmfc_diagram import MakePaulPath
+    from rmfc.scenario import Scenario
+
+    path = MakePaulPath(Scenario())
+    q = 0.5 * (arm.plant.GetPositionLowerLimits() + arm.plant.GetPositionUpperLimits())
+    dut = MassCentreError(arm.plant, arm.sensor_frame, X_EM, X_EC)
+    context = dut.CreateDefaultContext()
+    dut.GetInputPort("estimated_state").FixValue(context, np.concatenate([q, np.zeros(6)]))
+    X_CM = X_EC.inverse() @ X_EM
+
+    def desired(t):
+        """Xdot_md (from Xdot_me at rest: Xdot_ma = 0) in W, and Xddot_md, at time t."""
+        X_WC, V_WC, A_WC = path.evaluate(t)
+        for name, value in (("X_WC_desired", X_WC), ("V_WC_desired", V_WC), ("A_WC_desired", A_WC)):
+            dut.GetInputPort(name).FixValue(context, value)
+        R_WM = (X_WC @ X_CM).rotation().matrix()
+        Xdot_md = -dut.GetOutputPort("Xdot_me").Eval(context)
+        V_W = np.concatenate([R_WM @ Xdot_md[:3], R_WM @ Xdot_md[3:]])
+        return V_W, dut.GetOutputPort("Xddot_md").Eval(context), R_WM
+
+    dt = 1e-6
+    for t in (0.1, 0.3, 1.2, 1.5, 2.3):  # transitions and segments
+        V0, Xddot_md, R_WM = desired(t)
+        V1 = desired(t + dt)[0]
+        fd = (V1 - V0) / dt  # differenced in W, then expressed in M
+        expected = np.concatenate([R_WM.T @ fd[:3], R_WM.T @ fd[3:]])
+        np.testing.assert_allclose(Xddot_md, expected, atol=1e-5 * max(1.0, np.abs(expected).max()))
