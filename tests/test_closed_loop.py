@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-from pydrake.systems.analysis import Simulator
 
 from rmfc.diagrams.rmfc_diagram import MakeRmfcDiagram
 from rmfc.scenario import Scenario
