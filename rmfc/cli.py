@@ -116,7 +116,7 @@ def _paper_sweep(base, runs, out: Path, replays, workers: int):
 
     sweep = make_sweep("paper", base, runs)
     records = execute(sweep, out, _workers(workers), simulate_fn=SimulateRecording(replays))
-    write_sweep_report(records, out, table=False)
+    write_sweep_report(records, out)
     failed = [r for r in records if "error" in r]
     if failed:
         raise RuntimeError(f"{len(failed)} paper run(s) failed: {failed[0]['error']}")
@@ -191,7 +191,7 @@ def _execute(sweep, out: Path, workers: int, scheduler=None, table=None) -> int:
     from rmfc.sweep import execute
 
     records = execute(sweep, out, _workers(workers), scheduler)
-    write_sweep_report(records, out, table=False)
+    write_sweep_report(records, out)
     write_atomically(out / "table.md", (table or sweep_table)(records).encode())
     failed = [r for r in records if "error" in r]
     diverged = [r for r in records if r.get("diverged")]

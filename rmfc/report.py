@@ -232,15 +232,13 @@ def error_vs_N_figure(records: Sequence[dict]) -> bytes:
     return _figure_bytes(fig)
 
 
-def write_sweep_report(records: Sequence[dict], out: Path, table: bool = True) -> None:
-    """results.jsonl, table.md (the sweep table, unless ``table`` is off), two plots.
+def write_sweep_report(records: Sequence[dict], out: Path) -> None:
+    """results.jsonl and the two sweep plots, each written atomically.
 
-    Each file is written atomically.
+    The caller writes table.md: the sweep table, the paper's or the robustness table.
     """
     lines = "".join(json.dumps({k: v for k, v in r.items() if k != "traceback"}) + "\n" for r in records)
     write_atomically(out / "results.jsonl", lines.encode())
-    if table:
-        write_atomically(out / "table.md", sweep_table(records).encode())
     write_atomically(out / "error_vs_load.png", error_vs_load_figure(records))
     write_atomically(out / "error_vs_N.png", error_vs_N_figure(records))
 
