@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from rmfc.diagrams.rmfc_diagram import MakeRmfcDiagram
+from rmfc.diagrams import MakeRmfcDiagram
 from rmfc.scenario import Scenario, load_scenario
 
 from results_md import RESULTS, write_section
@@ -48,7 +48,8 @@ MOVING_AT = 0.3  # s: mid-way through the first segment, the arm moving at full 
 def scenario_of(n: int, kind: str) -> Scenario:
     file = ARMS[n][1]
     scenario = load_scenario(SCENARIOS / file) if file else Scenario()
-    return scenario.with_(**{"controller.kind": kind, "controller.N": 1})
+    scenario = scenario.with_(**{"controller.kind": kind})
+    return scenario.with_(**{"controller.N": 1}) if kind == "rmfc" else scenario
 
 
 def moving_diagram(scenario: Scenario, moving_at: float):
@@ -60,14 +61,14 @@ def moving_diagram(scenario: Scenario, moving_at: float):
 
 
 def _output_caller(diagram, context, name: str):
-    system = diagram.GetSubsystemByName(name)
+    system = diagram.GetSubsystemByName("controller").GetSubsystemByName(name)
     system_context, output = system.GetMyContextFromRoot(context), system.AllocateOutput()
     return lambda: system.CalcOutput(system_context, output)
 
 
 def rmfc_stages(diagram, context) -> list:
     """One callable per RMFC stage, in ``STAGES`` order."""
-    estimator = diagram.GetSubsystemByName("estimator")
+    estimator = diagram.GetSubsystemByName("controller").GetSubsystemByName("estimator")
     estimator_context = estimator.GetMyMutableContextFromRoot(context)
 
     def compare_add():

@@ -24,7 +24,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from rmfc.diagrams.arm_plant import AddArmPlant
-from rmfc.diagrams.rmfc_diagram import InitialPositions, MakePaulPath, MakeRmfcDiagram
+from rmfc.diagrams import MakePaulPath, MakeRmfcDiagram
+from rmfc.diagrams.trajectory import InitialPositions
 from rmfc.scenario import Scenario
 
 from results_md import RESULTS, write_section
@@ -35,7 +36,7 @@ def floor_diagram(scenario: Scenario):
     builder = DiagramBuilder()
     arm = AddArmPlant(builder, scenario)
     plant = arm.plant
-    q0 = InitialPositions(scenario, arm, MakePaulPath(scenario))
+    q0 = InitialPositions(scenario, arm)
     plant.SetDefaultPositions(q0)
     context = plant.CreateDefaultContext()
     # M vdot + C v = tau_g + B u: at rest, u = -B^T tau_g holds the arm (B is a permutation).

@@ -9,7 +9,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from rmfc.report import write_atomically
+from rmfc.app.files import write_atomically
 
 RESULTS = Path(__file__).resolve().parent / "results.md"
 _TITLE = (

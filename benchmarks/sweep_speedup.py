@@ -14,7 +14,7 @@ from pathlib import Path
 from results_md import RESULTS, write_section
 
 from rmfc.scenario import Scenario
-from rmfc.sweep import execute, make_sweep, paper_runs
+from rmfc.app.sweep import execute, load_sweep, make_sweep
 
 # --quick: two runs of a 0.3 s path, to prove the script works.
 QUICK = {"trajectory.segment_time": 0.1, "trajectory.transition_time": 0.05, "trajectory.settle_time": 0.0}
@@ -32,12 +32,12 @@ def main(argv=None) -> int:
     parser.add_argument("--results", type=Path, default=RESULTS, help="markdown file to write into")
     parser.add_argument("--quick", action="store_true", help="two short runs, to prove the script works")
     args = parser.parse_args(argv)
-    runs = [{**QUICK, "payload.mass": m} for m in (3.0, 8.0)] if args.quick else paper_runs(Scenario())
+    runs = [{**QUICK, "payload.mass": m} for m in (3.0, 8.0)] if args.quick else load_sweep("paper").runs
     one, two = wall_time(runs, 1), wall_time(runs, 2)
     text = (
         f"The paper's grid ({len(runs)} runs) as a sweep, from empty output folders.\n\n"
         "| workers | wall s |\n|---|---|\n"
-        f"| 1 | {one:.2f} |\n| 2 | {two:.2f} |\n| speed-up | {one / two:.2f}x |\n"
+        f"| 1 | {one:.3f} |\n| 2 | {two:.3f} |\n| speed-up | {one / two:.3f}x |\n"
     )
     print(text)
     write_section(args.results, "sweep_speedup", text)

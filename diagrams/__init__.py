@@ -1,4 +1,12 @@
-"""Diagram builders."""
+"""Diagram builders: the station, the controllers, the trajectory and the whole diagram."""
 
 from rmfc.diagrams.arm_plant import AddArmPlant, ArmPlant  # noqa: F401
-from rmfc.diagrams.rmfc_diagram import MakeRmfcDiagram  # noqa: F401
+from rmfc.diagrams.baselines import (  # noqa: F401
+    MakeJointInverseDynamicsController,
+    MakeJtGravityController,
+    MakeOscController,
+)
+from rmfc.diagrams.rmfc_controller import BlockError, MakeRmfcController, StageArgs, StagePorts  # noqa: F401
+from rmfc.diagrams.rmfc_diagram import CheckScenario, MakeController, MakeRmfcDiagram  # noqa: F401
+from rmfc.diagrams.station import MakeArmStation  # noqa: F401
+from rmfc.diagrams.trajectory import MakePaulPath, MakeTrajectorySource  # noqa: F401

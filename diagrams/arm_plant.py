@@ -12,6 +12,7 @@ from pydrake.multibody.tree import FixedOffsetFrame
 from pydrake.systems.framework import DiagramBuilder
 
 from rmfc.load import LoadModel
+from rmfc.spatial import gravity_holding_wrench
 from rmfc.models import add_rmfc_package
 from rmfc.models.payload import AddCubePayload
 from rmfc.scenario import PayloadConfig, Scenario, ScenarioError
@@ -29,6 +30,17 @@ class ArmPlant:
     load: LoadModel  # mass properties beyond S (hand + payload) in this plant
     arm_mass: float  # sum of the moving links' masses (kg), the seed's sum m_i
     owner: object = None  # the DiagramBuilder that owns a plant built for a controller
+
+    def gravity(self) -> np.ndarray:
+        """g in W (m/s^2), as the plant has it."""
+        return self.plant.gravity_field().gravity_vector()
+
+    def gravity_wrench(self, load: LoadModel, q) -> np.ndarray:
+        """F_gw of ``load`` with the arm at ``q``: what a sensor holding it still reads."""
+        context = self.plant.CreateDefaultContext()
+        self.plant.SetPositions(context, q)
+        R_WS = self.sensor_frame.CalcPoseInWorld(context).rotation()
+        return gravity_holding_wrench(R_WS, load.X_SM.translation(), load.mass, self.gravity())
 
     def effort_limits(self) -> np.ndarray:
         """Each actuator's effort limit from the model (N m or N)."""

@@ -1,78 +1,94 @@
-"""The peers' controllers, added in place of RMFC (controller.kind), at the servo rate."""
+"""The peers' controllers, each a Diagram with RMFC's ports, at the servo rate."""
 
 from __future__ import annotations
 
 import numpy as np
 from pydrake.systems.controllers import InverseDynamicsController
+from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from rmfc.scenario import Scenario
 from rmfc.systems.jacobian_transpose_pd import JacobianTransposePD
-from rmfc.systems.joint_reference_source import JointReferenceSource
+from rmfc.systems.joint_reference_ik import JointReferenceIK
 from rmfc.systems.operational_space_controller import (
     OperationalSpaceController,
     task_space_inertia,
 )
-from rmfc.systems.zero_order_sampler import ZeroOrderSampler
-from rmfc.diagrams.arm_plant import ArmPlant
+from rmfc.diagrams.controller_ports import (
+    AddServoSampler,
+    BuildController,
+    ControllerModel,
+    MakeControllerModel,
+)
 
 TRAJECTORY_PORTS = ("X_WC_desired", "V_WC_desired", "A_WC_desired")
 
 
-def _connect_task_space(builder, controller, samplers) -> dict:
-    """State and trajectory sampled every servo period, like RMFC's servo sees them."""
-    builder.Connect(samplers["servo_encoders"].get_output_port(), controller.GetInputPort("estimated_state"))
-    for name in TRAJECTORY_PORTS:
-        if controller.HasInputPort(name):
-            builder.Connect(samplers["trajectory"].GetOutputPort(name), controller.GetInputPort(name))
-    return {"actuation": controller.GetOutputPort("actuation")}
+def _task_space(model: ControllerModel, name: str, system) -> Diagram:
+    """State and desired motion sampled every servo period, as RMFC's servo sees them."""
+    builder = DiagramBuilder()
+    sampler = AddServoSampler(builder, model)
+    controller = builder.AddNamedSystem(name, system)
+    builder.Connect(sampler.get_output_port(), controller.GetInputPort("estimated_state"))
+    readers = {"state_estimated": [sampler.get_input_port()]}
+    for port in TRAJECTORY_PORTS:
+        if controller.HasInputPort(port):
+            readers[port] = [controller.GetInputPort(port)]
+    outputs = {"actuation": controller.GetOutputPort("actuation")}
+    return BuildController(builder, model, readers, outputs, f"{name}_controller")
 
 
-def AddOperationalSpaceController(builder, scenario: Scenario, arm: ArmPlant, model: ArmPlant, q0, samplers) -> dict:
-    osc = OperationalSpaceController(model.plant, model.control_point, scenario.controller.wn)
-    model.plant.SetDefaultPositions(q0)  # the posture of the null-space term
-    return _connect_task_space(builder, builder.AddNamedSystem("osc", osc), samplers)
+def MakeOscController(scenario: Scenario = None) -> Diagram:
+    """Khatib's operational-space controller on the full model (robosuite's OSC), with
+    the ports of ``MakeRmfcController``; its wrist_wrench input is not read."""
+    model = MakeControllerModel(scenario or Scenario())
+    model.arm.plant.SetDefaultPositions(model.q0)  # the posture of the null-space term
+    osc = OperationalSpaceController(model.arm.plant, model.arm.control_point, model.scenario.controller.wn)
+    return _task_space(model, "osc", osc)
 
 
-def AddJacobianTransposePD(builder, scenario: Scenario, arm: ArmPlant, model: ArmPlant, q0, samplers) -> dict:
-    context = model.plant.CreateDefaultContext()
-    model.plant.SetPositions(context, q0)
+def MakeJtGravityController(scenario: Scenario = None) -> Diagram:
+    """Jᵀ PD with model gravity (FZI / Franka impedance), with RMFC's ports."""
+    model = MakeControllerModel(scenario or Scenario())
+    plant, C = model.arm.plant, model.arm.control_point
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, model.q0)
     # The stiffness is tuned once, at the start pose, in C's frame (as a user would).
-    C = model.control_point
-    Lambda0 = task_space_inertia(model.plant, context, C, expressed_in=C)
-    pd = JacobianTransposePD(model.plant, C, scenario.controller.wn, Lambda0)
-    return _connect_task_space(builder, builder.AddNamedSystem("jt_gravity", pd), samplers)
+    Lambda0 = task_space_inertia(plant, context, C, expressed_in=C)
+    pd = JacobianTransposePD(plant, C, model.scenario.controller.wn, Lambda0)
+    return _task_space(model, "jt_gravity", pd)
 
 
-def AddJointInverseDynamics(builder, scenario: Scenario, arm: ArmPlant, model: ArmPlant, q0, samplers) -> dict:
-    """IK of the path to joint references, sampled each servo period, then Drake's
-    InverseDynamicsController with kp = wn^2, kd = 2 wn per joint."""
-    ctrl, plant, n = scenario.controller, model.plant, model.plant.num_positions()
+def MakeJointInverseDynamicsController(scenario: Scenario = None) -> Diagram:
+    """IK of the desired motion to joint references each servo period, then Drake's
+    InverseDynamicsController with kp = wn², kd = 2 wn per joint; RMFC's ports."""
+    model = MakeControllerModel(scenario or Scenario())
+    ctrl, plant = model.scenario.controller, model.arm.plant
+    n = plant.num_positions()
+    builder = DiagramBuilder()
+    sampler = AddServoSampler(builder, model)
     references = builder.AddNamedSystem(
         "joint_references",
-        JointReferenceSource(plant, model.control_point, samplers["trajectory"].path, q0, ctrl.servo_period),
+        JointReferenceIK(plant, model.arm.control_point, model.q0, ctrl.servo_period, model.read_offset),
     )
-    held = {}
-    for name, initial in (("desired_state", np.concatenate([q0, np.zeros(n)])), ("desired_acceleration", np.zeros(n))):
-        held[name] = builder.AddNamedSystem(
-            f"{name}_sampler", ZeroOrderSampler(ctrl.servo_period, initial, name, name)
-        )
-        builder.Connect(references.GetOutputPort(name), held[name].get_input_port())
     wn = ctrl.wn
     controller = builder.AddNamedSystem(
         "inverse_dynamics",
         InverseDynamicsController(plant, [wn**2] * n, [0.0] * n, [2 * wn] * n, True),
     )
-    builder.Connect(samplers["servo_encoders"].get_output_port(), controller.get_input_port_estimated_state())
-    builder.Connect(held["desired_state"].get_output_port(), controller.get_input_port_desired_state())
+    builder.Connect(sampler.get_output_port(), controller.get_input_port_estimated_state())
+    builder.Connect(references.GetOutputPort("desired_state"), controller.get_input_port_desired_state())
     builder.Connect(
-        held["desired_acceleration"].get_output_port(), controller.get_input_port_desired_acceleration()
+        references.GetOutputPort("desired_acceleration"), controller.get_input_port_desired_acceleration()
     )
-    return {"actuation": controller.get_output_port_control()}
+    readers = {"state_estimated": [sampler.get_input_port()]}
+    readers |= {port: [references.GetInputPort(port)] for port in TRAJECTORY_PORTS}
+    outputs = {"actuation": controller.get_output_port_control()}
+    return BuildController(builder, model, readers, outputs, "joint_inverse_dynamics_controller")
 
 
 MODEL_KNOWLEDGE = {
     "rmfc": "load only (mass, centre of mass, inertia beyond the sensor) + arm kinematics",
     "osc": OperationalSpaceController.MODEL_KNOWLEDGE,
     "jt_gravity": JacobianTransposePD.MODEL_KNOWLEDGE,
-    "joint_inverse_dynamics": JointReferenceSource.MODEL_KNOWLEDGE,
+    "joint_inverse_dynamics": JointReferenceIK.MODEL_KNOWLEDGE,
 }

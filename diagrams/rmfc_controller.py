@@ -1,173 +1,317 @@
-"""The RMFC controller's blocks, each chosen by the scenario from a small table."""
+"""The RMFC controller as a Diagram: five stages, each a named block a script can swap."""
 
 from __future__ import annotations
 
+import dataclasses
+from typing import Callable, Dict, Optional
+
+import numpy as np
 from pydrake.math import RigidTransform
+from pydrake.systems.framework import Diagram, DiagramBuilder, PortDataType, System
 from pydrake.systems.primitives import Adder
 
 from rmfc.load import LoadModel
 from rmfc.scenario import Scenario
-from rmfc.sensor_faults import SensorFaults
-from rmfc.spatial import gravity_holding_wrench
 from rmfc.systems.force_convergent_estimator import ForceConvergentEstimator
 from rmfc.systems.jacobian_transpose_map import JacobianTransposeMap
 from rmfc.systems.mass_centre_error import MassCentreError
 from rmfc.systems.mass_centre_servo import MassCentreServo, paper_zeta
 from rmfc.systems.null_space_posture import NullSpacePosture
 from rmfc.systems.online_payload_estimator import OnlinePayloadEstimator
-from rmfc.systems.paper_wrist_sensor import PaperWristSensor
-from rmfc.systems.physical_wrist_sensor import PhysicalWristSensor
 from rmfc.systems.wrist_gravity_model import WristGravityModel
 from rmfc.systems.wrist_wrench_feedforward import WristWrenchFeedforward
-from rmfc.diagrams.arm_plant import ArmPlant
+from rmfc.diagrams.controller_ports import (
+    AddServoSampler,
+    BuildController,
+    ControllerModel,
+    MakeControllerModel,
+)
+from rmfc.diagrams.payload_experiment import identify_payload
+
+#: Marks an abstract RigidTransform port in a stage's port table.
+POSE = "RigidTransform"
 
 
-def _gravity(arm: ArmPlant):
-    """g in W, as the simulated plant has it (the controller assumes the same)."""
-    return arm.plant.gravity_field().gravity_vector()
+class BlockError(ValueError):
+    """A block given to MakeRmfcController that cannot take its stage's place."""
 
 
-def GravityWrench(arm: ArmPlant, load: LoadModel, q) -> list:
-    """F_gw of ``load`` with the arm at ``q`` (the reading of a sensor holding it still)."""
-    context = arm.plant.CreateDefaultContext()
-    arm.plant.SetPositions(context, q)
-    R_WS = arm.sensor_frame.CalcPoseInWorld(context).rotation()
-    return gravity_holding_wrench(R_WS, load.X_SM.translation(), load.mass, _gravity(arm))
+@dataclasses.dataclass
+class StageArgs:
+    """What a block factory gets: everything RMFC's stages are built from.
+
+    ``plant`` is the controller's own model (kinematics; never simulated), with the
+    frames ``sensor_frame`` (S) and ``control_point`` (C). ``load`` is the mass beyond
+    S as the controller uses it (``payload.source``); ``arm_mass`` the sum of the
+    moving links' masses (kg). ``initial_F_S_gravity`` is F_gw at ``q0`` (6, [moment;
+    force] in S), the estimator's F_aw(0). ``compute_offset`` (s) is when, after its
+    sensor sample, a compare-add runs (half a plant step).
+    """
+
+    scenario: Scenario
+    plant: object
+    sensor_frame: object
+    control_point: object
+    load: LoadModel
+    arm_mass: float
+    q0: np.ndarray
+    gravity: np.ndarray
+    initial_F_S_gravity: np.ndarray
+    compute_offset: float
 
 
-def _physical_sensor(builder, arm, scenario, F0):
-    faults = SensorFaults.from_config(scenario.sensor)
-    sensor = PhysicalWristSensor(arm.plant, arm.weld, scenario.sensor.period, F0, faults)
-    sensor = builder.AddNamedSystem("wrist_sensor", sensor)
-    builder.Connect(arm.plant.get_reaction_forces_output_port(), sensor.get_input_port())
-    return sensor
+def StagePorts(n: int) -> Dict[str, tuple]:
+    """slot -> (inputs, outputs), each {port name: size or POSE}, for n joints."""
+    return {
+        "mass_centre_error": (
+            {"estimated_state": 2 * n, "X_WC_desired": POSE, "V_WC_desired": 6, "A_WC_desired": 6},
+            {"X_me": 6, "Xdot_me": 6, "Xddot_md": 6},
+        ),
+        "servo": ({"X_me": 6, "Xdot_me": 6, "Xddot_md": 6}, {"F_S_desired": 6}),
+        "wrist_gravity": ({"estimated_state": 2 * n}, {"F_S_gravity": 6}),
+        "estimator": (
+            {"F_S_desired": 6, "F_S_measured": 6, "F_S_gravity": 6},
+            {"F_S_applied": 6, "F_S_observed": 6},
+        ),
+        "jacobian_transpose": ({"estimated_state": 2 * n, "F_S_applied": 6}, {"actuation": n}),
+    }
 
 
-def _paper_sensor(builder, arm, scenario, F0):
-    faults = SensorFaults.from_config(scenario.sensor)
-    sensor = PaperWristSensor(
-        arm.plant, arm.sensor_frame, arm.load, scenario.sensor.period, F0, _gravity(arm), faults
-    )
-    sensor = builder.AddNamedSystem("wrist_sensor", sensor)
-    builder.Connect(arm.plant.get_state_output_port(), sensor.get_input_port())
-    return sensor
+def BlockName(system: System) -> str:
+    """``module.Class`` of a block, as metrics.json reports it."""
+    kind = type(system)
+    return f"{kind.__module__}.{kind.__qualname__}"
 
 
-# Each table maps a scenario choice (rmfc.scenario.CHOICES) to one constructor.
-SENSOR_MODELS = {"physical": _physical_sensor, "paper": _paper_sensor}
+def _mass_centre_error(a: StageArgs):
+    return MassCentreError(a.plant, a.sensor_frame, a.load.X_SM, a.control_point.GetFixedPoseInBodyFrame())
+
 
 DAMPING = {
-    "paper_zeta": lambda arm, ctrl, load: paper_zeta(arm.arm_mass, ctrl.m_g, load.mass),
-    "unit": lambda arm, ctrl, load: 1.0,
+    "paper_zeta": lambda a: paper_zeta(a.arm_mass, a.scenario.controller.m_g, a.load.mass),
+    "unit": lambda a: 1.0,
 }
 
+
+def _servo(a: StageArgs):
+    ctrl = a.scenario.controller
+    return MassCentreServo(a.load, ctrl.wn, DAMPING[ctrl.damping](a))
+
+
+def _force_convergent(a: StageArgs):
+    ctrl = a.scenario.controller
+    return ForceConvergentEstimator(
+        ctrl.servo_period, a.scenario.sensor.period, ctrl.N, a.initial_F_S_gravity,
+        ctrl.add_gain, compute_offset=a.compute_offset,
+    )
+
+
+# controller.estimator -> its block (the ablations of stage 4).
 ESTIMATORS = {
-    "force_convergent": lambda scenario, F_gw0: ForceConvergentEstimator(
-        scenario.controller.servo_period,
-        scenario.sensor.period,
-        scenario.controller.N,
-        F_gw0,
-        scenario.controller.add_gain,
-        compute_offset=0.5 * scenario.plant.time_step,
-    ),
-    "feedforward": lambda scenario, F_gw0: WristWrenchFeedforward(gravity_gain=1.0),
-    "none": lambda scenario, F_gw0: WristWrenchFeedforward(gravity_gain=0.0),
+    "force_convergent": _force_convergent,
+    "feedforward": lambda a: WristWrenchFeedforward(gravity_gain=1.0),
+    "none": lambda a: WristWrenchFeedforward(gravity_gain=0.0),
 }
 
 
-def _identified_load(scenario: Scenario, model: ArmPlant, q0) -> LoadModel:
-    """Mass and centre of mass from static poses before the run; inertia as configured."""
-    from rmfc.payload_experiment import identify_payload  # builds a second plant: only here
+def DefaultBlocks(scenario: Scenario) -> Dict[str, Callable[[StageArgs], System]]:
+    """slot -> factory of the block the scenario chooses for it."""
+    return {
+        "mass_centre_error": _mass_centre_error,
+        "servo": _servo,
+        "wrist_gravity": lambda a: WristGravityModel(a.plant, a.sensor_frame, a.load, a.gravity),
+        "estimator": ESTIMATORS[scenario.controller.estimator],
+        "jacobian_transpose": lambda a: JacobianTransposeMap(a.plant, a.sensor_frame),
+    }
 
-    static = identify_payload(scenario, q0)[0]
-    return LoadModel(static.mass, RigidTransform(model.load.X_SM.rotation(), static.com), model.load.I_M)
+
+def _identified_load(model: ControllerModel) -> LoadModel:
+    """Mass and centre of mass from static poses before the run; inertia as configured."""
+    static = identify_payload(model.scenario, model.q0)[0]
+    load = model.arm.load
+    return LoadModel(static.mass, RigidTransform(load.X_SM.rotation(), static.com), load.I_M)
 
 
 # payload.source -> the load the stages are built with (online starts from the model's).
 LOAD_MODELS = {
-    "configured": lambda scenario, model, q0: model.load,
+    "configured": lambda model: model.arm.load,
     "identified": _identified_load,
-    "online": lambda scenario, model, q0: model.load,
+    "online": lambda model: model.arm.load,
 }
 
 
-def _add_online_estimator(builder, scenario, arm, load, encoders, sensor, gravity):
-    """RLS on the sensor while the arm moves; its estimate feeds the gravity model."""
-    online = builder.AddNamedSystem(
-        "payload_estimator",
-        OnlinePayloadEstimator(
-            arm.plant, arm.sensor_frame, scenario.sensor.period, load,
-            offset=0.25 * scenario.plant.time_step,  # after the samples, before compare-add
-        ),
+def MakeStageArgs(scenario: Scenario) -> StageArgs:
+    """What MakeRmfcController gives each block factory, e.g. to test a block alone."""
+    return _stage_args(MakeControllerModel(scenario))
+
+
+def _stage_args(model: ControllerModel) -> StageArgs:
+    arm, scenario = model.arm, model.scenario
+    load = LOAD_MODELS[scenario.payload.source](model)
+    return StageArgs(
+        scenario=scenario, plant=arm.plant, sensor_frame=arm.sensor_frame,
+        control_point=arm.control_point, load=load, arm_mass=arm.arm_mass, q0=model.q0,
+        gravity=arm.gravity(), initial_F_S_gravity=arm.gravity_wrench(load, model.q0),
+        compute_offset=0.5 * scenario.plant.time_step,
     )
-    builder.Connect(encoders.get_output_port(), online.GetInputPort("estimated_state"))
-    builder.Connect(sensor.GetOutputPort("F_S_measured"), online.GetInputPort("F_S_measured"))
-    builder.Connect(online.GetOutputPort("load_mass_com"), gravity.GetInputPort("load_mass_com"))
-    return online
 
 
-def _with_null_space(builder, scenario, model, q0, encoders, actuation):
+def _port_names(ports) -> str:
+    return ", ".join(port.get_name() for port in ports) or "none"
+
+
+def _check_port(who: str, kind: str, system, name: str, size) -> None:
+    has = system.HasInputPort if kind == "input" else system.HasOutputPort
+    if not has(name):
+        ports = [system.get_input_port(i) for i in range(system.num_input_ports())] if kind == "input" else [
+            system.get_output_port(i) for i in range(system.num_output_ports())
+        ]
+        raise BlockError(f"{who}: no {kind} port {name!r} (it has: {_port_names(ports)})")
+    port = system.GetInputPort(name) if kind == "input" else system.GetOutputPort(name)
+    if size == POSE:
+        if port.get_data_type() != PortDataType.kAbstractValued:
+            raise BlockError(f"{who}: {kind} port {name!r} must be abstract (a RigidTransform)")
+    elif port.get_data_type() != PortDataType.kVectorValued or port.size() != size:
+        got = f"size {port.size()}" if port.get_data_type() == PortDataType.kVectorValued else "an abstract value"
+        raise BlockError(f"{who}: {kind} port {name!r} has {got}, needs size {size}")
+
+
+def _make_block(slot: str, factory, args: StageArgs, ports: tuple) -> System:
+    system = factory(args)
+    who = f"blocks[{slot!r}]"
+    if not isinstance(system, System):
+        raise BlockError(f"{who}: the factory returned {type(system).__name__}, not a pydrake System")
+    who = f"{who} ({BlockName(system)})"
+    inputs, outputs = ports
+    for name, size in inputs.items():
+        _check_port(who, "input", system, name, size)
+    for name, size in outputs.items():
+        _check_port(who, "output", system, name, size)
+    return system
+
+
+def _resolve_blocks(scenario: Scenario, blocks: Optional[dict]) -> dict:
+    factories = DefaultBlocks(scenario)
+    unknown = sorted(set(blocks or {}) - set(factories))
+    if unknown:
+        raise BlockError(f"blocks[{unknown[0]!r}]: no such stage (stages: {', '.join(factories)})")
+    return factories | (blocks or {})
+
+
+def _add_stages(builder, model: ControllerModel, blocks: Optional[dict]) -> dict:
+    """Each stage's block, checked against its ports and added under its slot's name."""
+    args = _stage_args(model)
+    ports = StagePorts(model.arm.plant.num_velocities())
+    if model.scenario.payload.source == "online":  # the online estimate feeds stage 3
+        ports["wrist_gravity"][0]["load_mass_com"] = 4
+    factories = _resolve_blocks(model.scenario, blocks)
+    return {
+        slot: builder.AddNamedSystem(slot, _make_block(slot, factories[slot], args, ports[slot]))
+        for slot in ports
+    }
+
+
+def _add_null_space(builder, model: ControllerModel, actuation, readers):
     """J^T F_aw, plus the null-space posture term when controller.null_space is on."""
-    ctrl = scenario.controller
+    ctrl, plant = model.scenario.controller, model.arm.plant
     if ctrl.null_space == "none":
         return actuation
     term = builder.AddNamedSystem(
         "null_space",
-        NullSpacePosture(model.plant, model.sensor_frame, q0, ctrl.null_space_stiffness,
+        NullSpacePosture(plant, model.arm.sensor_frame, model.q0, ctrl.null_space_stiffness,
                          ctrl.null_space_damping, ctrl.null_space),
     )
-    builder.Connect(encoders.get_output_port(), term.get_input_port())
-    total = builder.AddNamedSystem("actuation_sum", Adder(2, model.plant.num_actuators()))
+    readers["state_estimated"].append(term.get_input_port())
+    total = builder.AddNamedSystem("actuation_sum", Adder(2, plant.num_actuators()))
     builder.Connect(actuation, total.get_input_port(0))
     builder.Connect(term.get_output_port(), total.get_input_port(1))
     return total.get_output_port()
 
 
-def AddRmfcController(builder, scenario: Scenario, arm: ArmPlant, model: ArmPlant, q0, samplers) -> dict:
-    """Adds stages 1-5 and the wrist sensor; returns the output ports to log by name.
+def _add_online_estimator(builder, model: ControllerModel, gravity, readers) -> dict:
+    """RLS on the sensor while the arm moves; its estimate feeds the gravity model."""
+    scenario = model.scenario
+    online = builder.AddNamedSystem(
+        "payload_estimator",
+        OnlinePayloadEstimator(
+            model.arm.plant, model.arm.sensor_frame, scenario.sensor.period, model.arm.load,
+            offset=model.read_offset,  # after the samples, before the compare-add
+        ),
+    )
+    readers["state_estimated"].append(online.GetInputPort("estimated_state"))
+    readers["wrist_wrench"].append(online.GetInputPort("F_S_measured"))
+    builder.Connect(online.GetOutputPort("load_mass_com"), gravity.GetInputPort("load_mass_com"))
+    return {"load_mass_com": online.GetOutputPort("load_mass_com")}
 
-    ``arm`` is the simulated plant (its kinematics serve the stages too: they are the
-    same as the model's); ``model`` the controller's own, whose load the stages use.
-    ``samplers`` holds the ``trajectory``, ``encoders`` and ``servo_encoders`` systems.
+
+def MakeRmfcController(scenario: Scenario = None, blocks: Optional[dict] = None) -> Diagram:
+    """RMFC for ``scenario`` (default: the paper's), as a Diagram named ``rmfc_controller``.
+
+    .. pydrake_system::
+
+        name: rmfc_controller
+        input_ports:
+        - state_estimated
+        - wrist_wrench
+        - X_WC_desired
+        - V_WC_desired
+        - A_WC_desired
+        output_ports:
+        - actuation
+        - F_S_desired
+        - F_S_observed
+        - F_S_applied
+        - load_mass_com (payload.source online only)
+
+    The controller builds its own model from the scenario (the arm's kinematics, the
+    payload as it believes it) and never sees the simulated plant. Subsystems, by
+    name: ``servo_encoders`` (the state sampled every servo period), the stages
+    ``mass_centre_error``, ``servo``, ``wrist_gravity``, ``estimator``,
+    ``jacobian_transpose``, and when configured ``null_space``, ``actuation_sum`` and
+    ``payload_estimator``. ``docs/algorithm.md`` gives each stage's formulas.
+
+    Ports: ``state_estimated`` [q; v] sampled every dS (2n); ``wrist_wrench`` the
+    sensor's [moment; force] about S in S (N m, N); ``X_WC_desired`` (RigidTransform),
+    ``V_WC_desired`` and ``A_WC_desired`` ([angular; linear] of C in W); ``actuation``
+    the joint torques (n). The F_S_* outputs are F_mw, F_o and F_aw (6 each, in S).
+
+    Args:
+        scenario: an ``rmfc.scenario.Scenario`` whose controller is ``Rmfc``.
+        blocks: slot -> factory, to replace the scenario's block in that slot. A factory
+            takes a ``StageArgs`` and returns a System with the slot's ports
+            (``StagePorts``); anything else is refused here with a BlockError naming
+            the slot and the port.
     """
-    ctrl, plant = scenario.controller, arm.plant
-    load = LOAD_MODELS[scenario.payload.source](scenario, model, q0)
-    X_SC = arm.control_point.GetFixedPoseInBodyFrame()
-    error = builder.AddNamedSystem(
-        "mass_centre_error", MassCentreError(plant, arm.sensor_frame, load.X_SM, X_SC)
+    scenario = scenario or Scenario()
+    model = MakeControllerModel(scenario)
+    builder = DiagramBuilder()
+    servo_encoders = AddServoSampler(builder, model)
+    stage = _add_stages(builder, model, blocks)
+    pairs = (
+        ("mass_centre_error", "X_me", "servo"), ("mass_centre_error", "Xdot_me", "servo"),
+        ("mass_centre_error", "Xddot_md", "servo"), ("servo", "F_S_desired", "estimator"),
+        ("wrist_gravity", "F_S_gravity", "estimator"), ("estimator", "F_S_applied", "jacobian_transpose"),
     )
-    zeta = DAMPING[ctrl.damping](model, ctrl, load)
-    servo = builder.AddNamedSystem("servo", MassCentreServo(load, ctrl.wn, zeta))
-    gravity = builder.AddNamedSystem(
-        "wrist_gravity", WristGravityModel(plant, arm.sensor_frame, load, _gravity(arm))
-    )
-    sensor = SENSOR_MODELS[scenario.sensor.model](
-        builder, arm, scenario, GravityWrench(arm, arm.load, q0)
-    )
-    estimator = builder.AddNamedSystem(
-        "estimator", ESTIMATORS[ctrl.estimator](scenario, GravityWrench(arm, load, q0))
-    )
-    jt = builder.AddNamedSystem("jacobian_transpose", JacobianTransposeMap(plant, arm.sensor_frame))
-
-    trajectory, encoders = samplers["trajectory"], samplers["encoders"]
-    builder.Connect(samplers["servo_encoders"].get_output_port(), error.GetInputPort("estimated_state"))
-    for name in ("X_WC_desired", "V_WC_desired", "A_WC_desired"):
-        builder.Connect(trajectory.GetOutputPort(name), error.GetInputPort(name))
-    for name in ("X_me", "Xdot_me", "Xddot_md"):
-        builder.Connect(error.GetOutputPort(name), servo.GetInputPort(name))
-    builder.Connect(encoders.get_output_port(), gravity.GetInputPort("estimated_state"))
-    builder.Connect(servo.GetOutputPort("F_S_desired"), estimator.GetInputPort("F_S_desired"))
-    builder.Connect(sensor.GetOutputPort("F_S_measured"), estimator.GetInputPort("F_S_measured"))
-    builder.Connect(gravity.GetOutputPort("F_S_gravity"), estimator.GetInputPort("F_S_gravity"))
-    builder.Connect(encoders.get_output_port(), jt.GetInputPort("estimated_state"))
-    builder.Connect(estimator.GetOutputPort("F_S_applied"), jt.GetInputPort("F_S_applied"))
-    logs = {"actuation": _with_null_space(builder, scenario, model, q0, encoders, jt.GetOutputPort("actuation"))}
-    if scenario.payload.source == "online":
-        online = _add_online_estimator(builder, scenario, arm, load, encoders, sensor, gravity)
-        logs["load_mass_com"] = online.GetOutputPort("load_mass_com")
-    return logs | {
-        "F_S_desired": servo.GetOutputPort("F_S_desired"),
-        "F_S_observed": estimator.GetOutputPort("F_S_observed"),
-        "F_S_applied": estimator.GetOutputPort("F_S_applied"),
-        "dropouts": sensor.GetOutputPort("dropouts"),
+    for source, port, sink in pairs:
+        builder.Connect(stage[source].GetOutputPort(port), stage[sink].GetInputPort(port))
+    builder.Connect(servo_encoders.get_output_port(), stage["mass_centre_error"].GetInputPort("estimated_state"))
+    error = stage["mass_centre_error"]
+    readers = {
+        "state_estimated": [
+            servo_encoders.get_input_port(),
+            stage["wrist_gravity"].GetInputPort("estimated_state"),
+            stage["jacobian_transpose"].GetInputPort("estimated_state"),
+        ],
+        "wrist_wrench": [stage["estimator"].GetInputPort("F_S_measured")],
+        **{name: [error.GetInputPort(name)] for name in ("X_WC_desired", "V_WC_desired", "A_WC_desired")},
     }
+    actuation = _add_null_space(builder, model, stage["jacobian_transpose"].GetOutputPort("actuation"), readers)
+    outputs = {
+        "actuation": actuation,
+        "F_S_desired": stage["servo"].GetOutputPort("F_S_desired"),
+        "F_S_observed": stage["estimator"].GetOutputPort("F_S_observed"),
+        "F_S_applied": stage["estimator"].GetOutputPort("F_S_applied"),
+    }
+    if scenario.payload.source == "online":
+        outputs |= _add_online_estimator(builder, model, stage["wrist_gravity"], readers)
+    return BuildController(builder, model, readers, outputs, "rmfc_controller")

@@ -13,9 +13,9 @@ from pydrake.systems.analysis import Simulator  # noqa: E402
 
 from rmfc.diagrams import MakeRmfcDiagram  # noqa: E402
 from rmfc.scenario import load_scenario  # noqa: E402
-from rmfc.simulate import control_point_errors  # noqa: E402
+from rmfc.app.simulate import control_point_errors  # noqa: E402
 
-scenario = load_scenario("scenarios/paper.yaml").with_(**{"payload.mass": 8.0})
+scenario = load_scenario("paper").with_(**{"payload.mass": 8.0})
 diagram = MakeRmfcDiagram(scenario)  # pass meshcat=Meshcat() to watch it
 simulator = Simulator(diagram)
 duration = float(sys.argv[1]) if len(sys.argv) > 1 else 4.9
@@ -23,7 +23,7 @@ simulator.AdvanceTo(duration)
 
 context = simulator.get_context()
 t = diagram.GetSubsystemByName("state_log").FindLog(context).sample_times()
-p_error, _ = control_point_errors(diagram, context)
+p_error, _ = control_point_errors(scenario, diagram, context)
 plt.plot(t, p_error.T * 1e3, label=["X", "Y", "Z"])
 plt.xlabel("time (s)")
 plt.ylabel("control-point error (mm)")

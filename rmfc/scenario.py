@@ -8,12 +8,14 @@ leaves open carry the spec's defaults and are marked *open* in the field comment
 import copy
 import dataclasses
 from pathlib import Path
-from typing import Union, get_args, get_origin
+from typing import ClassVar, Union, get_args, get_origin
 
 import numpy as np
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.math import RigidTransform, RotationMatrix
+
+from rmfc.scenarios import shipped, shipped_names
 
 INCH = 0.0254
 
@@ -87,27 +89,65 @@ class LoadErrorConfig:
 
 
 @dataclasses.dataclass
-class ControllerConfig:
-    N: int = 2  # force-convergent compare-add steps per servo period, 1..servo/sensor
+class ControllerCommon:
+    """What every controller kind has: its servo period, gain, payload belief and C."""
+
     servo_period: float = 2e-3  # s (open)
-    # rad/s, servo natural frequency (open). The spec's 20 leaves the no-load case
-    # unstable: with zeta = 42.5 the velocity loop's Kv dt = 2 zeta wn dt = 3.4 > 2.
-    # 10 gives Kv dt = 1.7 for the lightest load (README, "Choice of wn").
+    # rad/s, servo natural frequency (open). The 20 the paper's authors suggest leaves
+    # the no-load case unstable: with zeta = 42.5 the velocity loop's Kv dt =
+    # 2 zeta wn dt = 3.4 > 2. 10 gives Kv dt = 1.7 for the lightest load
+    # (docs/algorithm.md, "Stability notes").
     wn: float = 10.0
+    load_error: LoadErrorConfig = dataclasses.field(default_factory=LoadErrorConfig)
+    p_SC: list[float] = dataclasses.field(
+        default_factory=lambda: [INCH, INCH, 0.1616]
+    )  # m, control point C in S = E, with E's orientation
+
+
+@dataclasses.dataclass
+class Rmfc(ControllerCommon):
+    """Resolved motion force control (YAML tag ``!Rmfc``, the default)."""
+
+    kind: ClassVar[str] = "rmfc"
+    N: int = 2  # force-convergent compare-add steps per servo period, 1..servo/sensor
     m_g: float = 0.0  # kg, drives' reflected mass in zeta = (m_a + m_e)/m_e (open)
     add_gain: float = 1.0  # gain on the compare-add step (not in the seed)
-    # Which blocks make the controller (ablations and baselines):
-    kind: str = "rmfc"  # rmfc | osc | jt_gravity | joint_inverse_dynamics
+    # Ablations of single stages:
     estimator: str = "force_convergent"  # force_convergent | feedforward (F_mw + F_gw) | none (F_mw)
     damping: str = "paper_zeta"  # paper_zeta: zeta = (m_a + m_e)/m_e | unit: zeta = 1
-    load_error: LoadErrorConfig = dataclasses.field(default_factory=LoadErrorConfig)
     # Redundancy (n > 6): a posture + damping term projected into the null space of J_S.
     null_space: str = "none"  # none | simple (I - J^+ J) | dynamic (dynamically consistent)
     null_space_stiffness: float = 20.0  # N m/rad towards the start posture
     null_space_damping: float = 4.0  # N m s/rad
-    p_SC: list[float] = dataclasses.field(
-        default_factory=lambda: [INCH, INCH, 0.1616]
-    )  # m, control point C in S = E, with E's orientation
+
+
+@dataclasses.dataclass
+class Osc(ControllerCommon):
+    """Baseline: Khatib's operational-space controller on the full model (``!Osc``)."""
+
+    kind: ClassVar[str] = "osc"
+
+
+@dataclasses.dataclass
+class JtGravity(ControllerCommon):
+    """Baseline: J^T PD with the model's gravity, FZI / Franka style (``!JtGravity``)."""
+
+    kind: ClassVar[str] = "jt_gravity"
+
+
+@dataclasses.dataclass
+class JointInverseDynamics(ControllerCommon):
+    """Baseline: IK to joint references, then Drake's InverseDynamicsController
+    (``!JointInverseDynamics``)."""
+
+    kind: ClassVar[str] = "joint_inverse_dynamics"
+
+
+#: The controller section: one of the kinds, chosen by its YAML tag (untagged: Rmfc).
+ControllerConfig = Union[Rmfc, Osc, JtGravity, JointInverseDynamics]
+
+#: controller.kind -> its config class.
+CONTROLLER_KINDS = {kind.kind: kind for kind in get_args(ControllerConfig)}
 
 
 @dataclasses.dataclass
@@ -150,23 +190,28 @@ class Scenario:
     plant: PlantConfig = dataclasses.field(default_factory=PlantConfig)
     trajectory: TrajectoryConfig = dataclasses.field(default_factory=TrajectoryConfig)
     payload: PayloadConfig = dataclasses.field(default_factory=PayloadConfig)
-    controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
+    controller: ControllerConfig = dataclasses.field(default_factory=Rmfc)
     sensor: SensorConfig = dataclasses.field(default_factory=SensorConfig)
     monitor: MonitorConfig = dataclasses.field(default_factory=MonitorConfig)
 
     def with_(self, **overrides) -> "Scenario":
         """A deep copy with dotted-path overrides, e.g. ``{"controller.N": 1}``.
 
-        The caller's scenario is never changed.
+        ``controller.kind`` switches the controller to that kind's config, keeping the
+        fields every kind has; apply it before the kind's own keys. The caller's
+        scenario is never changed.
         """
         result = copy.deepcopy(self)
         for path, value in overrides.items():
+            if path == "controller.kind":
+                result.controller = _switch_kind(result.controller, value)
+                continue
             *parents, leaf = path.split(".")
             node = result
             for key in parents:
                 node = getattr(node, key, None)
-            if not dataclasses.is_dataclass(node) or not hasattr(node, leaf):
-                raise ScenarioError(f"override {path}: no such key")
+            if not dataclasses.is_dataclass(node) or leaf not in {f.name for f in dataclasses.fields(node)}:
+                raise ScenarioError(f"override {path}: no such key{_kind_note(result, parents)}")
             current = getattr(node, leaf)
             kind = type(current)
             if kind in _SCALARS and not _is_a(value, kind) or isinstance(current, list) != isinstance(value, list):
@@ -175,13 +220,59 @@ class Scenario:
         return result
 
 
+def _kind_note(scenario: "Scenario", parents) -> str:
+    return f" for controller kind {scenario.controller.kind}" if parents == ["controller"] else ""
+
+
+def _switch_kind(controller, kind):
+    """``controller`` as a config of ``kind``, with the fields every kind shares."""
+    if kind not in CONTROLLER_KINDS:
+        raise ScenarioError(f"override controller.kind: {kind!r} is not one of {', '.join(CONTROLLER_KINDS)}")
+    target = CONTROLLER_KINDS[kind]
+    if isinstance(controller, target):
+        return controller
+    default, kept = type(controller)(), {f.name for f in dataclasses.fields(target)}
+    dropped = [
+        f.name for f in dataclasses.fields(controller)
+        if f.name not in kept and getattr(controller, f.name) != getattr(default, f.name)
+    ]
+    if dropped:
+        raise ScenarioError(
+            f"override controller.kind: {kind} has no {dropped[0]} (set for {controller.kind})"
+        )
+    common = {f.name: getattr(controller, f.name) for f in dataclasses.fields(ControllerCommon)}
+    return target(**common)
+
+
+def scenario_record(scenario: Scenario) -> dict:
+    """The scenario as plain data (JSON-ready), the controller's kind included."""
+    record = dataclasses.asdict(scenario)
+    record["controller"] = {"kind": scenario.controller.kind, **record["controller"]}
+    return record
+
+
+def resolve_file(filename: Union[str, Path], sweep: bool = False) -> Path:
+    """``filename`` if it is a file, else the shipped scenario (or sweep) of that name."""
+    path = Path(filename)
+    if path.is_file():
+        return path
+    found = shipped(str(filename), sweep)
+    if found is None:
+        what = "sweep" if sweep else "scenario"
+        raise ScenarioError(
+            f"{filename}: no such file, nor a shipped {what} ({', '.join(shipped_names(sweep))})"
+        )
+    return found
+
+
 def load_scenario(filename: Union[str, Path]) -> Scenario:
-    """Loads and validates a scenario; unknown keys and wrong types are errors."""
-    filename = Path(filename)
-    if not filename.is_file():
-        raise ScenarioError(f"{filename}: no such file")
+    """Loads and validates a scenario file, or a shipped scenario by name (``paper``).
+
+    Unknown keys and wrong types are errors that name the key.
+    """
+    filename = resolve_file(filename)
     try:
-        _check_keys(yaml.safe_load(filename.read_text()) or {}, Scenario, "")
+        _check_keys(yaml.load(filename.read_text(), Loader=_TaggedLoader) or {}, Scenario, "")
         scenario = yaml_load_typed(schema=Scenario, filename=str(filename))
     except ScenarioError as e:
         raise ScenarioError(f"{filename}: {e}") from None
@@ -207,19 +298,59 @@ def _is_a(value, kind) -> bool:
     return isinstance(value, kind) and (kind is bool or not isinstance(value, bool))
 
 
+@dataclasses.dataclass
+class _Tagged:
+    """A YAML value with a ``!Tag`` (Drake's loader picks a Union's member by it)."""
+
+    tag: str
+    value: object
+
+
+class _TaggedLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, keeping ``!Tag`` values instead of refusing them."""
+
+
+def _construct_tagged(loader, suffix, node):
+    if isinstance(node, yaml.MappingNode):
+        return _Tagged(suffix, loader.construct_mapping(node, deep=True))
+    if isinstance(node, yaml.SequenceNode):
+        return _Tagged(suffix, loader.construct_sequence(node, deep=True))
+    return _Tagged(suffix, loader.construct_scalar(node))
+
+
+_TaggedLoader.add_multi_constructor("!", _construct_tagged)
+
+
+def _union_member(value, kind, where: str):
+    """(the member of Union ``kind`` that ``value`` selects, the untagged value)."""
+    members = get_args(kind)
+    if not isinstance(value, _Tagged):
+        return members[0], value
+    by_name = {member.__name__: member for member in members}
+    if value.tag not in by_name:
+        tags = ", ".join(f"!{name}" for name in by_name)
+        raise ScenarioError(f"{where}: !{value.tag} is not one of {tags}")
+    return by_name[value.tag], value.value
+
+
 def _check_keys(data, schema, path: str) -> None:
     """Rejects keys that ``schema`` (a dataclass) lacks, naming the dotted path.
 
     pydrake's loader refuses them too, but without saying which key.
     """
+    if isinstance(data, _Tagged):
+        raise ScenarioError(f"{path or 'top level'}: a tag (!{data.tag}) is not allowed here")
     if not isinstance(data, dict):
         raise ScenarioError(f"{path or 'top level'}: expected a mapping, got {data!r}")
     fields = {f.name: f.type for f in dataclasses.fields(schema)}
     for key, value in data.items():
         where = f"{path}.{key}" if path else str(key)
         if key not in fields:
-            raise ScenarioError(f"{where}: unknown key (known: {', '.join(fields)})")
+            known = ", ".join(fields)
+            raise ScenarioError(f"{where}: unknown key for {schema.__name__} (known: {known})")
         kind = fields[key]
+        if get_origin(kind) is Union and all(dataclasses.is_dataclass(m) for m in get_args(kind)):
+            kind, value = _union_member(value, kind, where)
         if kind in _SCALARS and not _is_a(value, kind):
             raise ScenarioError(f"{where}: expected {kind.__name__}, got {value!r}")
         if dataclasses.is_dataclass(kind):
@@ -241,9 +372,9 @@ def set_point_poses(scenario: Scenario) -> list[RigidTransform]:
     return [set_point_pose(scenario, i) for i in range(len(scenario.trajectory.set_points))]
 
 
-# The blocks a scenario can choose; diagrams/rmfc_diagram.py has one constructor each.
+# The blocks a scenario can choose; diagrams/ has one constructor each.
 CHOICES = {
-    "controller.kind": ("rmfc", "osc", "jt_gravity", "joint_inverse_dynamics"),
+    "controller.kind": tuple(CONTROLLER_KINDS),
     "controller.estimator": ("force_convergent", "feedforward", "none"),
     "controller.damping": ("paper_zeta", "unit"),
     "controller.null_space": ("none", "simple", "dynamic"),
@@ -325,23 +456,28 @@ def _validate_payload(payload: PayloadConfig, check: _Checker) -> None:
 
 
 def _validate_controller(ctrl: ControllerConfig, sensor: SensorConfig, check: _Checker) -> None:
-    for key in ("controller.kind", "controller.estimator", "controller.damping", "controller.null_space"):
-        check.choice(getattr(ctrl, key.split(".")[1]), key)
     check.sized(ctrl.p_SC, 3, "controller.p_SC")
     check(ctrl.wn > 0, "controller.wn", f"must be > 0 rad/s, got {ctrl.wn}")
-    check(ctrl.m_g >= 0, "controller.m_g", f"must be >= 0 kg, got {ctrl.m_g}")
-    check(0 < ctrl.add_gain < 2, "controller.add_gain", "must be in (0, 2)")
     check(
         _is_multiple(ctrl.servo_period, sensor.period),
         "controller.servo_period",
         f"{ctrl.servo_period} s is not a multiple of sensor.period ({sensor.period} s)",
     )
-    steps = round(ctrl.servo_period / sensor.period)
-    check(1 <= ctrl.N <= steps, "controller.N", f"must be in 1..{steps}, got {ctrl.N}")
     error = ctrl.load_error
     check(error.mass_factor > 0, "controller.load_error.mass_factor", "must be > 0")
     check(error.inertia_factor > 0, "controller.load_error.inertia_factor", "must be > 0")
     check.sized(error.com_offset, 3, "controller.load_error.com_offset")
+    if isinstance(ctrl, Rmfc):
+        _validate_rmfc(ctrl, sensor, check)
+
+
+def _validate_rmfc(ctrl: Rmfc, sensor: SensorConfig, check: _Checker) -> None:
+    for key in ("controller.estimator", "controller.damping", "controller.null_space"):
+        check.choice(getattr(ctrl, key.split(".")[1]), key)
+    check(ctrl.m_g >= 0, "controller.m_g", f"must be >= 0 kg, got {ctrl.m_g}")
+    check(0 < ctrl.add_gain < 2, "controller.add_gain", "must be in (0, 2)")
+    steps = round(ctrl.servo_period / sensor.period)
+    check(1 <= ctrl.N <= steps, "controller.N", f"must be in 1..{steps}, got {ctrl.N}")
 
 
 def _validate_sensor(sensor: SensorConfig, check: _Checker) -> None:

@@ -51,7 +51,9 @@ payload:
   # before the run, `rmfc identify`) | online (recursive least squares while moving).
   source: configured
 
-controller:
+# The controller's kind is its tag: !Rmfc (the default, also when untagged), or a
+# baseline: !Osc, !JtGravity, !JointInverseDynamics. A key of another kind is an error.
+controller: !Rmfc
   N: 2                   # compare-add steps per servo period, 1 .. servo_period/sensor.period
   servo_period: 0.002    # s, dt (open)
   # rad/s (open). The spec's default 20 leaves the no-load case unstable: the paper's
@@ -60,8 +62,7 @@ controller:
   m_g: 0.0               # kg, drives' reflected mass in m_a = sum m_i + m_g (open)
   add_gain: 1.0          # gain of the compare-add step (not in the seed)
   p_SC: [0.0254, 0.0254, 0.1616]  # m, control point C in S (= E), with E's orientation
-  # Blocks (ablations and baselines):
-  kind: rmfc             # rmfc | osc | jt_gravity | joint_inverse_dynamics
+  # Ablations of single stages (a script can swap any stage: MakeRmfcController(blocks=...)):
   estimator: force_convergent  # force_convergent | feedforward (F_mw + F_gw) | none (F_mw)
   damping: paper_zeta    # paper_zeta: zeta = (m_a + m_e)/m_e | unit: zeta = 1
   load_error:            # how wrongly every controller knows the payload (the plant keeps the truth)

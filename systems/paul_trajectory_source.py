@@ -35,7 +35,7 @@ class PaulTrajectorySource(LeafSystem):
 
     def __init__(self, path: PaulPath, period: float):
         super().__init__()
-        self.path = path
+        self._path = path
         self._memo = (None, None)  # (sample time, path sample): a cache, never state
         self._tick = self.DeclareDiscreteState(BasicVector([0.0]))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._sample_time)
@@ -52,7 +52,7 @@ class PaulTrajectorySource(LeafSystem):
     def _sample(self, context):
         t = context.get_discrete_state(self._tick).GetAtIndex(0)
         if self._memo[0] != t:
-            self._memo = (t, self.path.evaluate(t))
+            self._memo = (t, self._path.evaluate(t))
         return self._memo[1]
 
     def _calc_pose(self, context, output):

@@ -7,7 +7,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 
 class ZeroOrderSampler(LeafSystem):
-    """Samples its input every ``period`` seconds (from t = 0) and holds it.
+    """Samples its input every ``period`` seconds (from t = ``offset``) and holds it.
 
     .. pydrake_system::
 
@@ -27,14 +27,19 @@ class ZeroOrderSampler(LeafSystem):
         initial_value: the held value until the first sample, shape (size,).
         input_name, output_name: port names, e.g. ``measured_state`` and
             ``estimated_state`` for the joint encoders.
+        offset: time (s) of the first sample. A sampler that reads another held
+            signal updating at the same instants sees its previous value unless this
+            is a small positive delay.
     """
 
-    def __init__(self, period: float, initial_value, input_name: str, output_name: str):
+    def __init__(
+        self, period: float, initial_value, input_name: str, output_name: str, offset: float = 0.0
+    ):
         super().__init__()
         initial_value = np.asarray(initial_value, dtype=float)
         self._input = self.DeclareVectorInputPort(input_name, len(initial_value))
         state = self.DeclareDiscreteState(BasicVector(initial_value))
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._sample)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, offset, self._sample)
         self.DeclareStateOutputPort(output_name, state)
 
     def _sample(self, context, discrete_state):

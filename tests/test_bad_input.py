@@ -2,7 +2,7 @@
 
 import pytest
 
-from rmfc.cli import main
+from rmfc.app.cli import main
 
 TILTED = "[[0.0, 1.0, 0.0, 30], [0.6, 0.0, 0.8, 10], [0.8, 0.0, -0.6, 2]]"  # POSC1
 

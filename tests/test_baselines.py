@@ -8,20 +8,18 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
-from rmfc.diagrams.arm_plant import AddArmPlant
-from rmfc.diagrams.rmfc_diagram import InitialPositions, MakePaulPath
-from rmfc.paul import PaulPath
+from rmfc.app.simulate import control_point_errors
+from rmfc.diagrams import MakeArmStation, MakeOscController, MakeTrajectorySource
+from rmfc.diagrams.controller_ports import CONTROLLER_INPUTS
+from rmfc.diagrams.trajectory import InitialPositions, MakePaulPath
 from rmfc.scenario import Scenario, set_point_poses
-from rmfc.simulate import control_point_errors
 from rmfc.spatial import rotation_vector
 from rmfc.systems.jacobian_transpose_pd import JacobianTransposePD
-from rmfc.systems.joint_reference_source import JointReferenceSource
+from rmfc.systems.joint_reference_ik import JointReferenceIK
 from rmfc.systems.operational_space_controller import (
     OperationalSpaceController,
     task_space_inertia,
 )
-from rmfc.systems.paul_trajectory_source import PaulTrajectorySource
-from rmfc.systems.zero_order_sampler import ZeroOrderSampler
 
 from conftest import random_q
 from test_jacobian_and_estimator import _spatial_chain
@@ -155,87 +153,67 @@ def test_jt_pd_damping_is_critical_in_joint_space_where_lambda0_was_taken(arm, j
 
 
 @pytest.fixture(scope="module")
-def paper_references(arm):
-    scenario = Scenario()
-    path = MakePaulPath(scenario)
-    q0 = InitialPositions(scenario, arm, path)
-    return JointReferenceSource(arm.plant, arm.control_point, path, q0, 2e-3), path
+def references(arm):
+    q0 = InitialPositions(Scenario(), arm)
+    return JointReferenceIK(arm.plant, arm.control_point, q0, 2e-3), q0
 
 
-def _references_at(dut, t):
+def _sample(dut, X_WC, V_WC, A_WC, q_previous):
+    """One sample of the references for a desired motion, from q_previous."""
     context = dut.CreateDefaultContext()
-    context.SetTime(t)
-    x_d = dut.GetOutputPort("desired_state").Eval(context)
-    return x_d, dut.GetOutputPort("desired_acceleration").Eval(context)
+    context.SetDiscreteState(np.concatenate([q_previous, np.zeros(2 * len(q_previous))]))
+    dut.GetInputPort("X_WC_desired").FixValue(context, X_WC)
+    dut.GetInputPort("V_WC_desired").FixValue(context, V_WC)
+    dut.GetInputPort("A_WC_desired").FixValue(context, A_WC)
+    context.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(context).value())
+    return dut.GetOutputPort("desired_state").Eval(context), dut.GetOutputPort("desired_acceleration").Eval(context)
 
 
-def test_joint_references_put_the_control_point_on_the_path(arm, paper_references):
-    dut, path = paper_references
-    knots = dut.q_d.get_segment_times()
-    assert np.max(np.diff(knots)) <= 2e-3 + 1e-12
-    p_errors, angles, v_errors = [], [], []
-    for t in knots:
-        x_d, _ = _references_at(dut, t)
+def test_joint_references_give_the_desired_pose_twist_and_acceleration(arm, references):
+    dut, q0 = references
+    path, q = MakePaulPath(Scenario()), q0
+    for t in np.linspace(0.0, path.duration, 69):  # |A_WC| reaches 5.9 rad/s^2
+        X_WC, V_WC, A_WC = path.evaluate(t)
+        x_d, vdot_d = _sample(dut, X_WC, V_WC, A_WC, q)
+        q = x_d[:6]
         plant = _Dynamics(arm.plant, arm.control_point, x_d)
-        X_WC, V_WC, _ = path.evaluate(t)
-        p_errors.append(np.linalg.norm(plant.X_WC.translation() - X_WC.translation()))
+        np.testing.assert_allclose(plant.X_WC.translation(), X_WC.translation(), atol=1e-9)
         R_error = X_WC.rotation().inverse() @ plant.X_WC.rotation()
-        angles.append(np.linalg.norm(rotation_vector(R_error)))
-        v_errors.append(np.linalg.norm(plant.J @ plant.v - V_WC))
-    np.testing.assert_allclose(p_errors, 0, atol=1e-8)
-    np.testing.assert_allclose(angles, 0, atol=1e-8)
-    np.testing.assert_allclose(v_errors, 0, atol=1e-6)  # spline interpolation
+        np.testing.assert_allclose(rotation_vector(R_error), 0, atol=1e-9)
+        np.testing.assert_allclose(plant.J @ plant.v, V_WC, atol=1e-9)
+        np.testing.assert_allclose(plant.J @ vdot_d + plant.Jdot_v, A_WC, atol=1e-9)
 
 
-def test_joint_acceleration_reference_gives_the_path_acceleration(arm, paper_references):
-    dut, path = paper_references
-    for t in np.linspace(0.0, path.duration, 341):  # |A_WC| reaches 5.9 rad/s^2
-        x_d, vdot_d = _references_at(dut, t)
-        plant = _Dynamics(arm.plant, arm.control_point, x_d)
-        np.testing.assert_allclose(plant.J @ vdot_d + plant.Jdot_v, path.evaluate(t)[2], atol=1e-3)
+def test_joint_references_start_at_rest_at_q0(references):
+    dut, q0 = references
+    context = dut.CreateDefaultContext()
+    np.testing.assert_allclose(dut.GetOutputPort("desired_state").Eval(context), np.concatenate([q0, np.zeros(6)]), atol=0)
+    np.testing.assert_allclose(dut.GetOutputPort("desired_acceleration").Eval(context), 0, atol=0)
 
 
-def test_joint_references_rest_before_and_after_the_path(paper_references):
-    dut, path = paper_references
-    n = dut.q_d.rows()
-    for t, knot in ((-1.0, 0.0), (path.duration + 1.0, path.duration)):
-        x_d, vdot_d = _references_at(dut, t)
-        np.testing.assert_allclose(x_d[:n], dut.q_d.value(knot)[:, 0], atol=0)
-        np.testing.assert_allclose(x_d[n:], 0, atol=0)
-        np.testing.assert_allclose(vdot_d, 0, atol=0)
-
-
-def test_joint_references_refuse_an_unreachable_path_naming_the_time(arm):
+def test_joint_references_refuse_an_unreachable_pose_naming_the_time(references):
+    dut, q0 = references
     start = set_point_poses(Scenario())[0]
     far = RigidTransform(start.rotation(), start.translation() + [3.0, 0.0, 0.0])
-    path = PaulPath([start, far], 1.0, 0.2)
-    q0 = InitialPositions(Scenario(), arm, path)
-    with pytest.raises(ValueError, match=r"at t = \d+\.\d+ s"):
-        JointReferenceSource(arm.plant, arm.control_point, path, q0, 2e-3)
+    with pytest.raises(RuntimeError, match=r"at t = 0\.0000 s"):
+        _sample(dut, far, np.zeros(6), np.zeros(6), q0)
 
 
 def test_osc_tracks_the_paper_path_with_3kg_to_under_a_millimetre():
-    scenario = Scenario().with_(**{"payload.mass": 3.0})
-    dt = scenario.controller.servo_period
+    scenario = Scenario().with_(**{"payload.mass": 3.0, "controller.kind": "osc"})
     builder = DiagramBuilder()
-    arm = AddArmPlant(builder, scenario)
-    path = MakePaulPath(scenario)
-    q0 = InitialPositions(scenario, arm, path)
-    arm.plant.SetDefaultPositions(q0)
-    x0 = np.concatenate([q0, np.zeros(6)])
-    encoders = builder.AddSystem(ZeroOrderSampler(dt, x0, "measured_state", "estimated_state"))
-    trajectory = builder.AddNamedSystem("trajectory", PaulTrajectorySource(path, dt))
-    dut = builder.AddSystem(OperationalSpaceController(arm.plant, arm.control_point, WN))
-    builder.Connect(arm.plant.get_state_output_port(), encoders.get_input_port())
-    builder.Connect(encoders.get_output_port(), dut.GetInputPort("estimated_state"))
-    for name in ("X_WC_desired", "V_WC_desired", "A_WC_desired"):
-        builder.Connect(trajectory.GetOutputPort(name), dut.GetInputPort(name))
-    builder.Connect(dut.GetOutputPort("actuation"), arm.plant.get_actuation_input_port())
-    LogVectorOutput(arm.plant.get_state_output_port(), builder, 1e-3).set_name("state_log")
+    station = builder.AddNamedSystem("station", MakeArmStation(scenario))
+    trajectory = builder.AddSystem(MakeTrajectorySource(scenario))
+    dut = builder.AddSystem(MakeOscController(scenario))
+    for name in CONTROLLER_INPUTS:
+        source = station if name in ("state_estimated", "wrist_wrench") else trajectory
+        builder.Connect(source.GetOutputPort(name), dut.GetInputPort(name))
+    builder.Connect(dut.GetOutputPort("actuation"), station.GetInputPort("actuation"))
+    LogVectorOutput(station.GetOutputPort("state"), builder, 1e-3).set_name("state_log")
     diagram = builder.Build()
     simulator = Simulator(diagram)
-    simulator.AdvanceTo(path.duration + 0.2)
-    p_error, _ = control_point_errors(diagram, simulator.get_context())
+    simulator.AdvanceTo(MakePaulPath(scenario).duration + 0.2)
+    p_error, _ = control_point_errors(scenario, diagram, simulator.get_context())
     norm = np.linalg.norm(p_error, axis=0)
     assert norm.max() < 1e-3, norm.max()
     assert norm[-1] < 1e-5, norm[-1]  # 0.2 s after the end, at rest

@@ -1,7 +1,8 @@
 """Every scenario choice has exactly one constructor, and swapped blocks share their ports."""
 
-from rmfc.diagrams.rmfc_controller import DAMPING, ESTIMATORS, LOAD_MODELS, SENSOR_MODELS
+from rmfc.diagrams.rmfc_controller import DAMPING, ESTIMATORS, LOAD_MODELS, MakeStageArgs
 from rmfc.diagrams.rmfc_diagram import CONTROLLERS
+from rmfc.diagrams.station import SENSOR_MODELS
 from rmfc.scenario import CHOICES, Scenario
 from rmfc.systems.null_space_posture import PROJECTORS
 
@@ -22,5 +23,6 @@ def _ports(system):
 
 
 def test_estimator_swaps_have_the_same_ports():
-    ports = {name: _ports(make(Scenario(), [0.0] * 6)) for name, make in ESTIMATORS.items()}
+    args = MakeStageArgs(Scenario())
+    ports = {name: _ports(make(args)) for name, make in ESTIMATORS.items()}
     assert len({(frozenset(i), frozenset(o)) for i, o in ports.values()}) == 1, ports

@@ -108,7 +108,7 @@ def shots(chromium, tmp_path_factory):
     started = time.perf_counter()
     with open(log, "w") as out:
         process = subprocess.Popen(
-            [sys.executable, "-m", "rmfc.cli", "run", "short.yaml", "--out", "res", "--meshcat",
+            [sys.executable, "-m", "rmfc.app.cli", "run", "short.yaml", "--out", "res", "--meshcat",
              "--port", str(port), "--realtime", "0", "--hold", "120", "--record", "replay.html"],
             cwd=tmp, stdout=out, stderr=subprocess.STDOUT, start_new_session=True,
         )

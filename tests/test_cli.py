@@ -12,7 +12,7 @@ REPO = Path(__file__).resolve().parents[1]
 
 def rmfc(*args, cwd):
     return subprocess.run(
-        [sys.executable, "-m", "rmfc.cli", *args], cwd=cwd, capture_output=True, text=True
+        [sys.executable, "-m", "rmfc.app.cli", *args], cwd=cwd, capture_output=True, text=True
     )
 
 
@@ -38,13 +38,14 @@ def test_unknown_key_names_file_and_key(tmp_path):
     result = rmfc("run", "typo.yaml", cwd=tmp_path)
     assert result.returncode == 2
     (line,) = result.stderr.strip().splitlines()
-    assert line.startswith("rmfc: error: typo.yaml: controller.wm: unknown key (known: N, ")
+    assert line.startswith("rmfc: error: typo.yaml: controller.wm: unknown key for Rmfc (known: servo_period, wn, ")
     assert " wn, " in line
 
 
 def test_missing_file_is_refused(tmp_path):
     result = rmfc("run", "nope.yaml", cwd=tmp_path)
-    assert (result.returncode, result.stderr.strip()) == (2, "rmfc: error: nope.yaml: no such file")
+    assert result.returncode == 2
+    assert result.stderr.strip().startswith("rmfc: error: nope.yaml: no such file, nor a shipped scenario (chain12, ")
 
 
 @pytest.mark.slow

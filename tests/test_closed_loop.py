@@ -3,15 +3,15 @@
 import numpy as np
 import pytest
 
-from rmfc.diagrams.rmfc_diagram import MakeRmfcDiagram
+from rmfc.diagrams import MakeRmfcDiagram
 from rmfc.scenario import Scenario
-from rmfc.simulate import metrics, simulate
+from rmfc.app.simulate import metrics, simulate
 
 
 def test_default_context_starts_at_rest_at_the_first_set_point_holding_the_load():
     diagram = MakeRmfcDiagram(Scenario().with_(**{"payload.mass": 3.0}))
     context = diagram.CreateDefaultContext()
-    plant = diagram.GetSubsystemByName("plant")
+    plant = diagram.GetSubsystemByName("station").GetSubsystemByName("plant")
     plant_context = plant.GetMyContextFromRoot(context)
     X_WC = plant.GetFrameByName("control_point").CalcPoseInWorld(plant_context)
     X_WC_d = diagram.GetOutputPort("X_WC_desired").Eval(context)

@@ -8,7 +8,7 @@ import time
 
 import pytest
 
-from rmfc.cli import main
+from rmfc.app.cli import main
 
 SHORT = "trajectory:\n  segment_time: 0.4\n  transition_time: 0.1\n  settle_time: 0.1\npayload:\n  mass: 8.0\n"
 
@@ -31,7 +31,7 @@ def test_diverging_run_exits_3_with_its_reason_and_keeps_its_log(tmp_path, monke
 @pytest.mark.slow
 def test_killing_a_run_leaves_the_old_or_the_new_metrics_never_half(tmp_path):
     (tmp_path / "short.yaml").write_text(SHORT)
-    command = [sys.executable, "-m", "rmfc.cli", "run", "short.yaml", "--out", "out"]
+    command = [sys.executable, "-m", "rmfc.app.cli", "run", "short.yaml", "--out", "out"]
     start = time.perf_counter()
     subprocess.run(command, cwd=tmp_path, check=True, capture_output=True)
     total = time.perf_counter() - start

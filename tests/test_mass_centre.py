@@ -3,7 +3,9 @@
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
+from rmfc.diagrams import MakePaulPath
 from rmfc.load import LoadModel
+from rmfc.scenario import Scenario
 from rmfc.spatial import rotation_vector, small_angle_vector, transfer_motion
 from rmfc.systems.mass_centre_error import MassCentreError
 from rmfc.systems.mass_centre_servo import MassCentreServo, paper_zeta
@@ -116,9 +118,6 @@ def test_servo_gains_are_wn_squared_and_two_zeta_wn():
 
 def test_feedforward_acceleration_agrees_with_the_seeds_finite_difference(arm):
     """Xddot_md from the path's analytic acceleration vs (Xdot_md(t + dt) - Xdot_md(t)) / dt."""
-    from rmfc.diagrams.rmfc_diagram import MakePaulPath
-    from rmfc.scenario import Scenario
-
     path = MakePaulPath(Scenario())
     q = 0.5 * (arm.plant.GetPositionLowerLimits() + arm.plant.GetPositionUpperLimits())
     dut = MassCentreError(arm.plant, arm.sensor_frame, X_EM, X_EC)

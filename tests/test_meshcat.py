@@ -13,9 +13,9 @@ from pydrake.systems.analysis import Simulator
 
 from rmfc.diagrams import MakeRmfcDiagram
 from rmfc.scenario import Scenario
-from rmfc.simulate import simulate
+from rmfc.app.simulate import simulate
 from rmfc.systems.meshcat_overlay import F_MW_SLIDER, F_O_SLIDER, MeshcatOverlay
-from rmfc.viewer import (
+from rmfc.app.viewer import (
     SEEK_SCRIPT, RunControls, SimulateRecording, replay_name, start_meshcat, write_replay,
 )
 
@@ -97,7 +97,9 @@ def test_replay_write_is_atomic(tmp_path, monkeypatch):
 
 
 def test_without_meshcat_nothing_is_drawn():
-    names = {s.get_name() for s in MakeRmfcDiagram(Scenario()).GetSystems()}
+    diagram = MakeRmfcDiagram(Scenario())
+    names = {s.get_name() for s in diagram.GetSystems()}
+    names |= {s.get_name() for s in diagram.GetSubsystemByName("station").GetSystems()}
     assert "meshcat_overlay" not in names
     assert not any(n.startswith("meshcat_visualizer") for n in names)
 
@@ -107,7 +109,8 @@ def test_overlay_draws_frames_path_and_wrenches_and_records_them():
     diagram = MakeRmfcDiagram(Scenario().with_(**{"payload.mass": 8.0}), meshcat)
     overlay = diagram.GetSubsystemByName("meshcat_overlay")
     assert isinstance(overlay, MeshcatOverlay)
-    (visualizer,) = [s for s in diagram.GetSystems() if isinstance(s, MeshcatVisualizer)]
+    visualizer = diagram.GetSubsystemByName("station").GetSubsystemByName("meshcat_visualizer")
+    assert isinstance(visualizer, MeshcatVisualizer)
     simulator = Simulator(diagram)
     visualizer.StartRecording()
     simulator.AdvanceTo(0.25)  # accelerating towards POSC2: both wrenches are > 1 N

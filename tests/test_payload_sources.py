@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from rmfc.diagrams.rmfc_diagram import CheckScenario
-from rmfc.payload_experiment import identify_payload
+from rmfc.diagrams.payload_experiment import identify_payload
 from rmfc.scenario import Scenario
-from rmfc.simulate import metrics, simulate
+from rmfc.app.simulate import metrics, simulate
 
 NOISE = [0.005] * 3 + [0.05] * 3  # N m, N per axis
 BIAS = [0.01, -0.02, 0.005, 0.1, -0.2, 0.3]

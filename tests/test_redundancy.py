@@ -4,9 +4,9 @@ from pathlib import Path
 
 import pytest
 
-from rmfc.cli import main
+from rmfc.app.cli import main
 from rmfc.scenario import load_scenario
-from rmfc.simulate import metrics, simulate
+from rmfc.app.simulate import metrics, simulate
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 

@@ -4,7 +4,8 @@ import os
 
 import pytest
 
-from rmfc.report import table_markdown, write_atomically
+from rmfc.app.files import write_atomically
+from rmfc.app.report import table_markdown
 
 
 def test_write_replaces_the_file_and_leaves_no_temporary(tmp_path):

@@ -14,7 +14,7 @@ SEED_POSC3 = [[0, 1, 0, 30], [-0.8, 0, -0.6, -10], [-0.6, 0, -0.8, 4]]
 
 
 def test_shipped_paper_yaml_is_the_builtin_default():
-    assert dataclasses.asdict(load_scenario(PAPER_YAML)) == dataclasses.asdict(Scenario())
+    assert load_scenario(PAPER_YAML) == Scenario()
 
 
 def test_paper_set_points_are_rotations_in_metres():

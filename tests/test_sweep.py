@@ -6,7 +6,7 @@ import os
 import pytest
 
 from rmfc.scenario import Scenario, ScenarioError
-from rmfc.sweep import execute, expand, load_sweep, make_sweep, run_id
+from rmfc.app.sweep import execute, expand, load_sweep, make_sweep, run_id
 
 # A short version of the paper's path: 3 x 0.4 s segments and a 0.1 s settle.
 SHORT = Scenario().with_(
@@ -82,7 +82,7 @@ def test_a_killed_sweep_started_again_skips_what_is_done(tmp_path):
     (tmp_path / "sweep.yaml").write_text(
         "name: k\nbase: short.yaml\ngrid:\n  payload.mass: [1.0, 3.0, 8.0]\n"
     )
-    command = [sys.executable, "-m", "rmfc.cli", "sweep", "sweep.yaml", "--out", "out", "--workers", "1"]
+    command = [sys.executable, "-m", "rmfc.app.cli", "sweep", "sweep.yaml", "--out", "out", "--workers", "1"]
     process = subprocess.Popen(command, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     runs = tmp_path / "out" / "runs"
     deadline = time.time() + 120

@@ -11,9 +11,9 @@ from typing import Callable, Dict, List, Optional
 
 from pydrake.geometry import Meshcat, MeshcatParams
 
-from rmfc.report import write_atomically
+from rmfc.app.files import write_atomically
 from rmfc.scenario import Scenario
-from rmfc.simulate import RunResult, simulate
+from rmfc.app.simulate import RunResult, simulate
 
 DEFAULT_PORT = 7000
 # Looking at the arm's work space (W's origin is the pedestal's foot) from the front
@@ -134,7 +134,7 @@ class SimulateRecording:
     """Simulates one scenario; those named in ``replays`` are also recorded, headless,
     into a Meshcat of their own (any free localhost port) and written to their paths.
 
-    Picklable, so that ``rmfc.sweep.execute(..., simulate_fn=SimulateRecording(...))`` records in
+    Picklable, so that ``rmfc.app.sweep.execute(..., simulate_fn=SimulateRecording(...))`` records in
     its worker processes.
     """
 

@@ -9,7 +9,20 @@ import sys
 import time
 from pathlib import Path
 
-from rmfc.scenario import Scenario, ScenarioError, load_scenario, validate
+from rmfc.app.files import write_atomically
+from rmfc.app.report import (
+    identification_report,
+    robustness_table,
+    sweep_table,
+    write_report,
+    write_sweep_report,
+)
+from rmfc.app.simulate import simulate
+from rmfc.app.sweep import execute, load_result, load_sweep, result_path
+from rmfc.app.viewer import RunControls, SimulateRecording, hold, replay_name, start_meshcat, write_replay
+from rmfc.diagrams.payload_experiment import identify_payload
+from rmfc.diagrams.rmfc_diagram import CheckScenario, MakeRmfcDiagram
+from rmfc.scenario import Scenario, ScenarioError, load_scenario
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -25,12 +38,12 @@ def _parser() -> argparse.ArgumentParser:
     paper.add_argument("--scenario", type=Path, help="base scenario (default: built-in paper)")
     paper.add_argument("--workers", type=int, default=0, help="processes (default: cores)")
     _add_meshcat_flags(paper, "FILE.html: also record every run, as FILE_<load>_N<N>.html")
-    run = commands.add_parser("run", help="one scenario from a YAML file")
-    run.add_argument("scenario", type=Path)
+    run = commands.add_parser("run", help="one scenario: a YAML file, or a shipped one by name (paper)")
+    run.add_argument("scenario", type=Path, help="a scenario file, or the name of a shipped one")
     run.add_argument("--out", type=Path, help="default: out/<scenario name>")
     _add_meshcat_flags(run, "write a self-contained HTML replay of the run (plays offline)")
     sweep = commands.add_parser("sweep", help="the cross product of scenario overrides (YAML)")
-    sweep.add_argument("sweep", type=Path)
+    sweep.add_argument("sweep", type=Path, help="a sweep file, or the name of a shipped one (baselines)")
     sweep.add_argument("--out", type=Path, help="default: out/<sweep name>")
     sweep.add_argument("--workers", type=int, default=0, help="local processes (default: cores)")
     sweep.add_argument("--scheduler", help="address of a Dask scheduler (pip install rmfc[dask])")
@@ -70,7 +83,6 @@ def _port(text: str) -> int:
 
 def _live_meshcat(args):
     """With --meshcat: Meshcat on localhost (URL printed) and its pause/stop buttons."""
-    from rmfc.viewer import RunControls, start_meshcat
 
     if not args.meshcat:
         return None, None
@@ -81,7 +93,6 @@ def _live_meshcat(args):
 
 def _paper_replays(args, scenarios) -> dict:
     """Replay files of the grid: the no-load runs always, every run with --record."""
-    from rmfc.viewer import replay_name
 
     replays = {s.name: [args.out / replay_name(s)] if s.payload.mass == 0 else [] for s in scenarios}
     if args.record:
@@ -93,8 +104,6 @@ def _paper_replays(args, scenarios) -> dict:
 
 def _paper_live(scenarios, replays, meshcat, controls, rate):
     """Runs the grid one by one through one Meshcat; stops early on its Stop button."""
-    from rmfc.simulate import simulate
-    from rmfc.viewer import write_replay
 
     results = []
     for i, s in enumerate(scenarios):
@@ -108,34 +117,24 @@ def _paper_live(scenarios, replays, meshcat, controls, rate):
     return results
 
 
-def _paper_sweep(base, runs, out: Path, replays, workers: int):
+def _paper_sweep(sweep, out: Path, replays, workers: int):
     """The grid as a resumable sweep (runs/ in ``out``), the no-load runs recorded."""
-    from rmfc.report import write_sweep_report
-    from rmfc.sweep import execute, load_result, make_sweep, result_path
-    from rmfc.viewer import SimulateRecording
-
-    sweep = make_sweep("paper", base, runs)
     records = execute(sweep, out, _workers(workers), simulate_fn=SimulateRecording(replays))
     write_sweep_report(records, out)
     failed = [r for r in records if "error" in r]
     if failed:
         raise RuntimeError(f"{len(failed)} paper run(s) failed: {failed[0]['error']}")
-    return [load_result(base, o, result_path(out, base, o)) for o in runs]
+    return [load_result(sweep.base, o, result_path(out, sweep.base, o)) for o in sweep.runs]
 
 
 def _paper(args) -> int:
-    from rmfc.report import write_report
-    from rmfc.sweep import paper_runs
-
-    base = load_scenario(args.scenario) if args.scenario else Scenario()
-    validate(base)
-    runs = paper_runs(base)
-    scenarios = [_checked(base.with_(**o), args.scenario or "paper grid") for o in runs]
+    sweep = load_sweep("paper", base=args.scenario)  # scenarios/sweeps/paper.yaml
+    scenarios = [_checked(sweep.base.with_(**o), args.scenario or "paper grid") for o in sweep.runs]
     replays = _paper_replays(args, scenarios)
     meshcat, controls = _live_meshcat(args)
     start = time.perf_counter()
     if meshcat is None:
-        results = _paper_sweep(base, runs, args.out, replays, args.workers)
+        results = _paper_sweep(sweep, args.out, replays, args.workers)
     else:
         results = _paper_live(scenarios, replays, meshcat, controls, args.realtime)
     wall = time.perf_counter() - start
@@ -143,16 +142,11 @@ def _paper(args) -> int:
     n_replays = sum(len(paths) for paths in replays.values())
     print(f"rmfc: wrote {args.out}/ ({len(results)} runs, {n_replays} replays, {wall:.1f} s)", flush=True)
     if meshcat is not None:
-        from rmfc.viewer import hold
-
         hold(meshcat, args.hold, controls, say=lambda line: print(line, flush=True))
     return _diverged(results)
 
 
 def _run(args) -> int:
-    from rmfc.report import write_report
-    from rmfc.simulate import simulate
-
     scenario = _checked(load_scenario(args.scenario), args.scenario)
     out = args.out or Path("out") / scenario.name
     meshcat, controls = _live_meshcat(args)
@@ -160,7 +154,6 @@ def _run(args) -> int:
     if meshcat is None and not args.record:
         results = [simulate(scenario)]
     else:
-        from rmfc.viewer import start_meshcat, write_replay
 
         live = meshcat is not None
         meshcat = meshcat or start_meshcat(0, quiet=True)  # headless, for --record only
@@ -175,8 +168,6 @@ def _run(args) -> int:
     write_report(results, out, {"command": f"rmfc run {args.scenario}", "wall_s_total": wall})
     print(f"rmfc: wrote {out}/ ({wall:.1f} s)", flush=True)
     if controls is not None:
-        from rmfc.viewer import hold
-
         hold(meshcat, args.hold, controls, say=lambda line: print(line, flush=True))
     return _diverged(results)
 
@@ -187,8 +178,6 @@ def _workers(requested: int) -> int:
 
 def _execute(sweep, out: Path, workers: int, scheduler=None, table=None) -> int:
     """Runs a sweep, writes results.jsonl, table.md and plots; 3 if a run diverged."""
-    from rmfc.report import sweep_table, write_atomically, write_sweep_report
-    from rmfc.sweep import execute
 
     records = execute(sweep, out, _workers(workers), scheduler)
     write_sweep_report(records, out)
@@ -200,27 +189,17 @@ def _execute(sweep, out: Path, workers: int, scheduler=None, table=None) -> int:
 
 
 def _sweep(args) -> int:
-    from rmfc.sweep import load_sweep
-
     sweep = load_sweep(args.sweep, base=args.base)
     return _execute(sweep, args.out or Path("out") / sweep.name, args.workers, args.scheduler)
 
 
 def _robustness(args) -> int:
-    from rmfc.sweep import make_sweep, robustness_runs
-
-    from rmfc.report import robustness_table
-
-    sweep = make_sweep("robustness", Scenario(), robustness_runs())
+    sweep = load_sweep("robustness")  # scenarios/sweeps/robustness.yaml
     code = _execute(sweep, args.out, args.workers, table=robustness_table)
     return 0 if code == 3 else code  # a fault that makes a run diverge is a finding here
 
 
 def _identify(args) -> int:
-    from rmfc.diagrams.rmfc_diagram import CheckScenario
-    from rmfc.payload_experiment import identify_payload
-    from rmfc.report import identification_report, write_atomically
-
     scenario = load_scenario(args.scenario)
     try:
         q0 = CheckScenario(scenario)
@@ -237,9 +216,6 @@ def _identify(args) -> int:
 
 
 def _diagram(args) -> None:
-    from rmfc.diagrams.rmfc_diagram import MakeRmfcDiagram
-    from rmfc.report import write_atomically
-
     scenario = load_scenario(args.scenario) if args.scenario else Scenario()
     dot = MakeRmfcDiagram(scenario).GetGraphvizString(max_depth=1)
     write_atomically(args.out, dot.encode())
@@ -269,7 +245,6 @@ def main(argv=None) -> int:
 
 def _checked(scenario, where):
     """The scenario, once everything that can be refused before simulating is checked."""
-    from rmfc.diagrams.rmfc_diagram import CheckScenario
 
     try:
         CheckScenario(scenario)

@@ -1,5 +1,5 @@
 # RMFC against the controllers our users would otherwise reach for, on the paper's
-# scenario at every load: `rmfc sweep scenarios/baselines.yaml` (writes out/baselines/).
+# scenario at every load: `rmfc sweep scenarios/sweeps/baselines.yaml` (writes out/baselines/).
 name: baselines
 grid:
   payload.mass: [0.0, 1.0, 3.0, 8.0]

@@ -1,14 +1,20 @@
 """Sweeps: the cross product of scenario overrides, run in parallel, resumable.
 
-A sweep file (YAML) names a base scenario and the overrides to combine::
+A sweep file (YAML, the ``SweepConfig`` schema) names a base scenario and the overrides
+to combine::
 
     name: loads_vs_controllers
-    base: paper.yaml          # optional, relative to this file; default: built-in paper
+    base: paper               # optional: a file relative to this one, or a shipped name
     grid:                     # cross product of these lists of values
       payload.mass: [0.0, 1.0, 3.0, 8.0]
     variants:                 # optional: each is crossed with the grid
       - {controller.kind: rmfc, controller.N: 2}
       - {controller.kind: osc}
+    run_name: "{s.name}_{s.payload.mass:g}kg"   # optional: each run's name, from its scenario s
+
+Every override is checked against the scenario schema before anything runs: an unknown
+key, a key the controller's kind lacks, or a value of the wrong type is refused, naming
+the file and the run. Shipped sweeps (``scenarios/sweeps/``) are found by name.
 
 Each finished run is written at once to ``runs/<id>.json`` (metrics and overrides) and
 ``runs/<id>.npz`` (its logs), by atomic rename; a sweep started again skips the runs
@@ -33,11 +39,19 @@ import numpy as np
 import yaml
 from tqdm import tqdm
 
-from rmfc.report import write_atomically
-from rmfc.scenario import Scenario, ScenarioError, load_scenario, validate
-from rmfc.simulate import RunResult, metrics, simulate
+from rmfc.app.files import write_atomically
+from rmfc.scenario import Scenario, ScenarioError, load_scenario, resolve_file, scenario_record, validate
+from rmfc.app.simulate import RunResult, metrics, simulate
 
-SWEEP_KEYS = ("name", "base", "grid", "variants")
+@dataclasses.dataclass
+class SweepConfig:
+    """The schema of a sweep file (see the module's docstring)."""
+
+    name: str = ""  # default: the file's stem
+    base: str = ""  # scenario file relative to the sweep file, or a shipped name
+    grid: Dict[str, list] = dataclasses.field(default_factory=dict)
+    variants: List[dict] = dataclasses.field(default_factory=list)
+    run_name: str = ""  # str.format of each run's name with its scenario as ``s``
 
 
 @dataclasses.dataclass
@@ -52,7 +66,7 @@ def run_id(base: Scenario, overrides: Dict[str, object]) -> str:
 
     The base scenario is part of it, so another base never reuses these results.
     """
-    text = json.dumps(dataclasses.asdict(base.with_(**overrides)), sort_keys=True)
+    text = json.dumps(scenario_record(base.with_(**overrides)), sort_keys=True)
     return hashlib.sha1(text.encode()).hexdigest()[:12]
 
 
@@ -73,23 +87,56 @@ def make_sweep(name: str, base: Scenario, runs: List[dict], where: str = "sweep"
     return Sweep(name, base, runs)
 
 
-def load_sweep(filename, base=None) -> Sweep:
-    """A sweep file; ``base`` (a scenario file) replaces the one the file names."""
-    filename = Path(filename)
-    if not filename.is_file():
-        raise ScenarioError(f"{filename}: no such file")
-    data = yaml.safe_load(filename.read_text()) or {}
-    unknown = set(data) - set(SWEEP_KEYS)
-    if unknown:
-        raise ScenarioError(f"{filename}: {sorted(unknown)[0]}: unknown key (known: {', '.join(SWEEP_KEYS)})")
+def _sweep_config(data) -> SweepConfig:
+    """The sweep file's mapping as a SweepConfig; ScenarioError names a bad key."""
+    if not isinstance(data, dict):
+        raise ScenarioError(f"top level: expected a mapping, got {data!r}")
+    fields = {f.name for f in dataclasses.fields(SweepConfig)}
+    for key in data:
+        if key not in fields:
+            raise ScenarioError(f"{key}: unknown key (known: {', '.join(fields)})")
+    for key in ("name", "base", "run_name"):
+        if not isinstance(data.get(key, ""), str):
+            raise ScenarioError(f"{key}: expected str, got {data[key]!r}")
     grid = data.get("grid") or {}
-    if not all(isinstance(v, list) and v for v in grid.values()):
-        raise ScenarioError(f"{filename}: grid: each key needs a non-empty list of values")
-    if base is None and data.get("base"):
-        base = filename.parent / data["base"]
+    if not isinstance(grid, dict) or not all(isinstance(v, list) and v for v in grid.values()):
+        raise ScenarioError("grid: each key needs a non-empty list of values")
+    variants = data.get("variants") or []
+    if not isinstance(variants, list) or not all(isinstance(v, dict) for v in variants):
+        raise ScenarioError("variants: expected a list of mappings of overrides")
+    return SweepConfig(**{**data, "grid": grid, "variants": variants})
+
+
+def _named(base: Scenario, runs: List[dict], run_name: str) -> List[dict]:
+    if not run_name:
+        return runs
+    scenarios = [base.with_(**o) for o in runs]
+    try:
+        return [{**o, "name": run_name.format(s=s)} for o, s in zip(runs, scenarios)]
+    except (AttributeError, KeyError, IndexError, ValueError) as e:
+        raise ScenarioError(f"run_name: {run_name!r}: {e}") from None
+
+
+def load_sweep(filename, base=None) -> Sweep:
+    """A sweep file, or a shipped sweep by name; ``base`` (a scenario file or name)
+    replaces the one the file names."""
+    filename = resolve_file(filename, sweep=True)
+    try:
+        config = _sweep_config(yaml.safe_load(filename.read_text()) or {})
+    except ScenarioError as e:
+        raise ScenarioError(f"{filename}: {e}") from None
+    except yaml.YAMLError as e:
+        raise ScenarioError(f"{filename}: {' '.join(str(e).split())}") from None
+    if base is None and config.base:
+        beside = filename.parent / config.base
+        base = beside if beside.is_file() else config.base
     base = load_scenario(base) if base else Scenario()
-    runs = expand(grid, data.get("variants"))
-    return make_sweep(data.get("name", filename.stem), base, runs, where=str(filename))
+    sweep = make_sweep(config.name or filename.stem, base, expand(config.grid, config.variants), str(filename))
+    try:
+        sweep.runs = _named(base, sweep.runs, config.run_name)
+    except ScenarioError as e:
+        raise ScenarioError(f"{filename}: {e}") from None
+    return sweep
 
 
 def _save_result(result: RunResult, path: Path) -> None:
@@ -192,49 +239,6 @@ def _submit_all(base, pending, args, workers, scheduler):
                 yield future.result()
 
 
-def paper_runs(base: Scenario) -> List[dict]:
-    """The paper's grid on ``base``: loads {none, 1, 3, 8 kg} x N {1, 2}, named."""
-    return [
-        {**point, "name": f"{base.name}_{point['payload.mass']:g}kg_N{point['controller.N']}"}
-        for point in expand({"payload.mass": [0.0, 1.0, 3.0, 8.0], "controller.N": [1, 2]})
-    ]
-
-
 def result_path(out: Path, base: Scenario, overrides: dict) -> Path:
     """Where execute() saved the logs of a finished run."""
     return out / "runs" / f"{run_id(base, overrides)}.npz"
-
-
-# The paper's scenario with its 3 kg aluminium cube: RMFC ends within 0.2 mm without faults.
-ROBUSTNESS_BASE = {"payload.mass": 3.0}
-ROBUSTNESS_CONTROLLERS = ("rmfc", "osc")
-
-
-def _six(moment: float, force: float) -> list:
-    return [moment] * 3 + [force] * 3
-
-
-# fault -> (unit of its level, levels, the overrides of one level)
-ROBUSTNESS_FAULTS = {
-    "sensor noise sigma": ("N (N m: /10)", (0.1, 0.5, 2.0, 10.0), lambda x: {"sensor.noise_sigma": _six(x / 10, x)}),
-    "sensor bias": ("N (N m: /10)", (0.5, 2.0, 5.0, 20.0), lambda x: {"sensor.bias": _six(x / 10, x)}),
-    "sensor dropout": ("probability", (0.1, 0.3, 0.6, 0.9), lambda x: {"sensor.dropout_probability": x}),
-    "sensor saturation": ("N (N m: /10)", (100.0, 40.0, 20.0, 10.0), lambda x: {"sensor.saturation": _six(x / 10, x)}),
-    "payload mass known as": ("x true", (0.5, 0.8, 1.25, 1.5), lambda x: {"controller.load_error.mass_factor": x}),
-    "payload COM known off by": ("m along S x", (0.01, 0.03, 0.1), lambda x: {"controller.load_error.com_offset": [x, 0.0, 0.0]}),
-    "joint torque limit": ("N m or N", (200.0, 100.0, 50.0, 25.0), lambda x: {"plant.torque_limits": [x] * 6}),
-}
-
-
-def robustness_runs() -> List[dict]:
-    """Every fault level, and no fault, for RMFC (N = 2) and OSC; ``name`` says which."""
-    points = [("none", "", 0.0, {})] + [
-        (fault, unit, level, make(level))
-        for fault, (unit, levels, make) in ROBUSTNESS_FAULTS.items()
-        for level in levels
-    ]
-    return [
-        {**ROBUSTNESS_BASE, **overrides, "controller.kind": kind, "name": f"{fault}|{level:g}|{unit}"}
-        for kind in ROBUSTNESS_CONTROLLERS
-        for fault, unit, level, overrides in points
-    ]

@@ -7,13 +7,14 @@ import time
 from typing import Callable, Optional
 
 import numpy as np
-from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
 from rmfc.diagrams.baselines import MODEL_KNOWLEDGE
+from rmfc.diagrams.rmfc_controller import BlockName, StagePorts
 from rmfc.diagrams.rmfc_diagram import MakeRmfcDiagram
-from rmfc.scenario import ControllerConfig, Scenario
+from rmfc.diagrams.trajectory import MakePaulPath
+from rmfc.scenario import Rmfc, Scenario
 from rmfc.spatial import rotation_vector
 
 
@@ -34,17 +35,23 @@ class RunResult:
     motion_end: float  # s, end of the commanded motion (the settle starts there)
     diverged: Optional[str]  # why the monitor stopped the run, or None
     wall_s: float
+    blocks: dict = dataclasses.field(default_factory=dict)  # slot -> module.Class
+    swapped: tuple = ()  # the slots whose block the caller gave (``blocks=``)
 
 
-def control_point_errors(diagram, context):
+def _plant(diagram):
+    return diagram.GetSubsystemByName("station").GetSubsystemByName("plant")
+
+
+def control_point_errors(scenario: Scenario, diagram, context):
     """Position error (3, k) in W and orientation error angle (k,) of the logged run.
 
-    Actual: the plant's ``control_point`` frame at each logged state; desired: the
-    trajectory's path at the same instant.
+    Actual: the plant's ``control_point`` frame at each state of ``state_log``;
+    desired: the scenario's path at the same instant.
     """
     log = diagram.GetSubsystemByName("state_log").FindLog(context)
-    plant = diagram.GetSubsystemByName("plant")
-    path = diagram.GetSubsystemByName("trajectory").path
+    plant = _plant(diagram)
+    path = MakePaulPath(scenario)
     frame = plant.GetFrameByName("control_point")
     plant_context = plant.CreateDefaultContext()
     p_error, angle = [], []
@@ -59,8 +66,8 @@ def control_point_errors(diagram, context):
 
 def _divergence_monitor(diagram, scenario: Scenario, verdict: list):
     """A Simulator monitor that stops the run when the error or a joint speed is too big."""
-    plant = diagram.GetSubsystemByName("plant")
-    path = diagram.GetSubsystemByName("trajectory").path
+    plant = _plant(diagram)
+    path = MakePaulPath(scenario)
     frame = plant.GetFrameByName("control_point")
     bounds = scenario.monitor
 
@@ -84,8 +91,8 @@ def _divergence_monitor(diagram, scenario: Scenario, verdict: list):
 
 
 def _start_recording(diagram):
-    """Starts a fresh recording on the diagram's MeshcatVisualizer; returns it."""
-    (visualizer,) = [s for s in diagram.GetSystems() if isinstance(s, MeshcatVisualizer)]
+    """Starts a fresh recording on the station's MeshcatVisualizer; returns it."""
+    visualizer = diagram.GetSubsystemByName("station").GetSubsystemByName("meshcat_visualizer")
     visualizer.DeleteRecording()
     visualizer.StartRecording()
     return visualizer
@@ -108,6 +115,7 @@ def simulate(
     realtime_rate: float = 0.0,
     controls=None,
     record: bool = False,
+    blocks: Optional[dict] = None,
 ) -> RunResult:
     """Simulates ``scenario`` from rest at its first set point through the settle time.
 
@@ -117,13 +125,14 @@ def simulate(
     its logs up to that instant.
 
     With ``meshcat``: ``realtime_rate`` paces the run (0: as fast as it goes);
-    ``controls`` (``rmfc.viewer.RunControls``) pauses it, or stops it cleanly with its
+    ``controls`` (``rmfc.app.viewer.RunControls``) pauses it, or stops it cleanly with its
     logs up to then; ``record`` records it with ``MeshcatVisualizer.StartRecording`` and
-    publishes the recording at the end (``rmfc.viewer.write_replay`` saves it).
+    publishes the recording at the end (``rmfc.app.viewer.write_replay`` saves it).
+    ``blocks`` swaps RMFC's stages (``rmfc.diagrams.MakeRmfcController``).
     """
     start = time.perf_counter()
-    diagram = MakeRmfcDiagram(scenario, meshcat)
-    motion_end = diagram.GetSubsystemByName("trajectory").path.duration
+    diagram = MakeRmfcDiagram(scenario, meshcat, blocks)
+    motion_end = MakePaulPath(scenario).duration
     end = duration if duration is not None else motion_end + scenario.trajectory.settle_time
     simulator = Simulator(diagram)
     verdict = []
@@ -149,7 +158,7 @@ def simulate(
         for system in diagram.GetSystems()
         if system.get_name().endswith("_log")
     }
-    p_error, angle = control_point_errors(diagram, context)
+    p_error, angle = control_point_errors(scenario, diagram, context)
     return RunResult(
         scenario=scenario,
         t=diagram.GetSubsystemByName("state_log").FindLog(context).sample_times(),
@@ -164,21 +173,35 @@ def simulate(
         motion_end=motion_end,
         diverged=verdict[0] if verdict else None,
         wall_s=time.perf_counter() - start,
+        blocks=block_names(diagram.GetSubsystemByName("controller")),
+        swapped=tuple(sorted(blocks or {})),
     )
+
+
+def block_names(controller) -> dict:
+    """slot -> ``module.Class`` of each stage of an RMFC controller Diagram, or of the
+    subsystems of a baseline's."""
+    systems = {system.get_name(): system for system in controller.GetSystems()}
+    slots = [slot for slot in StagePorts(0) if slot in systems] or [
+        name for name in systems if name != "servo_encoders" and not name.startswith("unused_")
+    ]
+    return {slot: BlockName(systems[slot]) for slot in slots}
 
 
 def _rms(x: np.ndarray) -> float:
     return float(np.sqrt(np.mean(x**2))) if x.size else 0.0
 
 
-def controller_label(scenario: Scenario) -> str:
-    """``rmfc``, a baseline's kind, or the RMFC ablation, e.g. ``rmfc[estimator=none]``."""
+def controller_label(scenario: Scenario, blocks: Optional[dict] = None, swapped=()) -> str:
+    """``rmfc``, a baseline's kind, or the RMFC ablation, e.g. ``rmfc[estimator=none]``
+    or, for a block a script swapped in, ``rmfc[estimator=mypkg.Leaky]``."""
     ctrl = scenario.controller
     if ctrl.kind != "rmfc":
         return ctrl.kind
-    default = ControllerConfig()
-    swaps = [f"{k}={getattr(ctrl, k)}" for k in ("estimator", "damping") if getattr(ctrl, k) != getattr(default, k)]
-    return f"rmfc[{','.join(swaps)}]" if swaps else "rmfc"
+    default = Rmfc()
+    swaps = {k: getattr(ctrl, k) for k in ("estimator", "damping") if getattr(ctrl, k) != getattr(default, k)}
+    swaps |= {slot: (blocks or {})[slot] for slot in swapped}
+    return f"rmfc[{','.join(f'{k}={v}' for k, v in swaps.items())}]" if swaps else "rmfc"
 
 
 def _force_ratios(result: RunResult) -> dict:
@@ -203,9 +226,10 @@ def metrics(result: RunResult) -> dict:
     return {
         "name": s.name,
         "load_kg": s.payload.mass,
-        "N": s.controller.N,
+        "N": getattr(s.controller, "N", None),
         "sensor": s.sensor.model,
-        "controller": controller_label(s),
+        "controller": controller_label(s, result.blocks, result.swapped),
+        "blocks": result.blocks,
         "model_knowledge": MODEL_KNOWLEDGE[s.controller.kind],
         "peak_error_mm": {
             "x": float(peak[0]), "y": float(peak[1]), "z": float(peak[2]),

@@ -1,5 +1,5 @@
 # Switch single RMFC stages off: the force loop (feedforward: F_mw + F_gw, none: F_mw)
-# and the paper's damping rule (unit: zeta = 1). `rmfc sweep scenarios/ablations.yaml`.
+# and the paper's damping rule (unit: zeta = 1). `rmfc sweep scenarios/sweeps/ablations.yaml`.
 name: ablations
 grid:
   payload.mass: [0.0, 1.0, 3.0, 8.0]

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import io
 import json
-import os
-import tempfile
 from pathlib import Path
 from typing import Dict, List, Sequence
 
@@ -15,27 +13,12 @@ matplotlib.use("Agg")  # headless: figures go to files
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from rmfc.simulate import RunResult, metrics  # noqa: E402
+from rmfc.app.files import write_atomically  # noqa: E402
+from rmfc.app.simulate import RunResult, metrics  # noqa: E402
 
 AXES = "XYZ"
 # The seed's figures 2-4 are the no-load X, Y, Z errors.
 PAPER_FIGURE = {"X": "fig2", "Y": "fig3", "Z": "fig4"}
-
-
-def write_atomically(path: Path, data: bytes) -> None:
-    """Writes to a temporary file beside ``path``, then renames: never half a file."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 is for the temporary only
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
 
 
 def _figure_bytes(fig) -> bytes:

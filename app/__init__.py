@@ -1,0 +1,1 @@
+"""The application: simulate, report, sweep, Meshcat viewer and the rmfc command."""

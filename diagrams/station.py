@@ -1,0 +1,117 @@
+"""The station: the simulated arm with its encoders, wrist sensor and torque limits."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.geometry import MeshcatVisualizer
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import Saturation
+
+from rmfc.scenario import Scenario, ScenarioError, validate
+from rmfc.sensor_faults import SensorFaults
+from rmfc.systems.paper_wrist_sensor import PaperWristSensor
+from rmfc.systems.physical_wrist_sensor import PhysicalWristSensor
+from rmfc.systems.zero_order_sampler import ZeroOrderSampler
+from rmfc.diagrams.arm_plant import AddArmPlant, ArmPlant
+from rmfc.diagrams.trajectory import InitialPositions
+
+
+def _physical_sensor(scenario: Scenario, arm: ArmPlant, F0, faults):
+    return PhysicalWristSensor(arm.plant, arm.weld, scenario.sensor.period, F0, faults), (
+        arm.plant.get_reaction_forces_output_port()
+    )
+
+
+def _paper_sensor(scenario: Scenario, arm: ArmPlant, F0, faults):
+    sensor = PaperWristSensor(
+        arm.plant, arm.sensor_frame, arm.load, scenario.sensor.period, F0, arm.gravity(), faults
+    )
+    return sensor, arm.plant.get_state_output_port()
+
+
+# sensor.model -> (the sensor system, the plant output that feeds it).
+SENSOR_MODELS = {"physical": _physical_sensor, "paper": _paper_sensor}
+
+
+def TorqueLimits(scenario: Scenario, arm: ArmPlant) -> np.ndarray:
+    """Each actuator's limit (N m or N): plant.torque_limits, else the model's."""
+    limits = np.asarray(scenario.plant.torque_limits or arm.effort_limits(), dtype=float)
+    if len(limits) != arm.plant.num_actuators():
+        raise ScenarioError(
+            f"plant.torque_limits: needs {arm.plant.num_actuators()} numbers, got {len(limits)}"
+        )
+    return limits
+
+
+def MakeArmStation(scenario: Scenario = None, meshcat=None) -> Diagram:
+    """The plant side of ``scenario`` (default: the paper's), as a Diagram named ``station``.
+
+    .. pydrake_system::
+
+        name: station
+        input_ports:
+        - actuation
+        output_ports:
+        - state_estimated
+        - wrist_wrench
+        - state
+        - actuation_applied
+        - sensor_dropouts
+        - query_object
+
+    Subsystems: ``plant`` and ``scene_graph`` (the arm with hand and payload, the
+    frames ``control_point`` and the hand's S), ``encoders`` (the plant state sampled
+    every dS), ``wrist_sensor`` (the ``sensor.model``, with the scenario's faults,
+    sampled every dS) and ``torque_limits`` (a saturation before the plant).
+
+    Ports:
+        actuation: commanded joint torques (n; N m, N for prismatic joints).
+        state_estimated: [q; v] as the encoders sampled it (2n).
+        wrist_wrench: [moment; force] the arm applies to the hand and load, about S, in
+            S (N m, N), as sampled, faults included.
+        state: the plant's true [q; v], continuous in time (2n).
+        actuation_applied: the actuation after the torque limits (n).
+        sensor_dropouts: the count of wrist-sensor samples lost (1).
+        query_object: SceneGraph's, for a visualizer outside the station.
+
+    The default context is the scenario's start: the arm at rest at the first set
+    point, the encoders and the sensor already holding that state and its reading.
+    With ``meshcat``, a MeshcatVisualizer named ``meshcat_visualizer`` draws the arm.
+    """
+    scenario = scenario or Scenario()
+    validate(scenario)
+    builder = DiagramBuilder()
+    arm = AddArmPlant(builder, scenario)
+    plant = arm.plant
+    q0 = InitialPositions(scenario, arm)
+    plant.SetDefaultPositions(q0)
+    x0 = np.concatenate([q0, np.zeros(plant.num_velocities())])
+    dS = scenario.sensor.period
+
+    encoders = builder.AddNamedSystem(
+        "encoders", ZeroOrderSampler(dS, x0, "measured_state", "estimated_state")
+    )
+    builder.Connect(plant.get_state_output_port(), encoders.get_input_port())
+    faults = SensorFaults.from_config(scenario.sensor)
+    sensor, source = SENSOR_MODELS[scenario.sensor.model](
+        scenario, arm, arm.gravity_wrench(arm.load, q0), faults
+    )
+    sensor = builder.AddNamedSystem("wrist_sensor", sensor)
+    builder.Connect(source, sensor.get_input_port())
+    limits = TorqueLimits(scenario, arm)
+    saturation = builder.AddNamedSystem("torque_limits", Saturation(-limits, limits))
+    builder.Connect(saturation.get_output_port(), plant.get_actuation_input_port())
+
+    builder.ExportInput(saturation.get_input_port(), "actuation")
+    builder.ExportOutput(encoders.get_output_port(), "state_estimated")
+    builder.ExportOutput(sensor.GetOutputPort("F_S_measured"), "wrist_wrench")
+    builder.ExportOutput(plant.get_state_output_port(), "state")
+    builder.ExportOutput(saturation.get_output_port(), "actuation_applied")
+    builder.ExportOutput(sensor.GetOutputPort("dropouts"), "sensor_dropouts")
+    builder.ExportOutput(arm.scene_graph.get_query_output_port(), "query_object")
+    if meshcat is not None:
+        visualizer = builder.AddNamedSystem("meshcat_visualizer", MeshcatVisualizer(meshcat))
+        builder.Connect(arm.scene_graph.get_query_output_port(), visualizer.get_input_port())
+    station = builder.Build()
+    station.set_name("station")
+    return station

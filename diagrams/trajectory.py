@@ -1,0 +1,76 @@
+"""The desired motion: Paul's path through the set points, and where the arm starts on it."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rmfc.ik import solve_pose_ik
+from rmfc.paul import PaulPath
+from rmfc.scenario import Scenario, ScenarioError, set_point_poses
+from rmfc.systems.paul_trajectory_source import PaulTrajectorySource
+from rmfc.diagrams.arm_plant import ArmPlant
+
+# How far along the path (s) the reachability check looks between IK solutions.
+PATH_CHECK_STEP = 0.01
+
+
+def MakePaulPath(scenario: Scenario) -> PaulPath:
+    traj = scenario.trajectory
+    return PaulPath(set_point_poses(scenario), traj.segment_time, traj.transition_time)
+
+
+def MakeTrajectorySource(scenario: Scenario) -> PaulTrajectorySource:
+    """The path sampled every servo period, named ``trajectory``.
+
+    Outputs ``X_WC_desired`` (RigidTransform), ``V_WC_desired`` and ``A_WC_desired``
+    (6-vectors [angular; linear] in W), as every controller takes them.
+    """
+    source = PaulTrajectorySource(MakePaulPath(scenario), scenario.controller.servo_period)
+    source.set_name("trajectory")
+    return source
+
+
+def _ik(arm: ArmPlant, X_WC, q_guess, clip=True):
+    X_SC = arm.control_point.GetFixedPoseInBodyFrame()
+    return solve_pose_ik(arm.plant, arm.sensor_frame, X_WC @ X_SC.inverse(), q_guess, clip=clip)
+
+
+def InitialPositions(scenario: Scenario, arm: ArmPlant) -> np.ndarray:
+    """Joint positions that put the control point at the first set point, at rest."""
+    q0, residual = _ik(arm, MakePaulPath(scenario).evaluate(0.0)[0], scenario.plant.initial_q)
+    if residual > 1e-9:
+        name = scenario.trajectory.set_points[0].name
+        raise ScenarioError(
+            f"trajectory.set_points[0] ({name}): out of reach from plant.initial_q "
+            f"(pose error {residual:.3g} left by the IK)"
+        )
+    return q0
+
+
+def _segment_name(scenario: Scenario, t: float) -> str:
+    traj = scenario.trajectory
+    names = [p.name for p in traj.set_points]
+    i = int(np.clip((t - traj.transition_time) // traj.segment_time, 0, len(names) - 2))
+    return f"between {names[i]} and {names[i + 1]}"
+
+
+def CheckPathFeasible(scenario: Scenario, arm: ArmPlant, q0) -> None:
+    """Follows the path by IK before simulating: every pose reachable within joint limits.
+
+    Raises ScenarioError naming the segment, the time, and by how much it fails.
+    """
+    plant, path = arm.plant, MakePaulPath(scenario)
+    lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
+    q = q0
+    for t in np.arange(0.0, path.duration + PATH_CHECK_STEP, PATH_CHECK_STEP):
+        q, residual = _ik(arm, path.evaluate(min(t, path.duration))[0], q, clip=False)
+        where = f"trajectory: {_segment_name(scenario, t)}, t = {t:.2f} s"
+        if residual > 1e-6:
+            raise ScenarioError(f"{where}: out of reach (pose error {residual:.3g} left by the IK)")
+        excess = np.maximum(q - upper, lower - q)
+        j = int(np.argmax(excess))
+        if excess[j] > 0:
+            joint = plant.get_joint(plant.GetJointIndices()[j])
+            revolute = joint.type_name() == "revolute"
+            amount = f"{np.degrees(excess[j]):.2f} deg" if revolute else f"{excess[j]:.4f} m"
+            raise ScenarioError(f"{where}: {joint.name()} passes its limit by {amount}")

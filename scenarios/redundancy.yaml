@@ -1,8 +1,0 @@
-# Redundancy: the null-space block off and on (both projectors), with and without a load.
-#   rmfc sweep scenarios/redundancy.yaml                      # the 7-joint iiwa-like arm
-#   rmfc sweep scenarios/redundancy.yaml --base scenarios/chain24.yaml --out out/redundancy_chain24
-name: redundancy
-base: iiwa_like.yaml
-grid:
-  payload.mass: [0.0, 3.0]
-  controller.null_space: [none, simple, dynamic]
