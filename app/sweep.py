@@ -81,9 +81,10 @@ def make_sweep(name: str, base: Scenario, runs: List[dict], where: str = "sweep"
     """Checks every run's overrides before anything runs (nothing half-done)."""
     for overrides in runs:
         try:
-            validate(base.with_(**overrides), where=f"{where}: run {overrides}")
+            scenario = base.with_(**overrides)
         except ScenarioError as e:
-            raise ScenarioError(str(e)) from None
+            raise ScenarioError(f"{where}: run {overrides}: {e}") from None
+        validate(scenario, where=f"{where}: run {overrides}")
     return Sweep(name, base, runs)
 
 

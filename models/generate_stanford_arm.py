@@ -1,7 +1,7 @@
 """Generate ``stanford_arm.urdf`` from the standard-DH table of the Stanford arm.
 
-This module is the single source of the Stanford arm's numbers (spec section
-"The Stanford arm (JPL / Scheinman)"). Run it to (re)write the URDF next to it::
+This module is the single source of the Stanford arm's numbers (docs/algorithm.md,
+section 9). Run it to (re)write the URDF next to it::
 
     python -m rmfc.models.generate_stanford_arm
 
@@ -72,7 +72,7 @@ __all__ = [
     "main",
 ]
 
-# The spec's table. Joint 5 allows +-135 deg (the paper's set points need ~100 deg).
+# The table of docs/algorithm.md, section 9. Joint 5 allows +-135 deg (the paper's set points need ~100 deg).
 DH_TABLE: tuple[DHJoint, ...] = (
     DHJoint("joint1", "link1", "R", 0.412, 0.0, -math.pi / 2, 0.0,
             -170 * DEG, 170 * DEG, 2.0,
@@ -99,7 +99,7 @@ FLANGE_OFFSET = 0.263
 #: Pedestal height (= d_1): DH frame 0 (task frame W) is at its foot.
 PEDESTAL_HEIGHT = DH_TABLE[0].d
 
-#: Pedestal mass: not in the spec; irrelevant because the base is welded to the world.
+#: Pedestal mass: not in the table; irrelevant because the base is welded to the world.
 BASE_MASS = 20.0
 
 LINK_NAMES: tuple[str, ...] = ("base",) + tuple(j.link for j in DH_TABLE) + ("hand",)
@@ -184,7 +184,7 @@ _HEADER = """\
   * The URDF does not weld `base` to the world: the loader welds the `base` frame to
     the world frame (X_WBase = identity, so W = world).
   Inertial data: COM in the DH link frame, inertia about the COM with the DH frame's
-  axes (spec table). Reflected rotor inertias via drake:rotor_inertia (gear ratio 1;
+  axes (the DH table). Reflected rotor inertias via drake:rotor_inertia (gear ratio 1;
   kg for the prismatic joint 3). The hand is a {hm} kg solid box {hx} x {hy} x {hz} m
   on the flange axis, spanning z = 0 .. {hz} in E.
 -->

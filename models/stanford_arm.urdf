@@ -16,7 +16,7 @@
   * The URDF does not weld `base` to the world: the loader welds the `base` frame to
     the world frame (X_WBase = identity, so W = world).
   Inertial data: COM in the DH link frame, inertia about the COM with the DH frame's
-  axes (spec table). Reflected rotor inertias via drake:rotor_inertia (gear ratio 1;
+  axes (the DH table). Reflected rotor inertias via drake:rotor_inertia (gear ratio 1;
   kg for the prismatic joint 3). The hand is a 0.5 kg solid box 0.05 x 0.05 x 0.06 m
   on the flange axis, spanning z = 0 .. 0.06 in E.
 -->

@@ -22,7 +22,7 @@ DEG = math.pi / 180.0
 #: URDF effort limit (N m or N) of every joint; large so that it never saturates.
 EFFORT_LIMIT = 1.0e4
 
-#: The hand (spec "The paper's scenario", open in the seed): solid box on the flange axis.
+#: The hand (docs/algorithm.md, section 10; open in the paper): solid box on the flange axis.
 HAND_MASS = 0.5
 HAND_SIZE = (0.05, 0.05, 0.06)  # m, along x, y, z of E
 HAND_COM = (0.0, 0.0, HAND_SIZE[2] / 2)  # in E: the box spans z = 0 .. 0.06

@@ -1,6 +1,6 @@
 """Payload identification from the wrist sensor: mass, centre of mass, bias, inertia.
 
-Sign convention (spec, "The wrist sensor"): ``F_S = [n; f]`` is the wrench **the arm
+Sign convention (docs/algorithm.md, section 4): ``F_S = [n; f]`` is the wrench **the arm
 applies to the load** (everything beyond S), about S's origin, expressed in S, in
 Drake's order [moment; force]. Newton-Euler for the load, with ``c = p_SM_S`` its
 centre of mass, ``I_S`` its rotational inertia about S's origin (in S), the sensor

@@ -1,4 +1,4 @@
-"""What the controller knows about everything beyond the wrist sensor (spec, step 1)."""
+"""What the controller knows about everything beyond the wrist sensor (docs/algorithm.md, section 1)."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
-"""R. Paul's straight-line Cartesian paths with polynomial transitions (spec section
-"Trajectory (seed ref. [1], Paul 1979)").
+"""R. Paul's straight-line Cartesian paths with polynomial transitions (docs/algorithm.md,
+section 8; Paul 1979).
 
 Pure math, no LeafSystem. The drive transform ``D(r) = Tr(r) Ra(r) Ro(r)`` rotates by
 ``r theta`` about ``k = (-sin psi, cos psi, 0)`` and then by ``r phi`` about z, which is
@@ -32,7 +32,7 @@ class DriveParams:
 
 
 def drive_parameters(X_A: RigidTransform, X_B: RigidTransform) -> DriveParams:
-    """The drive parameters with ``X_B = X_A D(1)`` (spec formulas)."""
+    """The drive parameters with ``X_B = X_A D(1)`` (docs/algorithm.md, section 8)."""
     n_A, o_A, a_A = X_A.rotation().matrix().T
     n_B, o_B, a_B = X_B.rotation().matrix().T
     dp = X_B.translation() - X_A.translation()
@@ -94,7 +94,7 @@ def _psi_pair(d_B: DriveParams, d_C: DriveParams) -> tuple[float, float]:
 
 @dataclasses.dataclass(frozen=True)
 class _Transition:
-    """Transition centred on set point B, precomputed (spec, "Transition at set point B")."""
+    """Transition centred on set point B, precomputed (docs/algorithm.md, section 8)."""
 
     R_WB: np.ndarray
     p_WB: np.ndarray

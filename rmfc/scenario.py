@@ -1,7 +1,8 @@
 """The scenario: every parameter of a run, as typed dataclasses loaded strictly from YAML.
 
-The defaults are the paper's scenario (spec, "The paper's scenario"); values the seed
-leaves open carry the spec's defaults and are marked *open* in the field comments.
+The defaults are the paper's scenario (docs/algorithm.md, section 10); values the paper
+leaves open carry this software's defaults (section 11) and are marked *open* in the
+field comments.
 ``scenarios/paper.yaml`` is the same scenario written out with comments.
 """
 

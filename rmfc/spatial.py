@@ -1,4 +1,4 @@
-"""Spatial-vector algebra shared by the stages (spec, stages 1-3).
+"""Spatial-vector algebra shared by the stages (docs/algorithm.md, sections 2-4).
 
 Convention everywhere in code (Drake's): a twist is ``[w; v]`` (angular first), a
 wrench is ``[n; f]`` (moment first), both 6-vectors. The seed writes force first; the

@@ -1,4 +1,4 @@
-# The paper's scenario (Park, Bae, Park; spec "The paper's scenario"), written out in
+# The paper's scenario (Park, Bae, Park; docs/algorithm.md, section 10), written out in
 # full. It is identical to the built-in default `rmfc.scenario.Scenario()`, which a test
 # checks. Every key is optional: a missing key keeps its default, an unknown key is an
 # error. Values the seed leaves open are marked (open).
@@ -56,7 +56,7 @@ payload:
 controller: !Rmfc
   N: 2                   # compare-add steps per servo period, 1 .. servo_period/sensor.period
   servo_period: 0.002    # s, dt (open)
-  # rad/s (open). The spec's default 20 leaves the no-load case unstable: the paper's
+  # rad/s (open). The suggested 20 leaves the no-load case unstable: the paper's
   # zeta = (m_a + m_e)/m_e = 42.5 gives Kv dt = 2 zeta wn dt = 3.4 > 2. 10 gives 1.7.
   wn: 10.0
   m_g: 0.0               # kg, drives' reflected mass in m_a = sum m_i + m_g (open)

@@ -1,4 +1,5 @@
-"""Stage 4: the force-convergent estimator (spec, seed eq. 17, algorithm step 9)."""
+"""Stage 4: the force-convergent estimator (docs/algorithm.md, section 5;
+the paper's eq. 17, algorithm step 9)."""
 
 from __future__ import annotations
 

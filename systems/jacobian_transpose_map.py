@@ -1,4 +1,4 @@
-"""Stage 5: joint torques from the wrist wrench (spec, seed eq. 13)."""
+"""Stage 5: joint torques from the wrist wrench (docs/algorithm.md, section 6; the paper's eq. 13)."""
 
 from __future__ import annotations
 

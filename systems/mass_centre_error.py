@@ -1,4 +1,5 @@
-"""Stage 1: pose and velocity error of the load's mass centre (spec, seed eqs. 1-7)."""
+"""Stage 1: pose and velocity error of the load's mass centre (docs/algorithm.md,
+section 2; the paper's eqs. 1-7)."""
 
 from __future__ import annotations
 

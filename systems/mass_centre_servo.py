@@ -1,4 +1,5 @@
-"""Stage 2: the servo at the mass centre (spec, seed eqs. 8-12, 18-19)."""
+"""Stage 2: the servo at the mass centre (docs/algorithm.md, section 3;
+the paper's eqs. 8-12, 18-19)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Paul's straight-line Cartesian trajectory of the control point (spec, Trajectory)."""
+"""Paul's straight-line Cartesian trajectory of the control point (docs/algorithm.md, section 8)."""
 
 from __future__ import annotations
 

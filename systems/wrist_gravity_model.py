@@ -1,4 +1,5 @@
-"""Stage 3: the wrist gravity model (spec, seed eqs. 14-16)."""
+"""Stage 3: the wrist gravity model (docs/algorithm.md, section 4;
+the paper's eqs. 14-16)."""
 
 from __future__ import annotations
 

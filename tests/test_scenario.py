@@ -72,3 +72,50 @@ def test_with_never_mutates_the_callers_scenario():
     changed = base.with_(**{"controller.N": 1, "payload.mass": 8.0})
     assert (base.controller.N, base.payload.mass) == (2, 0.0)
     assert (changed.controller.N, changed.payload.mass) == (1, 8.0)
+
+
+@pytest.mark.parametrize(
+    "text, kind",
+    [
+        ("controller:\n  N: 1\n", "rmfc"),  # untagged: RMFC
+        ("controller: !Rmfc\n  N: 1\n", "rmfc"),
+        ("controller: !Osc\n  wn: 12.0\n", "osc"),
+        ("controller: !JtGravity {}\n", "jt_gravity"),
+        ("controller: !JointInverseDynamics\n  servo_period: 0.004\n", "joint_inverse_dynamics"),
+    ],
+)
+def test_the_controllers_tag_chooses_its_kind(tmp_path, text, kind):
+    assert load_scenario(_write(tmp_path, text)).controller.kind == kind
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("controller: !Osc\n  N: 2\n", r"s\.yaml: controller\.N: unknown key for Osc \(known: servo_period, wn, load_error, p_SC\)"),
+        ("controller: !JtGravity\n  estimator: none\n", r"s\.yaml: controller\.estimator: unknown key for JtGravity"),
+        ("controller: !Pid\n  wn: 1.0\n", r"s\.yaml: controller: !Pid is not one of !Rmfc, !Osc, !JtGravity, !JointInverseDynamics"),
+        ("payload: !Osc\n  mass: 1.0\n", r"s\.yaml: payload: a tag \(!Osc\) is not allowed here"),
+    ],
+)
+def test_a_key_of_another_controller_kind_is_a_load_time_error(tmp_path, text, message):
+    with pytest.raises(ScenarioError, match=message):
+        load_scenario(_write(tmp_path, text))
+
+
+def test_switching_the_kind_keeps_the_shared_keys_and_refuses_rmfc_only_ones():
+    osc = Scenario().with_(**{"controller.wn": 7.0, "controller.kind": "osc"})
+    assert (osc.controller.kind, osc.controller.wn) == ("osc", 7.0)
+    with pytest.raises(ScenarioError, match=r"override controller\.N: no such key for controller kind osc"):
+        osc.with_(**{"controller.N": 1})
+    with pytest.raises(ScenarioError, match=r"override controller\.kind: osc has no N \(set for rmfc\)"):
+        Scenario().with_(**{"controller.N": 1, "controller.kind": "osc"})
+    with pytest.raises(ScenarioError, match=r"override controller\.kind: 'pid' is not one of rmfc, osc"):
+        Scenario().with_(**{"controller.kind": "pid"})
+
+
+def test_a_shipped_scenario_loads_by_name_from_any_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert load_scenario("paper") == Scenario()
+    assert load_scenario("iiwa_like.yaml").name == "iiwa_like"
+    with pytest.raises(ScenarioError, match=r"^nope: no such file, nor a shipped scenario \(chain12, .*paper"):
+        load_scenario("nope")

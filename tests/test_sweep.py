@@ -97,3 +97,39 @@ def test_a_killed_sweep_started_again_skips_what_is_done(tmp_path):
     assert f"{len(done)} of 3 runs already done, skipped" in again.stdout
     lines = (tmp_path / "out" / "results.jsonl").read_text().splitlines()
     assert [json.loads(line)["load_kg"] for line in lines] == [1.0, 3.0, 8.0]
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("name: 3\n", r"s\.yaml: name: expected str, got 3"),
+        ("grid:\n  controller.N: 1\n", r"s\.yaml: grid: each key needs a non-empty list"),
+        ("variants: {controller.N: 1}\n", r"s\.yaml: variants: expected a list of mappings"),
+        ("grid:\n  controller.N: [two]\n", r"s\.yaml: run \{'controller.N': 'two'\}.*expected int, got 'two'"),
+        ("grid:\n  controler.N: [1]\n", r"s\.yaml: run .*override controler\.N: no such key"),
+        ("variants:\n  - {controller.kind: osc, controller.N: 1}\n", r"s\.yaml: run .*controller\.N: no such key for controller kind osc"),
+        ("grid:\n  payload.mass: [1.0]\nrun_name: '{s.load}'\n", r"s\.yaml: run_name: '\{s\.load\}': .*load"),
+    ],
+)
+def test_a_sweep_file_is_typed_and_checked_against_the_scenario_schema(tmp_path, text, message):
+    path = tmp_path / "s.yaml"
+    path.write_text(text)
+    with pytest.raises(ScenarioError, match=message):
+        load_sweep(path)
+
+
+def test_the_paper_and_robustness_grids_are_shipped_sweeps():
+    paper = load_sweep("paper")
+    assert [(o["payload.mass"], o["controller.N"], o["name"]) for o in paper.runs[:3]] == [
+        (0.0, 1, "paper_0kg_N1"), (0.0, 2, "paper_0kg_N2"), (1.0, 1, "paper_1kg_N1"),
+    ]
+    assert len(paper.runs) == 8
+    robustness = load_sweep("robustness")
+    kinds = [robustness.base.with_(**o).controller.kind for o in robustness.runs]
+    assert (kinds.count("rmfc"), kinds.count("osc")) == (28, 28)
+    assert all(len(o["name"].split("|")) == 3 for o in robustness.runs)
+    assert {robustness.base.with_(**o).payload.mass for o in robustness.runs} == {3.0}
+
+
+def test_run_ids_tell_controller_kinds_with_equal_fields_apart():
+    assert run_id(SHORT, {"controller.kind": "osc"}) != run_id(SHORT, {"controller.kind": "jt_gravity"})

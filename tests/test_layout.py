@@ -1,0 +1,101 @@
+"""The package's layers: imports only go downward, with no cycles and no hidden imports."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+import rmfc
+
+REPO = Path(__file__).resolve().parents[1]
+# folder -> (package it maps to, layer); a module may import from its layer and below.
+FOLDERS = {
+    "scenarios": ("rmfc.scenarios", 0),
+    "models": ("rmfc.models", 0),
+    "rmfc": ("rmfc", 1),  # the math; its __init__ is the public API, above everything
+    "systems": ("rmfc.systems", 2),
+    "diagrams": ("rmfc.diagrams", 3),
+    "app": ("rmfc.app", 4),
+}
+FACADE = ("rmfc", 5)
+
+
+def _modules() -> dict:
+    """module name -> (path, layer)"""
+    modules = {}
+    for folder, (package, layer) in FOLDERS.items():
+        for path in sorted((REPO / folder).glob("*.py")):
+            name = package if path.stem == "__init__" else f"{package}.{path.stem}"
+            modules[name] = (path, FACADE[1] if name == FACADE[0] else layer)
+    return modules
+
+
+MODULES = _modules()
+
+
+def _imports(tree) -> list:
+    """(rmfc module imported, at module level?) for every import of the package."""
+    found = []
+    top = set(map(id, tree.body))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] == "rmfc":
+            names = [f"{node.module}.{a.name}" for a in node.names]
+            targets = [n for n in names if n in MODULES] or [node.module]
+        elif isinstance(node, ast.Import):
+            targets = [a.name for a in node.names if a.name.split(".")[0] == "rmfc"]
+        else:
+            continue
+        found += [(t, id(node) in top) for t in targets]
+    return found
+
+
+def _graph() -> dict:
+    return {
+        name: {t for t, _ in _imports(ast.parse(path.read_text())) if t in MODULES}
+        for name, (path, _) in MODULES.items()
+    }
+
+
+def test_every_module_is_mapped():
+    assert len(MODULES) > 40
+    assert {"rmfc.scenario", "rmfc.app.cli", "rmfc.diagrams.station", "rmfc.app.files"} <= set(MODULES)
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_imports_only_go_downward_and_sit_at_module_level(name):
+    path, layer = MODULES[name]
+    for target, at_top in _imports(ast.parse(path.read_text())):
+        assert at_top, f"{name} imports {target} inside a function or block"
+        assert target in MODULES, f"{name} imports {target}, which no folder holds"
+        assert MODULES[target][1] <= layer, f"{name} (layer {layer}) imports {target} (layer {MODULES[target][1]})"
+
+
+def test_the_import_graph_has_no_cycle():
+    graph, done, stack = _graph(), set(), []
+
+    def visit(node):
+        if node in stack:
+            raise AssertionError(" -> ".join(stack[stack.index(node):] + [node]))
+        if node in done:
+            return
+        stack.append(node)
+        for target in graph[node] - {node}:
+            visit(target)
+        stack.pop()
+        done.add(node)
+
+    for node in graph:
+        visit(node)
+
+
+def test_file_helpers_live_apart_from_plotting():
+    imports = {t for t, _ in _imports(ast.parse((REPO / "app" / "files.py").read_text()))}
+    source = (REPO / "app" / "files.py").read_text()
+    assert "matplotlib" not in source and not imports
+    assert "def write_atomically" not in (REPO / "app" / "report.py").read_text()
+
+
+def test_the_public_api_is_importable_from_rmfc():
+    for name in ("Scenario", "load_scenario", "MakeArmStation", "MakeRmfcController",
+                 "MakeTrajectorySource", "MakeRmfcDiagram", "simulate", "metrics"):
+        assert callable(getattr(rmfc, name)), name
