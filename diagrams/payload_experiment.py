@@ -22,6 +22,7 @@ from rmfc.diagrams.arm_plant import AddArmPlant
 from rmfc.identify import MotionSample, identify_dynamic, identify_static
 from rmfc.scenario import Scenario
 from rmfc.sensor_faults import SensorFaults
+from rmfc.systems.physical_wrist_sensor import joint_slot
 
 # Wrist offsets (rad) of the static poses: 3 x 2 x 2 = 12 gravity directions in S.
 WRIST_OFFSETS = list(itertools.product((-0.9, 0.0, 0.9), (-0.6, 0.6), (-1.2, 1.2)))
@@ -54,8 +55,7 @@ class Rig:
         plant.CalcForceElementsContribution(context, forces)  # gravity
         tau = plant.CalcInverseDynamics(context, vdot, forces)
         plant.get_actuation_input_port().FixValue(context, plant.MakeActuationMatrix().T @ tau)
-        slot = int(self.arm.weld.ordinal() if hasattr(self.arm.weld, "ordinal") else self.arm.weld.index())
-        clean = plant.get_reaction_forces_output_port().Eval(context)[slot].get_coeffs()
+        clean = plant.get_reaction_forces_output_port().Eval(context)[joint_slot(self.arm.weld)].get_coeffs()
         return self.faults.apply(clean, clean, tick)[0]
 
 
@@ -115,7 +115,7 @@ def identify_payload(scenario: Scenario, q0, dynamic: bool = False):
     """(static estimate, dynamic estimate or None, true load) beyond the sensor."""
     with _quiet_drake():
         rig = Rig.of(scenario)
-        g_W = rig.arm.plant.gravity_field().gravity_vector()
+        g_W = rig.arm.gravity()
         static = identify_static(*static_readings(rig, static_poses(q0)), gravity_W=g_W)
         moving = identify_dynamic(motion_samples(rig, np.asarray(q0)), gravity_W=g_W) if dynamic else None
     return static, moving, rig.arm.load

@@ -77,6 +77,10 @@ def StagePorts(n: int) -> Dict[str, tuple]:
     }
 
 
+#: The stage slots, in the order of the algorithm.
+STAGES = tuple(StagePorts(0))
+
+
 def BlockName(system: System) -> str:
     """``module.Class`` of a block, as metrics.json reports it."""
     kind = type(system)

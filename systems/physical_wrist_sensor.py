@@ -8,7 +8,8 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from rmfc.sensor_faults import SensorFaults
 
 
-def _joint_slot(joint) -> int:
+def joint_slot(joint) -> int:
+    """Where ``joint``'s wrench sits in the plant's reaction-forces output."""
     # Drake >= 1.5x orders per-joint outputs by ordinal; older releases by index.
     return int(joint.ordinal() if hasattr(joint, "ordinal") else joint.index())
 
@@ -44,7 +45,7 @@ class PhysicalWristSensor(LeafSystem):
 
     def __init__(self, plant, weld, period: float, initial_F_S_measured, faults=None):
         super().__init__()
-        self._slot = _joint_slot(weld)
+        self._slot = joint_slot(weld)
         self._period = period
         self._faults = faults or SensorFaults()
         self._reactions = self.DeclareAbstractInputPort(

@@ -86,6 +86,12 @@ def wait_for_line(log: Path, pattern: str, process, timeout: float) -> re.Match:
     raise AssertionError(f"no {pattern!r} within {timeout} s:\n{log.read_text()}")
 
 
+def _default_ctrl_c() -> None:
+    """In the child: Ctrl-C as a terminal gives it, even when this test runs in the
+    background of a shell, which starts its jobs with SIGINT ignored."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def stop(process) -> None:
     """Ctrl-C to rmfc's process group, then SIGKILL if it lingers."""
     if process.poll() is None:
@@ -111,6 +117,7 @@ def shots(chromium, tmp_path_factory):
             [sys.executable, "-m", "rmfc.app.cli", "run", "short.yaml", "--out", "res", "--meshcat",
              "--port", str(port), "--realtime", "0", "--hold", "120", "--record", "replay.html"],
             cwd=tmp, stdout=out, stderr=subprocess.STDOUT, start_new_session=True,
+            preexec_fn=_default_ctrl_c,
         )
     try:
         url = wait_for_line(log, r"rmfc: Meshcat at (http://\S+)", process, 60).group(1)
