@@ -9,7 +9,7 @@ import sys
 import time
 from pathlib import Path
 
-from rmfc.app.files import write_atomically
+from rmfc.app.files import FolderTaken, claim_folder, write_atomically
 from rmfc.app.report import (
     identification_report,
     robustness_table,
@@ -30,36 +30,52 @@ def _parser() -> argparse.ArgumentParser:
         prog="rmfc", description="Resolved motion force control on a Drake Stanford arm."
     )
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
+    # --debug is accepted after the command too; SUPPRESS keeps a subcommand from
+    # resetting the value given before it.
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
+    writes = argparse.ArgumentParser(add_help=False, parents=[common])
+    writes.add_argument("--force", action="store_true", help="write into a folder another command made")
     commands = parser.add_subparsers(dest="command", required=True)
     paper = commands.add_parser(
-        "paper", help="the paper's grid: loads {none, 1, 3, 8 kg} x N {1, 2}"
+        "paper", help="the paper's grid: loads {none, 1, 3, 8 kg} x N {1, 2}", parents=[writes]
     )
     paper.add_argument("--out", type=Path, default=Path("out/paper"))
     paper.add_argument("--scenario", type=Path, help="base scenario (default: built-in paper)")
     paper.add_argument("--workers", type=int, default=0, help="processes (default: cores)")
     _add_meshcat_flags(paper, "FILE.html: also record every run, as FILE_<load>_N<N>.html")
-    run = commands.add_parser("run", help="one scenario: a YAML file, or a shipped one by name (paper)")
+    run = commands.add_parser(
+        "run", help="one scenario: a YAML file, or a shipped one by name (paper)", parents=[writes]
+    )
     run.add_argument("scenario", type=Path, help="a scenario file, or the name of a shipped one")
     run.add_argument("--out", type=Path, help="default: out/<scenario name>")
     _add_meshcat_flags(run, "write a self-contained HTML replay of the run (plays offline)")
-    sweep = commands.add_parser("sweep", help="the cross product of scenario overrides (YAML)")
+    sweep = commands.add_parser(
+        "sweep", help="the cross product of scenario overrides (YAML)", parents=[writes]
+    )
     sweep.add_argument("sweep", type=Path, help="a sweep file, or the name of a shipped one (baselines)")
     sweep.add_argument("--out", type=Path, help="default: out/<sweep name>")
     sweep.add_argument("--workers", type=int, default=0, help="local processes (default: cores)")
     sweep.add_argument("--scheduler", help="address of a Dask scheduler (pip install rmfc[dask])")
     sweep.add_argument("--base", type=Path, help="base scenario, instead of the sweep file's")
     robustness = commands.add_parser(
-        "robustness", help="fault levels on the paper's scenario, RMFC N = 2 and OSC"
+        "robustness", help="fault levels on the paper's scenario, RMFC N = 2 and OSC", parents=[writes]
     )
     robustness.add_argument("--out", type=Path, default=Path("out/robustness"))
     robustness.add_argument("--workers", type=int, default=0, help="local processes (default: cores)")
     identify = commands.add_parser(
-        "identify", help="estimate the payload from the wrist sensor (static poses, optional motion)"
+        "identify", help="estimate the payload from the wrist sensor (static poses, optional motion)",
+        parents=[writes],
     )
     identify.add_argument("scenario", type=Path)
     identify.add_argument("--out", type=Path, help="default: out/<scenario name>_identify")
     identify.add_argument("--dynamic", action="store_true", help="also an exciting motion: the inertia")
-    graph = commands.add_parser("diagram", help="write the block diagram as Graphviz dot")
+    check = commands.add_parser(
+        "check", help="load a scenario, check its path and build its diagram; runs nothing", parents=[common]
+    )
+    check.add_argument("scenario", type=Path, help="a scenario file, or the name of a shipped one")
+    check.add_argument("--sweep", action="store_true", help="SCENARIO is a sweep: check every run of it")
+    graph = commands.add_parser("diagram", help="write the block diagram as Graphviz dot", parents=[common])
     graph.add_argument("--scenario", type=Path, help="default: built-in paper")
     graph.add_argument("--out", type=Path, default=Path("out/diagram.dot"))
     return parser
@@ -131,6 +147,7 @@ def _paper(args) -> int:
     sweep = load_sweep("paper", base=args.scenario)  # scenarios/sweeps/paper.yaml
     scenarios = [_checked(sweep.base.with_(**o), args.scenario or "paper grid") for o in sweep.runs]
     replays = _paper_replays(args, scenarios)
+    claim_folder(args.out, "rmfc paper", args.force)
     meshcat, controls = _live_meshcat(args)
     start = time.perf_counter()
     if meshcat is None:
@@ -148,7 +165,8 @@ def _paper(args) -> int:
 
 def _run(args) -> int:
     scenario = _checked(load_scenario(args.scenario), args.scenario)
-    out = args.out or Path("out") / scenario.name
+    out = args.out or _default_out(args.scenario, scenario.name)
+    claim_folder(out, f"rmfc run {scenario.name}", args.force)
     meshcat, controls = _live_meshcat(args)
     start = time.perf_counter()
     if meshcat is None and not args.record:
@@ -172,14 +190,21 @@ def _run(args) -> int:
     return _diverged(results)
 
 
+def _default_out(where, name: str) -> Path:
+    """out/<name>, for a name that can be a folder's."""
+    if not name or "/" in name or name in (".", ".."):
+        raise ScenarioError(f"{where}: name: {name!r} cannot name the output folder; give --out")
+    return Path("out") / name
+
+
 def _workers(requested: int) -> int:
     return requested or min(os.cpu_count() or 1, 8)
 
 
-def _execute(sweep, out: Path, workers: int, scheduler=None, table=None) -> int:
+def _execute(sweep, out: Path, args, table=None) -> int:
     """Runs a sweep, writes results.jsonl, table.md and plots; 3 if a run diverged."""
-
-    records = execute(sweep, out, _workers(workers), scheduler)
+    claim_folder(out, f"rmfc sweep {sweep.name}", args.force)
+    records = execute(sweep, out, _workers(args.workers), getattr(args, "scheduler", None))
     write_sweep_report(records, out)
     write_atomically(out / "table.md", (table or sweep_table)(records).encode())
     failed = [r for r in records if "error" in r]
@@ -190,12 +215,12 @@ def _execute(sweep, out: Path, workers: int, scheduler=None, table=None) -> int:
 
 def _sweep(args) -> int:
     sweep = load_sweep(args.sweep, base=args.base)
-    return _execute(sweep, args.out or Path("out") / sweep.name, args.workers, args.scheduler)
+    return _execute(sweep, args.out or _default_out(args.sweep, sweep.name), args)
 
 
 def _robustness(args) -> int:
     sweep = load_sweep("robustness")  # scenarios/sweeps/robustness.yaml
-    code = _execute(sweep, args.out, args.workers, table=robustness_table)
+    code = _execute(sweep, args.out, args, table=robustness_table)
     return 0 if code == 3 else code  # a fault that makes a run diverge is a finding here
 
 
@@ -206,12 +231,28 @@ def _identify(args) -> int:
         static, moving, truth = identify_payload(scenario, q0, dynamic=args.dynamic)
     except (ScenarioError, ValueError) as e:  # ValueError: an unobservable pose set
         raise ScenarioError(f"{args.scenario}: {e}") from None
-    out = args.out or Path("out") / f"{scenario.name}_identify"
+    out = args.out or _default_out(args.scenario, f"{scenario.name}_identify")
+    claim_folder(out, f"rmfc identify {scenario.name}", args.force)
     record, text = identification_report(static, moving, truth, scenario.sensor.bias or [0.0] * 6)
     write_atomically(out / "identification.json", (json.dumps(record, indent=2) + "\n").encode())
     write_atomically(out / "identification.md", text.encode())
     print(text, end="")
     print(f"rmfc: wrote {out}/")
+    return 0
+
+
+def _check(args) -> int:
+    if args.sweep:
+        sweep = load_sweep(args.scenario)
+        for overrides in sweep.runs:
+            _naming(f"{args.scenario}: run {overrides}", CheckScenario, sweep.base.with_(**overrides))
+        print(f"rmfc: {args.scenario}: ok ({len(sweep.runs)} runs)")
+        return 0
+    scenario = load_scenario(args.scenario)
+    diagram = _naming(args.scenario, MakeRmfcDiagram, scenario)
+    diagram.CreateDefaultContext()
+    n = diagram.GetSubsystemByName("station").GetOutputPort("actuation_applied").size()
+    print(f"rmfc: {args.scenario}: ok ({scenario.controller.kind}, {n} joints)")
     return 0
 
 
@@ -227,10 +268,10 @@ def main(argv=None) -> int:
     try:
         commands = {
             "paper": _paper, "run": _run, "sweep": _sweep, "robustness": _robustness,
-            "identify": _identify, "diagram": _diagram,
+            "identify": _identify, "check": _check, "diagram": _diagram,
         }
         code = commands[args.command](args)
-    except ScenarioError as e:
+    except (ScenarioError, FolderTaken) as e:
         if args.debug:
             raise
         print(f"rmfc: error: {e}", file=sys.stderr)
@@ -243,14 +284,18 @@ def main(argv=None) -> int:
     return code or 0
 
 
-def _checked(scenario, where):
-    """The scenario, once everything that can be refused before simulating is checked."""
-
+def _naming(where, build, *args):
+    """``build(*args)``, its ScenarioError prefixed with ``where`` (the file)."""
     try:
-        CheckScenario(scenario)
+        return build(*args)
     except ScenarioError as e:
         message = str(e)
         raise ScenarioError(message if message.startswith(str(where)) else f"{where}: {message}") from None
+
+
+def _checked(scenario, where):
+    """The scenario, once everything that can be refused before simulating is checked."""
+    _naming(where, CheckScenario, scenario)
     return scenario
 
 

@@ -21,3 +21,27 @@ def write_atomically(path: Path, data: bytes) -> None:
     except BaseException:
         os.unlink(tmp)
         raise
+
+
+#: The file in each output folder that names the command that made it.
+OWNER_FILE = ".rmfc-owner"
+
+
+class FolderTaken(ValueError):
+    """An output folder that another command made."""
+
+
+def claim_folder(out: Path, owner: str, force: bool = False) -> None:
+    """Marks ``out`` as the output of ``owner`` (e.g. ``rmfc paper``).
+
+    A folder that holds files but was made by another command (or not by rmfc) is
+    refused unless ``force``: one command never silently replaces another's outputs.
+    The same command may write into its own folder again (a sweep resumes there).
+    """
+    marker = out / OWNER_FILE
+    if out.is_dir() and any(out.iterdir()) and not force:
+        made_by = marker.read_text().strip() if marker.is_file() else None
+        if made_by != owner:
+            what = f"made by `{made_by}`" if made_by else "holds files rmfc did not write"
+            raise FolderTaken(f"{out}: {what}, not `{owner}`; give another --out, or --force")
+    write_atomically(marker, f"{owner}\n".encode())

@@ -36,11 +36,18 @@ from pathlib import Path
 from typing import Callable, Dict, List, Optional
 
 import numpy as np
-import yaml
 from tqdm import tqdm
 
 from rmfc.app.files import write_atomically
-from rmfc.scenario import Scenario, ScenarioError, load_scenario, resolve_file, scenario_record, validate
+from rmfc.scenario import (
+    Scenario,
+    ScenarioError,
+    load_scenario,
+    read_yaml,
+    resolve_file,
+    scenario_record,
+    validate,
+)
 from rmfc.app.simulate import RunResult, metrics, simulate
 
 @dataclasses.dataclass
@@ -123,15 +130,16 @@ def load_sweep(filename, base=None) -> Sweep:
     replaces the one the file names."""
     filename = resolve_file(filename, sweep=True)
     try:
-        config = _sweep_config(yaml.safe_load(filename.read_text()) or {})
+        config = _sweep_config(read_yaml(filename) or {})
     except ScenarioError as e:
         raise ScenarioError(f"{filename}: {e}") from None
-    except yaml.YAMLError as e:
-        raise ScenarioError(f"{filename}: {' '.join(str(e).split())}") from None
     if base is None and config.base:
         beside = filename.parent / config.base
-        base = beside if beside.is_file() else config.base
-    base = load_scenario(base) if base else Scenario()
+        try:
+            base = load_scenario(beside if beside.is_file() else config.base)
+        except ScenarioError as e:
+            raise ScenarioError(f"{filename}: base: {e}") from None
+    base = load_scenario(base) if isinstance(base, (str, Path)) else base or Scenario()
     sweep = make_sweep(config.name or filename.stem, base, expand(config.grid, config.variants), str(filename))
     try:
         sweep.runs = _named(base, sweep.runs, config.run_name)

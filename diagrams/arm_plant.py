@@ -99,6 +99,20 @@ def _require_serial(plant, base_body, hand, instance) -> None:
             )
 
 
+def _require_actuated(plant, instance, model: str) -> None:
+    """Every moving joint needs an actuator: the controllers command each one."""
+    actuated = {plant.get_joint_actuator(i).joint().index() for i in plant.GetJointActuatorIndices()}
+    bare = [
+        plant.get_joint(j).name() for j in plant.GetJointIndices(instance)
+        if plant.get_joint(j).num_velocities() > 0 and j not in actuated
+    ]
+    if bare:
+        raise ScenarioError(
+            f"plant.model: {model}: joint(s) without an actuator: {', '.join(bare)} (a URDF needs "
+            "a <transmission> per joint)"
+        )
+
+
 def AddArmPlant(builder, scenario: Scenario) -> ArmPlant:
     """Adds the arm of ``scenario.plant`` with its payload and frames, and finalizes it."""
     config = scenario.plant
@@ -117,11 +131,17 @@ def AddArmPlant(builder, scenario: Scenario) -> ArmPlant:
     control_point = plant.AddFrame(FixedOffsetFrame("control_point", hand.body_frame(), X_SC))
     plant.Finalize()
     _require_serial(plant, base.body(), hand, instance)
+    _require_actuated(plant, instance, config.model)
 
     context = plant.CreateDefaultContext()
     load = LoadModel.from_spatial_inertia(
         plant.CalcSpatialInertia(context, hand.body_frame(), [b.index() for b in beyond_sensor])
     )
+    if not load.mass > 0:
+        raise ScenarioError(
+            f"plant.hand_body: nothing beyond the sensor has mass ({hand.name()!r} and the "
+            "payload): the servo's M needs m_e > 0"
+        )
     fixed = {b.index() for b in plant.GetBodiesWeldedTo(plant.world_body())}
     fixed |= {b.index() for b in beyond_sensor}
     arm_mass = sum(

@@ -8,7 +8,7 @@ import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
-from rmfc.scenario import Scenario, validate
+from rmfc.scenario import Scenario, ScenarioError, validate
 from rmfc.systems.meshcat_overlay import MeshcatOverlay
 from rmfc.diagrams.arm_plant import AddArmPlant
 from rmfc.diagrams.baselines import (
@@ -56,9 +56,23 @@ def CheckScenario(scenario: Scenario) -> np.ndarray:
     validate(scenario)
     arm = AddArmPlant(DiagramBuilder(), scenario)
     q0 = InitialPositions(scenario, arm)
+    _require_invertible_mass_matrix(scenario, arm, q0)
     CheckPathFeasible(scenario, arm, q0)
     TorqueLimits(scenario, arm)
     return q0
+
+
+def _require_invertible_mass_matrix(scenario: Scenario, arm, q0) -> None:
+    """The plant (and the full-model baselines) need M(q) > 0: a massless link without
+    rotor inertia makes it singular."""
+    context = arm.plant.CreateDefaultContext()
+    arm.plant.SetPositions(context, q0)
+    eigenvalues = np.linalg.eigvalsh(arm.plant.CalcMassMatrix(context))
+    if not eigenvalues[0] > 1e-9 * max(eigenvalues[-1], 1e-300):
+        raise ScenarioError(
+            f"plant.model: {scenario.plant.model}: the mass matrix is singular at the start pose "
+            f"(smallest eigenvalue {eigenvalues[0]:.3g}): a massless link without rotor inertia?"
+        )
 
 
 def _add_overlay(builder, scenario, station, trajectory, controller, meshcat):

@@ -35,10 +35,20 @@ SENSOR_MODELS = {"physical": _physical_sensor, "paper": _paper_sensor}
 
 def TorqueLimits(scenario: Scenario, arm: ArmPlant) -> np.ndarray:
     """Each actuator's limit (N m or N): plant.torque_limits, else the model's."""
+    plant = arm.plant
     limits = np.asarray(scenario.plant.torque_limits or arm.effort_limits(), dtype=float)
-    if len(limits) != arm.plant.num_actuators():
+    if len(limits) != plant.num_actuators():
         raise ScenarioError(
-            f"plant.torque_limits: needs {arm.plant.num_actuators()} numbers, got {len(limits)}"
+            f"plant.torque_limits: needs {plant.num_actuators()} numbers, got {len(limits)}"
+        )
+    unlimited = [
+        plant.get_joint_actuator(i).joint().name()
+        for i, limit in zip(plant.GetJointActuatorIndices(), limits) if not np.isfinite(limit)
+    ]
+    if unlimited:
+        raise ScenarioError(
+            f"plant.model: {scenario.plant.model}: no effort limit on {', '.join(unlimited)}; "
+            "give the model's limits, or plant.torque_limits"
         )
     return limits
 

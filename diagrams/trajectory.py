@@ -7,6 +7,7 @@ import numpy as np
 from rmfc.ik import solve_pose_ik
 from rmfc.paul import PaulPath
 from rmfc.scenario import Scenario, ScenarioError, set_point_poses
+from rmfc.spatial import rotation_vector
 from rmfc.systems.paul_trajectory_source import PaulTrajectorySource
 from rmfc.diagrams.arm_plant import ArmPlant
 
@@ -35,14 +36,28 @@ def _ik(arm: ArmPlant, X_WC, q_guess, clip=True):
     return solve_pose_ik(arm.plant, arm.sensor_frame, X_WC @ X_SC.inverse(), q_guess, clip=clip)
 
 
+def _left_by_ik(arm: ArmPlant, X_WC, q) -> str:
+    """What the IK leaves at q: the position and the rotation parts of the pose error."""
+    context = arm.plant.CreateDefaultContext()
+    arm.plant.SetPositions(context, q)
+    X = arm.control_point.CalcPoseInWorld(context)
+    position = np.linalg.norm(X.translation() - X_WC.translation())
+    rotation = np.linalg.norm(rotation_vector(X_WC.rotation().inverse() @ X.rotation()))
+    return f"position error {position:.3g} m, rotation error {np.degrees(rotation):.3g} deg left by the IK"
+
+
 def InitialPositions(scenario: Scenario, arm: ArmPlant) -> np.ndarray:
     """Joint positions that put the control point at the first set point, at rest."""
-    q0, residual = _ik(arm, MakePaulPath(scenario).evaluate(0.0)[0], scenario.plant.initial_q)
+    n = arm.plant.num_positions()
+    if len(scenario.plant.initial_q) != n:
+        raise ScenarioError(f"plant.initial_q: needs {n} numbers (the model's joints), got {len(scenario.plant.initial_q)}")
+    X_WC = MakePaulPath(scenario).evaluate(0.0)[0]
+    q0, residual = _ik(arm, X_WC, scenario.plant.initial_q)
     if residual > 1e-9:
         name = scenario.trajectory.set_points[0].name
         raise ScenarioError(
             f"trajectory.set_points[0] ({name}): out of reach from plant.initial_q "
-            f"(pose error {residual:.3g} left by the IK)"
+            f"({_left_by_ik(arm, X_WC, q0)})"
         )
     return q0
 
@@ -63,10 +78,11 @@ def CheckPathFeasible(scenario: Scenario, arm: ArmPlant, q0) -> None:
     lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
     q = q0
     for t in np.arange(0.0, path.duration + PATH_CHECK_STEP, PATH_CHECK_STEP):
-        q, residual = _ik(arm, path.evaluate(min(t, path.duration))[0], q, clip=False)
+        X_WC = path.evaluate(min(t, path.duration))[0]
+        q, residual = _ik(arm, X_WC, q, clip=False)
         where = f"trajectory: {_segment_name(scenario, t)}, t = {t:.2f} s"
         if residual > 1e-6:
-            raise ScenarioError(f"{where}: out of reach (pose error {residual:.3g} left by the IK)")
+            raise ScenarioError(f"{where}: out of reach ({_left_by_ik(arm, X_WC, q)})")
         excess = np.maximum(q - upper, lower - q)
         j = int(np.argmax(excess))
         if excess[j] > 0:

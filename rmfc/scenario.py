@@ -8,6 +8,7 @@ field comments.
 
 import copy
 import dataclasses
+import math
 from pathlib import Path
 from typing import ClassVar, Union, get_args, get_origin
 
@@ -210,14 +211,15 @@ class Scenario:
             *parents, leaf = path.split(".")
             node = result
             for key in parents:
-                node = getattr(node, key, None)
-            if not dataclasses.is_dataclass(node) or leaf not in {f.name for f in dataclasses.fields(node)}:
+                node = getattr(node, key, None) if dataclasses.is_dataclass(node) else None
+            fields = {f.name: f.type for f in dataclasses.fields(node)} if dataclasses.is_dataclass(node) else {}
+            if leaf not in fields:
                 raise ScenarioError(f"override {path}: no such key{_kind_note(result, parents)}")
-            current = getattr(node, leaf)
-            kind = type(current)
-            if kind in _SCALARS and not _is_a(value, kind) or isinstance(current, list) != isinstance(value, list):
-                raise ScenarioError(f"override {path}: expected {kind.__name__}, got {value!r}")
-            setattr(node, leaf, float(value) if kind is float else value)
+            kind = fields[leaf]
+            if dataclasses.is_dataclass(kind) or get_origin(kind) is Union:
+                raise ScenarioError(f"override {path}: a section; override its keys ({path}.<key>)")
+            _check_value(value, kind, f"override {path}")
+            setattr(node, leaf, float(value) if kind is float else copy.deepcopy(value))
         return result
 
 
@@ -273,7 +275,7 @@ def load_scenario(filename: Union[str, Path]) -> Scenario:
     """
     filename = resolve_file(filename)
     try:
-        _check_keys(yaml.load(filename.read_text(), Loader=_TaggedLoader) or {}, Scenario, "")
+        _check_keys(read_yaml(filename) or {}, Scenario, "")
         scenario = yaml_load_typed(schema=Scenario, filename=str(filename))
     except ScenarioError as e:
         raise ScenarioError(f"{filename}: {e}") from None
@@ -308,7 +310,26 @@ class _Tagged:
 
 
 class _TaggedLoader(yaml.SafeLoader):
-    """PyYAML's safe loader, keeping ``!Tag`` values instead of refusing them."""
+    """PyYAML's safe loader, keeping ``!Tag`` values instead of refusing them, and
+    refusing a key given twice in one mapping (PyYAML and Drake keep the last)."""
+
+    def construct_mapping(self, node, deep=False):
+        lines = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            line = key_node.start_mark.line + 1
+            if key in lines:
+                raise ScenarioError(f"{key}: duplicate key (lines {lines[key]} and {line})")
+            lines[key] = line
+        return super().construct_mapping(node, deep)
+
+
+def read_yaml(filename: Path):
+    """A YAML file's data, ``!Tag`` values kept; ScenarioError for a duplicate key or bad YAML."""
+    try:
+        return yaml.load(filename.read_text(), Loader=_TaggedLoader)
+    except yaml.YAMLError as e:
+        raise ScenarioError(" ".join(str(e).split())) from None
 
 
 def _construct_tagged(loader, suffix, node):
@@ -335,7 +356,8 @@ def _union_member(value, kind, where: str):
 
 
 def _check_keys(data, schema, path: str) -> None:
-    """Rejects keys that ``schema`` (a dataclass) lacks, naming the dotted path.
+    """Rejects keys that ``schema`` (a dataclass) lacks and values of the wrong type,
+    naming the dotted path.
 
     pydrake's loader refuses them too, but without saying which key.
     """
@@ -349,16 +371,22 @@ def _check_keys(data, schema, path: str) -> None:
         if key not in fields:
             known = ", ".join(fields)
             raise ScenarioError(f"{where}: unknown key for {schema.__name__} (known: {known})")
-        kind = fields[key]
-        if get_origin(kind) is Union and all(dataclasses.is_dataclass(m) for m in get_args(kind)):
-            kind, value = _union_member(value, kind, where)
-        if kind in _SCALARS and not _is_a(value, kind):
+        _check_value(value, fields[key], where)
+
+
+def _check_value(value, kind, where: str) -> None:
+    if get_origin(kind) is Union and all(dataclasses.is_dataclass(m) for m in get_args(kind)):
+        kind, value = _union_member(value, kind, where)
+    if kind in _SCALARS:
+        if not _is_a(value, kind):
             raise ScenarioError(f"{where}: expected {kind.__name__}, got {value!r}")
-        if dataclasses.is_dataclass(kind):
-            _check_keys(value, kind, where)
-        elif get_origin(kind) is list and dataclasses.is_dataclass(get_args(kind)[0]):
-            for i, item in enumerate(value or []):
-                _check_keys(item, get_args(kind)[0], f"{where}[{i}]")
+    elif dataclasses.is_dataclass(kind):
+        _check_keys(value, kind, where)
+    elif get_origin(kind) is list:
+        if not isinstance(value, list):
+            raise ScenarioError(f"{where}: expected a list, got {value!r}")
+        for i, item in enumerate(value):
+            _check_value(item, get_args(kind)[0], f"{where}[{i}]")
 
 
 def set_point_pose(scenario: Scenario, index: int) -> RigidTransform:
@@ -385,6 +413,17 @@ CHOICES = {
 }
 
 
+# Bounds that keep a run finite (the path check samples every 10 ms) and the models
+# physical; far beyond any arm's scale.
+MAX_SEGMENT_TIME = 600.0  # s
+MAX_SETTLE_TIME = 3600.0  # s
+MAX_LENGTH = 10.0  # m, of an offset on the hand (payload, control point)
+MAX_POSITION = 1000.0  # of a set point, in trajectory.length_unit
+MAX_MASS = 1000.0  # kg
+MAX_PERIOD = 1.0  # s, of the sensor and the servo
+MIN_TIME_STEP = 1e-6  # s
+
+
 class _Checker:
     """Raises ScenarioError("<where>: <key>: <what>") on the first failed check."""
 
@@ -398,14 +437,19 @@ class _Checker:
     def choice(self, value: str, key: str) -> None:
         self(value in CHOICES[key], key, f"{value!r} is not one of {', '.join(CHOICES[key])}")
 
+    def within(self, value: float, low: float, high: float, key: str, unit: str = "") -> None:
+        self(low <= value <= high, key, f"must be in [{low:g}, {high:g}]{unit}, got {value:g}")
+
     def sized(self, values, n: int, key: str, optional: bool = False) -> None:
         ok = len(values) == n or (optional and not values)
         self(ok, key, f"needs {n} numbers{' or none' if optional else ''}, got {len(values)}")
 
 
 def _is_multiple(big: float, small: float) -> bool:
+    if not (small > 0 and big > 0):
+        return False
     ratio = big / small
-    return small > 0 and abs(ratio - round(ratio)) < 1e-9 and round(ratio) >= 1
+    return math.isfinite(ratio) and abs(ratio - round(ratio)) < 1e-9 and round(ratio) >= 1
 
 
 def _validate_set_point(point: SetPoint, key: str, check: _Checker) -> None:
@@ -413,6 +457,7 @@ def _validate_set_point(point: SetPoint, key: str, check: _Checker) -> None:
     rows = np.asarray(point.rows, dtype=float)
     check(rows.shape == (3, 4), key, f"needs 3 rows of 4 numbers, got shape {rows.shape}")
     R = rows[:, :3]
+    check(bool(np.all(np.abs(rows[:, 3]) <= MAX_POSITION)), key, f"position beyond {MAX_POSITION:g} (length_unit)")
     off = np.max(np.abs(R @ R.T - np.eye(3)))
     det = np.linalg.det(R)
     check(
@@ -429,20 +474,22 @@ def _validate_trajectory(traj: TrajectoryConfig, check: _Checker) -> None:
         check(bool(point.name), f"trajectory.set_points[{i}].name", "missing required field")
         _validate_set_point(point, f"trajectory.set_points[{i}] ({point.name})", check)
     check(traj.transition_time > 0, "trajectory.transition_time", "must be > 0")
+    check.within(traj.segment_time, 0, MAX_SEGMENT_TIME, "trajectory.segment_time", " s")
+    check.within(traj.settle_time, 0, MAX_SETTLE_TIME, "trajectory.settle_time", " s")
     check(
         traj.segment_time >= 2 * traj.transition_time,
         "trajectory.segment_time",
         f"{traj.segment_time} s is shorter than twice the transition time "
         f"({traj.transition_time} s)",
     )
-    check(traj.settle_time >= 0, "trajectory.settle_time", "must be >= 0")
 
 
 def _validate_payload(payload: PayloadConfig, check: _Checker) -> None:
-    check(payload.mass >= 0, "payload.mass", f"must be >= 0 kg (0: no load), got {payload.mass}")
+    check.within(payload.mass, 0, MAX_MASS, "payload.mass", " kg (0: no load)")
     check.choice(payload.source, "payload.source")
-    check(payload.edge > 0, "payload.edge", f"must be > 0 m, got {payload.edge}")
+    check(0 < payload.edge <= MAX_LENGTH, "payload.edge", f"must be in (0, {MAX_LENGTH:g}] m, got {payload.edge}")
     check.sized(payload.p_SP, 3, "payload.p_SP")
+    check(max(map(abs, payload.p_SP)) <= MAX_LENGTH, "payload.p_SP", f"beyond {MAX_LENGTH:g} m")
     check.sized(payload.rpy_SP, 3, "payload.rpy_SP")
     check.sized(payload.inertia, 3, "payload.inertia", optional=True)
     if payload.inertia:
@@ -458,16 +505,19 @@ def _validate_payload(payload: PayloadConfig, check: _Checker) -> None:
 
 def _validate_controller(ctrl: ControllerConfig, sensor: SensorConfig, check: _Checker) -> None:
     check.sized(ctrl.p_SC, 3, "controller.p_SC")
-    check(ctrl.wn > 0, "controller.wn", f"must be > 0 rad/s, got {ctrl.wn}")
+    check(max(map(abs, ctrl.p_SC)) <= MAX_LENGTH, "controller.p_SC", f"beyond {MAX_LENGTH:g} m")
+    check(0 < ctrl.wn <= 1e4, "controller.wn", f"must be in (0, 1e4] rad/s, got {ctrl.wn}")
+    check.within(ctrl.servo_period, 0, MAX_PERIOD, "controller.servo_period", " s")
     check(
         _is_multiple(ctrl.servo_period, sensor.period),
         "controller.servo_period",
         f"{ctrl.servo_period} s is not a multiple of sensor.period ({sensor.period} s)",
     )
     error = ctrl.load_error
-    check(error.mass_factor > 0, "controller.load_error.mass_factor", "must be > 0")
-    check(error.inertia_factor > 0, "controller.load_error.inertia_factor", "must be > 0")
+    check(0 < error.mass_factor <= 100, "controller.load_error.mass_factor", "must be in (0, 100]")
+    check(0 < error.inertia_factor <= 100, "controller.load_error.inertia_factor", "must be in (0, 100]")
     check.sized(error.com_offset, 3, "controller.load_error.com_offset")
+    check(max(map(abs, error.com_offset)) <= MAX_LENGTH, "controller.load_error.com_offset", f"beyond {MAX_LENGTH:g} m")
     if isinstance(ctrl, Rmfc):
         _validate_rmfc(ctrl, sensor, check)
 
@@ -475,7 +525,9 @@ def _validate_controller(ctrl: ControllerConfig, sensor: SensorConfig, check: _C
 def _validate_rmfc(ctrl: Rmfc, sensor: SensorConfig, check: _Checker) -> None:
     for key in ("controller.estimator", "controller.damping", "controller.null_space"):
         check.choice(getattr(ctrl, key.split(".")[1]), key)
-    check(ctrl.m_g >= 0, "controller.m_g", f"must be >= 0 kg, got {ctrl.m_g}")
+    check.within(ctrl.m_g, 0, MAX_MASS, "controller.m_g", " kg")
+    check.within(ctrl.null_space_stiffness, 0, 1e6, "controller.null_space_stiffness", " N m/rad")
+    check.within(ctrl.null_space_damping, 0, 1e6, "controller.null_space_damping", " N m s/rad")
     check(0 < ctrl.add_gain < 2, "controller.add_gain", "must be in (0, 2)")
     steps = round(ctrl.servo_period / sensor.period)
     check(1 <= ctrl.N <= steps, "controller.N", f"must be in 1..{steps}, got {ctrl.N}")
@@ -483,7 +535,8 @@ def _validate_rmfc(ctrl: Rmfc, sensor: SensorConfig, check: _Checker) -> None:
 
 def _validate_sensor(sensor: SensorConfig, check: _Checker) -> None:
     check.choice(sensor.model, "sensor.model")
-    check(sensor.period > 0, "sensor.period", "must be > 0")
+    check(0 < sensor.period <= MAX_PERIOD, "sensor.period", f"must be in (0, {MAX_PERIOD:g}] s, got {sensor.period}")
+    check(0 <= sensor.seed < 2**63, "sensor.seed", f"must be in [0, 2^63), got {sensor.seed}")
     for key in ("noise_sigma", "bias", "saturation"):
         check.sized(getattr(sensor, key), 6, f"sensor.{key}", optional=True)
     check(min(sensor.noise_sigma, default=0) >= 0, "sensor.noise_sigma", "must be >= 0")
@@ -491,9 +544,27 @@ def _validate_sensor(sensor: SensorConfig, check: _Checker) -> None:
     check(0 <= sensor.dropout_probability < 1, "sensor.dropout_probability", "must be in [0, 1)")
 
 
+def _non_finite(node, path: str):
+    """The dotted path of the first NaN or infinite number in ``node``, or None."""
+    if isinstance(node, float):
+        return None if math.isfinite(node) else path
+    if isinstance(node, list):
+        return next((p for i, x in enumerate(node) if (p := _non_finite(x, f"{path}[{i}]"))), None)
+    if dataclasses.is_dataclass(node):
+        return next(
+            (p for f in dataclasses.fields(node)
+             if (p := _non_finite(getattr(node, f.name), f"{path}.{f.name}" if path else f.name))),
+            None,
+        )
+    return None
+
+
 def validate(scenario: Scenario, where: str = "scenario") -> None:
     """Checks what YAML types cannot express; the message names the offending key."""
     check = _Checker(where)
+    bad = _non_finite(scenario, "")
+    check(bad is None, str(bad), "must be a finite number")
+
     _validate_trajectory(scenario.trajectory, check)
     _validate_payload(scenario.payload, check)
     _validate_controller(scenario.controller, scenario.sensor, check)
@@ -504,6 +575,7 @@ def validate(scenario: Scenario, where: str = "scenario") -> None:
         f"{scenario.payload.source} needs controller.kind rmfc (the baselines take the configured model)",
     )
     plant = scenario.plant
+    check(plant.time_step >= MIN_TIME_STEP, "plant.time_step", f"must be >= {MIN_TIME_STEP:g} s, got {plant.time_step}")
     check(
         _is_multiple(scenario.sensor.period, plant.time_step),
         "plant.time_step",

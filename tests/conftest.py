@@ -1,5 +1,8 @@
 """Shared fixtures: the paper's arm, built once per test session."""
 
+import importlib
+import os
+
 import numpy as np
 import pytest
 from pydrake.systems.framework import DiagramBuilder
@@ -34,3 +37,19 @@ def rng():
 def random_q(plant, rng):
     lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
     return rng.uniform(lower, upper)
+
+
+def missing_dependency(reason: str):
+    """Skips a test whose dependency `make test` installs but this machine lacks; under
+    CI=true, where `make test` must have installed it, fails instead."""
+    if os.environ.get("CI", "").lower() == "true":
+        pytest.fail(f"{reason} (CI=true: make test installs it, so this is a failure)")
+    pytest.skip(reason)
+
+
+def require_module(name: str):
+    """``importlib.import_module(name)``, or ``missing_dependency`` when it is not installed."""
+    try:
+        return importlib.import_module(name)
+    except ImportError:
+        missing_dependency(f"{name} is not installed (pip install -e '.[test,dask]')")

@@ -1,7 +1,7 @@
 """Meshcat in a real (headless) browser: the live page of a run, and its offline replay.
 
 Needs Debian's ``chromium``; ``make test`` installs it (``.ci/ensure-chromium``) or this
-module skips with the reason.
+module skips with the reason, and fails under CI=true.
 """
 
 import os
@@ -17,6 +17,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from PIL import Image
+
+from conftest import missing_dependency
 
 pytestmark = pytest.mark.slow
 
@@ -46,7 +48,7 @@ def chromium():
     if path is None:
         note = REPO / ".venv" / "chromium-unavailable"
         why = note.read_text().strip() if note.exists() else "not on PATH (make test installs it)"
-        pytest.skip(f"chromium not available: {why}")
+        missing_dependency(f"chromium not available: {why}")
     return path
 
 

@@ -55,7 +55,7 @@ def test_seed_posc3_is_refused_naming_the_set_point():
     "overrides, message",
     [
         ({"controller.N": 3}, r"controller\.N: must be in 1\.\.2"),
-        ({"controller.wn": 0.0}, r"controller\.wn: must be > 0"),
+        ({"controller.wn": 0.0}, r"controller\.wn: must be in \(0, 1e4\]"),
         ({"controller.servo_period": 0.0025}, r"servo_period.*not a multiple"),
         ({"payload.mass": -1.0}, r"payload\.mass"),
         ({"trajectory.segment_time": 0.3}, r"shorter than twice the transition time"),

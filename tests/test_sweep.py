@@ -8,6 +8,8 @@ import pytest
 from rmfc.scenario import Scenario, ScenarioError
 from rmfc.app.sweep import execute, expand, load_sweep, make_sweep, run_id
 
+from conftest import require_module
+
 # A short version of the paper's path: 3 x 0.4 s segments and a 0.1 s settle.
 SHORT = Scenario().with_(
     **{"trajectory.segment_time": 0.4, "trajectory.transition_time": 0.1, "trajectory.settle_time": 0.1}
@@ -60,7 +62,7 @@ def test_a_failing_run_is_recorded_and_the_sweep_goes_on(tmp_path):
 
 @pytest.mark.slow
 def test_process_pool_and_dask_local_cluster_give_the_same_numbers(tmp_path):
-    distributed = pytest.importorskip("distributed")
+    distributed = require_module("distributed")
     runs = [{"payload.mass": m} for m in (3.0, 8.0)]
     pool = execute(make_sweep("pool", SHORT, runs), tmp_path / "pool", workers=2)
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True) as cluster:
