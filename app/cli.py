@@ -18,7 +18,7 @@ from rmfc.app.report import (
     write_sweep_report,
 )
 from rmfc.app.simulate import simulate
-from rmfc.app.sweep import execute, load_result, load_sweep, result_path
+from rmfc.app.sweep import SweepBroken, check_scheduler, execute, load_result, load_sweep, result_path
 from rmfc.app.viewer import RunControls, SimulateRecording, hold, replay_name, start_meshcat, write_replay
 from rmfc.diagrams.payload_experiment import identify_payload
 from rmfc.diagrams.rmfc_diagram import CheckScenario, MakeRmfcDiagram
@@ -203,8 +203,11 @@ def _workers(requested: int) -> int:
 
 def _execute(sweep, out: Path, args, table=None) -> int:
     """Runs a sweep, writes results.jsonl, table.md and plots; 3 if a run diverged."""
+    scheduler = getattr(args, "scheduler", None)
+    if scheduler:
+        check_scheduler(scheduler)  # before anything is written
     claim_folder(out, f"rmfc sweep {sweep.name}", args.force)
-    records = execute(sweep, out, _workers(args.workers), getattr(args, "scheduler", None))
+    records = execute(sweep, out, _workers(args.workers), scheduler)
     write_sweep_report(records, out)
     write_atomically(out / "table.md", (table or sweep_table)(records).encode())
     failed = [r for r in records if "error" in r]
@@ -276,6 +279,11 @@ def main(argv=None) -> int:
             raise
         print(f"rmfc: error: {e}", file=sys.stderr)
         return 2
+    except SweepBroken as e:
+        if args.debug:
+            raise
+        print(f"rmfc: {e}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         if args.debug:
             raise

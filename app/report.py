@@ -216,12 +216,10 @@ def error_vs_N_figure(records: Sequence[dict]) -> bytes:
 
 
 def write_sweep_report(records: Sequence[dict], out: Path) -> None:
-    """results.jsonl and the two sweep plots, each written atomically.
+    """The two sweep plots, each written atomically (``execute`` keeps results.jsonl).
 
     The caller writes table.md: the sweep table, the paper's or the robustness table.
     """
-    lines = "".join(json.dumps({k: v for k, v in r.items() if k != "traceback"}) + "\n" for r in records)
-    write_atomically(out / "results.jsonl", lines.encode())
     write_atomically(out / "error_vs_load.png", error_vs_load_figure(records))
     write_atomically(out / "error_vs_N.png", error_vs_N_figure(records))
 

@@ -32,6 +32,7 @@ import json
 import multiprocessing
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Callable, Dict, List, Optional
 
@@ -205,11 +206,28 @@ def _local_pool(workers: int):
     return ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
 
 
+class SweepBroken(RuntimeError):
+    """A sweep that stopped because a worker process died; what finished is saved."""
+
+
+def _write_results(out: Path, records: dict, ids: list) -> None:
+    """results.jsonl: one line per finished run, in the sweep's order, atomically."""
+    lines = [
+        json.dumps({k: v for k, v in records[i].items() if k != "traceback"}) + "\n"
+        for i in ids if records[i] is not None
+    ]
+    write_atomically(out / "results.jsonl", "".join(lines).encode())
+
+
 def execute(
     sweep: Sweep, out: Path, workers: int = 1, scheduler: Optional[str] = None,
     simulate_fn: Callable = simulate,
 ) -> List[dict]:
-    """Runs what is not done yet; returns every run's record in the sweep's order."""
+    """Runs what is not done yet; returns every run's record in the sweep's order.
+
+    ``results.jsonl`` is rewritten (atomically) as each run finishes. If a worker process
+    dies, SweepBroken says how much is saved: the same call again finishes the rest.
+    """
     runs_dir = out / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
     ids = [run_id(sweep.base, o) for o in sweep.runs]
@@ -217,13 +235,41 @@ def execute(
     pending = [o for i, o in zip(ids, sweep.runs) if records[i] is None]
     if len(pending) < len(sweep.runs):
         print(f"rmfc: {len(sweep.runs) - len(pending)} of {len(sweep.runs)} runs already done, skipped")
+    _write_results(out, records, ids)
     bar = tqdm(total=len(pending), unit="run", desc=sweep.name, dynamic_ncols=True, disable=None)
-    for record in _submit_all(sweep.base, pending, (str(runs_dir), simulate_fn), workers, scheduler):
-        records[run_id(sweep.base, record["overrides"])] = record
-        bar.set_postfix_str(record.get("controller", "failed"))
-        bar.update()
-    bar.close()
+    try:
+        for record in _submit_all(sweep.base, pending, (str(runs_dir), simulate_fn), workers, scheduler):
+            records[run_id(sweep.base, record["overrides"])] = record
+            _write_results(out, records, ids)
+            bar.set_postfix_str(record.get("controller", "failed"))
+            bar.update()
+    except BrokenProcessPool as e:
+        done = sum(r is not None for r in records.values())
+        raise SweepBroken(
+            f"sweep {sweep.name}: a worker process died ({e}); {done} of {len(ids)} runs are "
+            "done and saved: run the same command again to finish the rest"
+        ) from None
+    finally:
+        bar.close()
     return [records[i] for i in ids]
+
+
+SCHEDULER_TIMEOUT = 10  # s to reach a Dask scheduler
+
+
+def _client(address: str):
+    """A Dask client of the scheduler at ``address``; ScenarioError when none answers."""
+    from distributed import Client  # optional: pip install rmfc[dask]
+
+    try:
+        return Client(address, timeout=SCHEDULER_TIMEOUT)
+    except (OSError, ValueError, TypeError) as e:
+        raise ScenarioError(f"--scheduler {address}: no Dask scheduler answers there ({' '.join(str(e).split())})") from None
+
+
+def check_scheduler(address: str) -> None:
+    """Raises ScenarioError unless a Dask scheduler answers at ``address``."""
+    _client(address).close()
 
 
 def _submit_all(base, pending, args, workers, scheduler):
@@ -232,9 +278,9 @@ def _submit_all(base, pending, args, workers, scheduler):
     ``args`` are run_one's arguments after the overrides.
     """
     if scheduler:
-        from distributed import Client, as_completed as dask_completed
+        from distributed import as_completed as dask_completed
 
-        with Client(scheduler) as client:
+        with _client(scheduler) as client:
             futures = [client.submit(run_one, base, o, *args, pure=False) for o in pending]
             for future in dask_completed(futures):
                 yield future.result()

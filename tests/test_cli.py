@@ -1,6 +1,7 @@
 """The rmfc command as a user runs it: exit codes, one-line errors, outputs."""
 
 import json
+import socket
 import subprocess
 import sys
 from pathlib import Path
@@ -63,3 +64,63 @@ def test_run_writes_metrics_table_and_figures(tmp_path):
     assert abs(run["sim_s"] - 3.6) < 2e-3
     for name in ("table.md", "force_convergence.png", "error_x_8kg.png", "error_z_8kg.png"):
         assert (tmp_path / "res" / name).stat().st_size > 0
+
+
+TINY = (
+    "name: tiny\ntrajectory:\n  segment_time: 0.02\n  transition_time: 0.01\n  settle_time: 0.0\n  set_points:\n"
+    "    - {name: POSC1, rows: [[0, 1, 0, 30], [0.6, 0, 0.8, 10], [0.8, 0, -0.6, 2]]}\n"
+    "    - {name: POSC2, rows: [[0, 1, 0, 30], [0.6, 0, 0.8, 10], [0.8, 0, -0.6, 4]]}\n"
+)
+
+
+def _tree(folder: Path) -> dict:
+    return {p.relative_to(folder).as_posix(): p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+
+
+def test_run_writes_to_out_slash_its_name_and_refuses_another_commands_folder(tmp_path):
+    (tmp_path / "tiny.yaml").write_text(TINY)
+    assert rmfc("run", "tiny.yaml", cwd=tmp_path).returncode == 0
+    assert (tmp_path / "out" / "tiny" / "metrics.json").is_file()
+    assert (tmp_path / "out" / "tiny" / ".rmfc-owner").read_text() == "rmfc run tiny\n"
+    again = rmfc("run", "tiny.yaml", cwd=tmp_path)  # the same command may write there again
+    assert again.returncode == 0, again.stderr
+    paper = tmp_path / "out" / "paper"  # as `make paper` leaves it
+    paper.mkdir()
+    (paper / ".rmfc-owner").write_text("rmfc paper\n")
+    (paper / "table.md").write_text("the grid\n")
+    before = _tree(paper)
+    refused = rmfc("run", "paper", cwd=tmp_path)
+    assert refused.returncode == 2
+    assert refused.stderr.strip() == (
+        "rmfc: error: out/paper: made by `rmfc paper`, not `rmfc run paper`; give another --out, or --force"
+    )
+    assert _tree(paper) == before
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "notes.txt").write_text("mine\n")
+    foreign = rmfc("run", "tiny.yaml", "--out", "mine", cwd=tmp_path)
+    assert foreign.returncode == 2 and "mine: holds files rmfc did not write" in foreign.stderr
+    forced = rmfc("run", "tiny.yaml", "--out", "mine", "--force", cwd=tmp_path)
+    assert forced.returncode == 0, forced.stderr
+    assert (tmp_path / "mine" / "notes.txt").read_text() == "mine\n"  # --force adds, never deletes
+
+
+@pytest.mark.parametrize("where", ["before", "after"])
+def test_debug_is_accepted_anywhere_on_the_command_line(tmp_path, where):
+    args = ["--debug", "run", "nope.yaml"] if where == "before" else ["run", "nope.yaml", "--debug"]
+    result = rmfc(*args, cwd=tmp_path)
+    assert result.returncode == 1 and "Traceback" in result.stderr  # the ScenarioError, raised
+    assert "ScenarioError: nope.yaml: no such file" in result.stderr
+    plain = rmfc("run", "nope.yaml", cwd=tmp_path)
+    assert plain.returncode == 2 and "Traceback" not in plain.stderr
+
+
+@pytest.mark.slow
+def test_an_unreachable_dask_scheduler_is_one_line_and_nothing_written(tmp_path):
+    with socket.socket() as s:  # a port nothing listens on
+        s.bind(("127.0.0.1", 0))
+        address = f"tcp://127.0.0.1:{s.getsockname()[1]}"
+    result = rmfc("sweep", "paper", "--scheduler", address, "--out", "o", cwd=tmp_path)
+    assert result.returncode == 2
+    (line,) = result.stderr.strip().splitlines()
+    assert line.startswith(f"rmfc: error: --scheduler {address}: no Dask scheduler answers there (")
+    assert not (tmp_path / "o").exists()

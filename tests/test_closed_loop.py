@@ -1,4 +1,6 @@
-"""The whole diagram on the paper's scenario: tracking, and the plant step's effect."""
+"""The whole diagram on the paper's scenario: its start, and the plant step's effect.
+
+The tracking itself is pinned to a reference in tests/test_pinned.py."""
 
 import numpy as np
 import pytest
@@ -20,13 +22,6 @@ def test_default_context_starts_at_rest_at_the_first_set_point_holding_the_load(
     np.testing.assert_allclose(plant.GetVelocities(plant_context), 0, atol=0)
     F_aw = diagram.GetOutputPort("F_S_applied").Eval(context)
     np.testing.assert_allclose(np.linalg.norm(F_aw[3:]), 3.5 * 9.81, rtol=1e-12)
-
-
-@pytest.mark.slow
-def test_paper_scenario_8kg_N2_tracks_to_a_tenth_of_a_millimetre():
-    m = metrics(simulate(Scenario().with_(**{"payload.mass": 8.0, "controller.N": 2})))
-    assert m["final_error_mm"] < 0.1, m
-    assert m["peak_error_mm"]["norm"] < 2.0, m  # the path spans 20 inches
 
 
 @pytest.mark.slow

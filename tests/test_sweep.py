@@ -2,6 +2,12 @@
 
 import json
 import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import pytest
 
@@ -73,11 +79,6 @@ def test_process_pool_and_dask_local_cluster_give_the_same_numbers(tmp_path):
 
 @pytest.mark.slow
 def test_a_killed_sweep_started_again_skips_what_is_done(tmp_path):
-    import signal
-    import subprocess
-    import sys
-    import time
-
     (tmp_path / "short.yaml").write_text(
         "trajectory:\n  segment_time: 0.4\n  transition_time: 0.1\n  settle_time: 0.1\n"
     )
@@ -135,3 +136,59 @@ def test_the_paper_and_robustness_grids_are_shipped_sweeps():
 
 def test_run_ids_tell_controller_kinds_with_equal_fields_apart():
     assert run_id(SHORT, {"controller.kind": "osc"}) != run_id(SHORT, {"controller.kind": "jt_gravity"})
+
+
+def _children(pid: int) -> list:
+    """The worker processes of a pool run by ``pid`` (Linux /proc)."""
+    kids = []
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        kids += [int(k) for k in (task / "children").read_text().split()]
+    return [k for k in kids if "spawn_main" in Path(f"/proc/{k}/cmdline").read_text()]
+
+
+def _valid_jsonl(path: Path) -> list:
+    """Every line of results.jsonl parsed; it must never be half-written."""
+    return [json.loads(line) for line in path.read_text().splitlines()] if path.exists() else []
+
+
+LONG_SWEEP = """name: long
+base: tiny.yaml
+grid:
+  payload.mass: [0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 5.5, 6.0, 6.5, 7.0, 7.5, 8.0, 8.5, 9.0, 9.5, 10.0]
+  controller.N: [1, 2]
+  sensor.seed: [0, 1, 2, 3, 4]
+"""
+
+
+@pytest.mark.slow
+def test_a_200_run_sweep_survives_a_killed_worker_and_finishes_on_restart(tmp_path):
+    (tmp_path / "tiny.yaml").write_text(
+        "trajectory:\n  segment_time: 0.02\n  transition_time: 0.01\n  settle_time: 0.0\n  set_points:\n"
+        "    - {name: POSC1, rows: [[0, 1, 0, 30], [0.6, 0, 0.8, 10], [0.8, 0, -0.6, 2]]}\n"
+        "    - {name: POSC2, rows: [[0, 1, 0, 30], [0.6, 0, 0.8, 10], [0.8, 0, -0.6, 4]]}\n"
+    )
+    (tmp_path / "long.yaml").write_text(LONG_SWEEP)
+    command = [sys.executable, "-m", "rmfc.app.cli", "sweep", "long.yaml", "--out", "out", "--workers", "2"]
+    results, runs = tmp_path / "out" / "results.jsonl", tmp_path / "out" / "runs"
+    process = subprocess.Popen(command, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 300
+    while time.time() < deadline and len(_valid_jsonl(results)) < 60:
+        time.sleep(0.02)
+    os.kill(_children(process.pid)[0], signal.SIGKILL)
+    out, err = process.communicate(timeout=120)
+    assert process.returncode == 1, err
+    (line,) = [line for line in err.splitlines() if line.startswith("rmfc: ")]
+    done = int(re.search(r"; (\d+) of 200 runs are done and saved: run the same command again", line)[1])
+    saved = {p.stem: p.stat().st_mtime_ns for p in runs.glob("*.json")}
+    assert 60 <= done == len(saved) == len(_valid_jsonl(results)) < 200
+    again = subprocess.Popen(command, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    while again.poll() is None:  # valid JSON lines at every look, only ever more of them
+        assert len(_valid_jsonl(results)) >= done
+        time.sleep(0.02)
+    out, err = again.communicate(timeout=60)
+    assert again.returncode == 0, err
+    assert f"{done} of 200 runs already done, skipped" in out
+    records = _valid_jsonl(results)
+    assert len(records) == 200 and len({json.dumps(r["overrides"], sort_keys=True) for r in records}) == 200
+    assert all("error" not in r for r in records)
+    assert {p.stem: p.stat().st_mtime_ns for p in runs.glob("*.json") if p.stem in saved} == saved  # none redone
