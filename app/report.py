@@ -28,6 +28,16 @@ def _figure_bytes(fig) -> bytes:
     return buffer.getvalue()
 
 
+def _log_axes_figure(fig, ax, xlabel: str, ylabel: str) -> bytes:
+    """Labels, a log grid and a small two-column legend: the PNG of a many-line figure."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    return _figure_bytes(fig)
+
+
 def _load_label(load_kg: float) -> str:
     return "no load" if load_kg == 0 else f"{load_kg:g} kg"
 
@@ -63,13 +73,8 @@ def overview_figure(groups: Dict[float, List[RunResult]]) -> bytes:
                 r.t, np.maximum(norm, 1e-5), style, lw=1,
                 label=f"{_load_label(load)}, N = {r.scenario.controller.N}",
             )
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("|position error| (mm)")
     ax.set_title("Control-point position error, all loads")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7, ncol=2)
-    fig.tight_layout()
-    return _figure_bytes(fig)
+    return _log_axes_figure(fig, ax, "time (s)", "|position error| (mm)")
 
 
 def force_figure(results: Sequence[RunResult]) -> bytes:
@@ -207,12 +212,7 @@ def error_vs_N_figure(records: Sequence[dict]) -> bytes:
         Ns = [r["N"] for r in runs]
         line, = ax.semilogy(Ns, [r["peak_error_mm"]["norm"] for r in runs], "o-", label=f"{_load_label(load)} peak")
         ax.semilogy(Ns, [max(r["final_error_mm"], 1e-5) for r in runs], "s--", color=line.get_color(), label=f"{_load_label(load)} final")
-    ax.set_xlabel("N (compare-add steps per servo period)")
-    ax.set_ylabel("control-point error (mm)")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7, ncol=2)
-    fig.tight_layout()
-    return _figure_bytes(fig)
+    return _log_axes_figure(fig, ax, "N (compare-add steps per servo period)", "control-point error (mm)")
 
 
 def write_sweep_report(records: Sequence[dict], out: Path) -> None:

@@ -160,23 +160,24 @@ def _stage_args(model: ControllerModel) -> StageArgs:
     )
 
 
-def _port_names(ports) -> str:
-    return ", ".join(port.get_name() for port in ports) or "none"
+def _ports_of(system: System, kind: str) -> dict:
+    """name -> port, of the system's inputs or outputs."""
+    count, get = (
+        (system.num_input_ports(), system.get_input_port) if kind == "input"
+        else (system.num_output_ports(), system.get_output_port)
+    )
+    return {get(i).get_name(): get(i) for i in range(count)}
 
 
-def _check_port(who: str, kind: str, system, name: str, size) -> None:
-    has = system.HasInputPort if kind == "input" else system.HasOutputPort
-    if not has(name):
-        ports = [system.get_input_port(i) for i in range(system.num_input_ports())] if kind == "input" else [
-            system.get_output_port(i) for i in range(system.num_output_ports())
-        ]
-        raise BlockError(f"{who}: no {kind} port {name!r} (it has: {_port_names(ports)})")
-    port = system.GetInputPort(name) if kind == "input" else system.GetOutputPort(name)
+def _check_port(who: str, kind: str, ports: dict, name: str, size) -> None:
+    if name not in ports:
+        raise BlockError(f"{who}: no {kind} port {name!r} (it has: {', '.join(ports) or 'none'})")
+    port, vector = ports[name], ports[name].get_data_type() == PortDataType.kVectorValued
     if size == POSE:
-        if port.get_data_type() != PortDataType.kAbstractValued:
+        if vector:
             raise BlockError(f"{who}: {kind} port {name!r} must be abstract (a RigidTransform)")
-    elif port.get_data_type() != PortDataType.kVectorValued or port.size() != size:
-        got = f"size {port.size()}" if port.get_data_type() == PortDataType.kVectorValued else "an abstract value"
+    elif not vector or port.size() != size:
+        got = f"size {port.size()}" if vector else "an abstract value"
         raise BlockError(f"{who}: {kind} port {name!r} has {got}, needs size {size}")
 
 
@@ -186,11 +187,10 @@ def _make_block(slot: str, factory, args: StageArgs, ports: tuple) -> System:
     if not isinstance(system, System):
         raise BlockError(f"{who}: the factory returned {type(system).__name__}, not a pydrake System")
     who = f"{who} ({BlockName(system)})"
-    inputs, outputs = ports
-    for name, size in inputs.items():
-        _check_port(who, "input", system, name, size)
-    for name, size in outputs.items():
-        _check_port(who, "output", system, name, size)
+    for kind, spec in zip(("input", "output"), ports):
+        declared = _ports_of(system, kind)
+        for name, size in spec.items():
+            _check_port(who, kind, declared, name, size)
     return system
 
 
