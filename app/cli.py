@@ -261,7 +261,7 @@ def _check(args) -> int:
 
 def _diagram(args) -> None:
     scenario = load_scenario(args.scenario) if args.scenario else Scenario()
-    dot = MakeRmfcDiagram(scenario).GetGraphvizString(max_depth=1)
+    dot = MakeRmfcDiagram(scenario).GetGraphvizString(max_depth=2)  # the station, trajectory and controller, opened
     write_atomically(args.out, dot.encode())
     print(f"rmfc: wrote {args.out} (render: dot -Tpng {args.out} -o diagram.png)")
 
