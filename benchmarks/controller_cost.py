@@ -7,14 +7,20 @@ For n = 6 (the Stanford arm, the paper's scenario), 7 (the iiwa-like arm) and 12
 with the OSC baseline (``controller.kind: osc``), simulates it briefly so that the arm
 is moving, and times one controller tick at that state, many times over:
 
-- RMFC: every stage once, in the diagram's context (inputs from its caches, as in a
-  run): the outputs of ``mass_centre_error``, ``servo``, ``wrist_gravity`` and
+- each tick starts as a real one does: the samples feeding the controller (encoders,
+  wrist sensor, trajectory, servo sampler) are marked new, so every cache downstream of
+  them is stale; each stage's inputs are then evaluated (untimed), and the stage alone is
+  timed;
+- RMFC: the outputs of ``mass_centre_error``, ``servo``, ``wrist_gravity`` and
   ``jacobian_transpose`` (CalcOutput) and one compare-add step of the ``estimator`` (its
   periodic discrete update, applied; controller.N = 1 makes that update unique);
 - OSC: the output of ``osc``.
 
-Prints the median per tick (microseconds) and the growth exponent of each, the log-log
-slope of cost against n, and writes the table into ``benchmarks/results.md``.
+``rmfc / sensor tick`` amortises the servo-rate stages (``mass_centre_error``, ``servo``)
+over the dt/dS sensor ticks of a servo period, as a run does; ``osc / sensor tick`` does
+the same for the OSC, which also runs once per servo period. Prints the median per tick
+(microseconds), the p99 of RMFC's per-tick total, and the growth exponent of each (the
+log-log slope of cost against n), and writes the table into ``benchmarks/results.md``.
 """
 
 from __future__ import annotations
@@ -42,6 +48,7 @@ ARMS = {
 }
 RMFC_OUTPUT_STAGES = ("mass_centre_error", "servo", "wrist_gravity", "jacobian_transpose")
 STAGES = RMFC_OUTPUT_STAGES + ("estimator",)
+SERVO_RATE = ("mass_centre_error", "servo")  # once per servo period; the rest per sensor tick
 MOVING_AT = 0.3  # s: mid-way through the first segment, the arm moving at full speed
 
 
@@ -60,44 +67,78 @@ def moving_diagram(scenario: Scenario, moving_at: float):
     return diagram, simulator.get_mutable_context()
 
 
+SAMPLES = (("station", "encoders"), ("station", "wrist_sensor"), ("trajectory",), ("controller", "servo_encoders"))
+
+
+def _system(diagram, path):
+    for name in path:
+        diagram = diagram.GetSubsystemByName(name)
+    return diagram
+
+
+def new_samples(diagram, context):
+    """A callable that marks every sample feeding the controller as new, as each tick does."""
+    contexts = [_system(diagram, path).GetMyMutableContextFromRoot(context) for path in SAMPLES]
+    return lambda: [c.get_mutable_discrete_state() for c in contexts]
+
+
+def _stage(diagram, context, name: str):
+    """(prepare: evaluates the stage's inputs, the stage's system and its context)."""
+    system = _system(diagram, ("controller", name))
+    system_context = system.GetMyMutableContextFromRoot(context)
+    inputs = [system.get_input_port(i) for i in range(system.num_input_ports())]
+    prepare = lambda: [port.Eval(system_context) for port in inputs if port.HasValue(system_context)]  # noqa: E731
+    return prepare, system, system_context
+
+
 def _output_caller(diagram, context, name: str):
-    system = diagram.GetSubsystemByName("controller").GetSubsystemByName(name)
-    system_context, output = system.GetMyContextFromRoot(context), system.AllocateOutput()
-    return lambda: system.CalcOutput(system_context, output)
+    prepare, system, system_context = _stage(diagram, context, name)
+    output = system.AllocateOutput()
+    return prepare, lambda: system.CalcOutput(system_context, output)
 
 
 def rmfc_stages(diagram, context) -> list:
-    """One callable per RMFC stage, in ``STAGES`` order."""
-    estimator = diagram.GetSubsystemByName("controller").GetSubsystemByName("estimator")
-    estimator_context = estimator.GetMyMutableContextFromRoot(context)
+    """(prepare, call) per RMFC stage, in ``STAGES`` order."""
+    prepare, estimator, estimator_context = _stage(diagram, context, "estimator")
 
     def compare_add():
         update = estimator.EvalUniquePeriodicDiscreteUpdate(estimator_context)
         estimator_context.SetDiscreteState(update)
 
-    return [_output_caller(diagram, context, name) for name in RMFC_OUTPUT_STAGES] + [compare_add]
+    return [_output_caller(diagram, context, name) for name in RMFC_OUTPUT_STAGES] + [(prepare, compare_add)]
 
 
-def median_times(calls: list, ticks: int, warmup: int = 20) -> np.ndarray:
-    """Median time (s) of each call and of their sum over ``ticks`` ticks, one after the
-    other within a tick: shape (len(calls) + 1,)."""
+def tick_times(calls: list, ticks: int, new_tick, warmup: int = 20) -> np.ndarray:
+    """Time (s) of each call in each of ``ticks`` ticks, shape (ticks, len(calls)); each
+    tick starts with ``new_tick()``, and each call's ``prepare`` is not timed."""
     samples = np.empty((ticks, len(calls)))
     for tick in range(-warmup, ticks):
-        for k, call in enumerate(calls):
+        new_tick()
+        for k, (prepare, call) in enumerate(calls):
+            prepare()
             start = time.perf_counter_ns()
             call()
             if tick >= 0:
                 samples[tick, k] = time.perf_counter_ns() - start
-    per_tick = np.column_stack([samples, samples.sum(axis=1)])
-    return np.median(per_tick, axis=0) * 1e-9
+    return samples * 1e-9
 
 
 def measure(n: int, ticks: int, moving_at: float) -> dict:
-    """Median per-tick cost (s) of each RMFC stage, RMFC in all and OSC, for arm n."""
-    rmfc = median_times(rmfc_stages(*moving_diagram(scenario_of(n, "rmfc"), moving_at)), ticks)
+    """Median per-tick cost (s) of each RMFC stage, of RMFC and OSC per sensor tick, and
+    the p99 of RMFC's, for arm n."""
+    scenario = scenario_of(n, "rmfc")
+    per_servo = round(scenario.controller.servo_period / scenario.sensor.period)
+    diagram, context = moving_diagram(scenario, moving_at)
+    stages = tick_times(rmfc_stages(diagram, context), ticks, new_samples(diagram, context))
+    weights = np.array([1 / per_servo if s in SERVO_RATE else 1.0 for s in STAGES])
+    rmfc = stages @ weights
     diagram, context = moving_diagram(scenario_of(n, "osc"), moving_at)
-    osc = median_times([_output_caller(diagram, context, "osc")], ticks)[-1]
-    return {**dict(zip(STAGES, rmfc)), "rmfc": rmfc[-1], "osc": osc}
+    osc = tick_times([_output_caller(diagram, context, "osc")], ticks, new_samples(diagram, context))[:, 0]
+    return {
+        **dict(zip(STAGES, np.median(stages, axis=0))),
+        "rmfc / sensor tick": np.median(rmfc), "rmfc p99": np.percentile(rmfc, 99),
+        "osc / sensor tick": np.median(osc) / per_servo,
+    }
 
 
 def growth_exponent(ns, costs) -> float:
@@ -110,14 +151,15 @@ def _us(seconds: float) -> str:
 
 
 def table(results: dict) -> str:
-    columns = STAGES + ("rmfc", "osc")
+    columns = STAGES + ("rmfc / sensor tick", "rmfc p99", "osc / sensor tick")
     lines = [
         "| n | arm | " + " | ".join(columns) + " | osc / rmfc |",
         "|---" * (len(columns) + 3) + "|",
     ]
     for n, r in results.items():
         cells = " | ".join(_us(r[c]) for c in columns)
-        lines.append(f"| {n} | {ARMS[n][0]} | {cells} | {r['osc'] / r['rmfc']:.2f} |")
+        ratio = r["osc / sensor tick"] / r["rmfc / sensor tick"]
+        lines.append(f"| {n} | {ARMS[n][0]} | {cells} | {ratio:.2f} |")
     for label, ns in (("all n", list(results)), ("n >= 12", [n for n in results if n >= 12])):
         slopes = " | ".join(f"{growth_exponent(ns, [results[n][c] for n in ns]):.2f}" for c in columns)
         lines.append(f"| exponent, {label} | | {slopes} | |")
@@ -134,9 +176,11 @@ def main(argv=None) -> int:
     results = {n: measure(n, ticks, moving_at) for n in ARMS}
     text = (
         f"Median cost of one controller tick in microseconds, over {ticks} ticks at a moving "
-        f"state (t = {moving_at} s of the arm's example scenario). Columns: each RMFC stage, "
-        "`rmfc` = all five stages in one tick (median of the per-tick sums), `osc` = the "
-        "operational-space baseline. Exponent = log-log slope of cost against n.\n\n"
+        f"state (t = {moving_at} s of the arm's example scenario), every sample new at each "
+        "tick. Columns: each RMFC stage; `rmfc / sensor tick` = the five stages with the "
+        "servo-rate ones amortised over a servo period (median of the per-tick sums, and its "
+        "p99); `osc / sensor tick` = the operational-space baseline, amortised the same way. "
+        "Exponent = log-log slope of cost against n.\n\n"
         + table(results)
     )
     print(text)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
 
@@ -38,8 +39,18 @@ class SensorFaults:
             seed=sensor.seed,
         )
 
+    @functools.cached_property
+    def active(self) -> bool:
+        """Whether any fault is on; with none, a reading is the clean wrench itself."""
+        return bool(
+            self.dropout_probability > 0 or np.any(self.noise_sigma) or np.any(self.bias)
+            or np.any(np.isfinite(self.saturation))
+        )
+
     def apply(self, clean: np.ndarray, held: np.ndarray, tick: int):
         """Returns (reading, dropped): a lost sample keeps the previous reading."""
+        if not self.active:  # what the draws below would give, without making them
+            return clean, False
         rng = np.random.default_rng([self.seed, tick])
         if rng.random() < self.dropout_probability:
             return held, True

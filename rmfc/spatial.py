@@ -17,6 +17,30 @@ def cross(a, b) -> np.ndarray:
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
+def skew(p) -> np.ndarray:
+    """[p]x, the matrix of p x (.)."""
+    return np.array([[0.0, -p[2], p[1]], [p[2], 0.0, -p[0]], [-p[1], p[0], 0.0]])
+
+
+def motion_transfer_matrix(X_EM: RigidTransform) -> np.ndarray:
+    """The 6 x 6 matrix of ``transfer_motion(., X_EM)``; a stage keeps it, to move a
+    motion with one product."""
+    R_ME = X_EM.rotation().matrix().T
+    T = np.zeros((6, 6))
+    T[:3, :3] = T[3:, 3:] = R_ME
+    T[3:, :3] = -R_ME @ skew(X_EM.translation())  # d + delta x p = d - [p]x delta
+    return T
+
+
+def wrench_transfer_matrix(X_SM: RigidTransform) -> np.ndarray:
+    """The 6 x 6 matrix of ``transfer_wrench(., X_SM)``."""
+    R_SM = X_SM.rotation().matrix()
+    T = np.zeros((6, 6))
+    T[:3, :3] = T[3:, 3:] = R_SM
+    T[:3, 3:] = skew(X_SM.translation()) @ R_SM  # n_S = R n + p x (R f)
+    return T
+
+
 def rotation_vector(R: RotationMatrix) -> np.ndarray:
     """The exact log map of a rotation: axis times angle (rad), in R's frame."""
     angle_axis = R.ToAngleAxis()
@@ -36,17 +60,18 @@ def transfer_motion(delta_d: np.ndarray, X_EM: RigidTransform) -> np.ndarray:
     expressed in E, the result is the motion of M's origin, expressed in M:
     ``delta_M = R_EM^T delta``, ``d_M = R_EM^T (d + delta x p_EM)``.
     """
-    R_ME = X_EM.rotation().inverse()
-    delta, d = delta_d[:3], delta_d[3:]
-    return np.concatenate([R_ME @ delta, R_ME @ (d + cross(delta, X_EM.translation()))])
+    return motion_transfer_matrix(X_EM) @ delta_d
 
 
 def transfer_wrench(F_M: np.ndarray, X_SM: RigidTransform) -> np.ndarray:
-    """Moves a wrench ``[n; f]`` about M, expressed in M, to the origin of S in S (eq. 12)."""
-    R_SM = X_SM.rotation()
-    f_S = R_SM @ F_M[3:]
-    n_S = R_SM @ F_M[:3] + cross(X_SM.translation(), f_S)
-    return np.concatenate([n_S, f_S])
+    """Moves a wrench ``[n; f]`` about M, expressed in M, to the origin of S in S (eq. 12):
+    ``f_S = R_SM f``, ``n_S = R_SM n + p_SM x f_S``."""
+    return wrench_transfer_matrix(X_SM) @ F_M
+
+
+def gravity_holding_map(mass: float, p_SM_S) -> np.ndarray:
+    """G (6 x 3) with ``gravity_holding_wrench = G g_S``, g_S gravity expressed in S."""
+    return -mass * np.vstack([skew(p_SM_S), np.eye(3)])
 
 
 def gravity_holding_wrench(
@@ -57,5 +82,4 @@ def gravity_holding_wrench(
     ``f_S = -R_WS^T (m g_W)``, ``n_S = p_SM_S x f_S``: the load's weight as the sensor
     feels it, with the sign of the wrench the arm applies to the load.
     """
-    f_S = -(R_WS.inverse() @ (mass * np.asarray(gravity_W)))
-    return np.concatenate([cross(p_SM_S, f_S), f_S])
+    return gravity_holding_map(mass, p_SM_S) @ (np.asarray(gravity_W) @ R_WS.matrix())

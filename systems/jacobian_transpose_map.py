@@ -4,7 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
+
+
+_ORIGIN = np.zeros(3)  # the point of S whose Jacobian is taken
 
 
 class JacobianTransposeMap(LeafSystem):
@@ -41,18 +45,23 @@ class JacobianTransposeMap(LeafSystem):
         self._B_T = plant.MakeActuationMatrix().T
         self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
         self._F = self.DeclareVectorInputPort("F_S_applied", 6)
+        # B^T J_S^T, once per state sample: F_aw changes twice as often (N = 2).
+        self._map = self.DeclareCacheEntry(
+            "B^T J_S^T",
+            ValueProducer(allocate=lambda: AbstractValue.Make(object()), calc=self._calc_map),
+            {self.input_port_ticket(self._state.get_index())},
+        )
         self.DeclareVectorOutputPort(
             "actuation", plant.num_actuators(), self._calc, {self.all_input_ports_ticket()}
         )
 
-    def _calc(self, context, output):
-        self._plant.SetPositionsAndVelocities(self._plant_context, self._state.Eval(context))
-        J_S = self._plant.CalcJacobianSpatialVelocity(
-            self._plant_context,
-            JacobianWrtVariable.kV,
-            self._S,
-            np.zeros(3),
-            self._plant.world_frame(),
-            self._S,
+    def _calc_map(self, context, value):
+        plant, n = self._plant, self._plant.num_positions()
+        plant.SetPositions(self._plant_context, self._state.Eval(context)[:n])
+        J_S = plant.CalcJacobianSpatialVelocity(
+            self._plant_context, JacobianWrtVariable.kV, self._S, _ORIGIN, plant.world_frame(), self._S,
         )
-        output.SetFromVector(self._B_T @ (J_S.T @ self._F.Eval(context)))
+        value.set_value(self._B_T @ J_S.T)
+
+    def _calc(self, context, output):
+        output.SetFromVector(self._map.Eval(context) @ self._F.Eval(context))

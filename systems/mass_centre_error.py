@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from rmfc.spatial import cross, rotation_vector, transfer_motion
+from rmfc.spatial import cross, motion_transfer_matrix, rotation_vector
 
 
 class MassCentreError(LeafSystem):
@@ -48,9 +48,13 @@ class MassCentreError(LeafSystem):
         self._plant = plant
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only
         self._E = end_frame
-        self._X_EM = X_EM
-        self._X_CE = X_EC.inverse()
-        self._X_CM = self._X_CE @ X_EM
+        X_CE = X_EC.inverse()
+        self._X_CE = X_CE
+        # Constants as numpy: each RotationMatrix product costs microseconds.
+        self._T_EM = motion_transfer_matrix(X_EM)  # Paul's differential transform, E to M
+        self._p_CE = X_CE.translation()
+        X_CM = X_CE @ X_EM
+        self._R_CM, self._p_CM = X_CM.rotation().matrix(), X_CM.translation()
         self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
         self._X_WC_d = self.DeclareAbstractInputPort(
             "X_WC_desired", AbstractValue.Make(RigidTransform())
@@ -58,41 +62,38 @@ class MassCentreError(LeafSystem):
         self._V_WC_d = self.DeclareVectorInputPort("V_WC_desired", 6)
         self._A_WC_d = self.DeclareVectorInputPort("A_WC_desired", 6)
         inputs = {self.all_input_ports_ticket()}
-        self.DeclareVectorOutputPort("X_me", 6, self._calc_pose_error, inputs)
-        self.DeclareVectorOutputPort("Xdot_me", 6, self._calc_velocity_error, inputs)
-        self.DeclareVectorOutputPort("Xddot_md", 6, self._calc_desired_acceleration, inputs)
+        # The three outputs, computed together once per sample (the kinematics are shared).
+        self._errors = self.DeclareCacheEntry(
+            "X_me, Xdot_me, Xddot_md",
+            ValueProducer(allocate=lambda: AbstractValue.Make(object()), calc=self._calc_errors),
+            inputs,
+        )
+        for k, name in enumerate(("X_me", "Xdot_me", "Xddot_md")):
+            self.DeclareVectorOutputPort(
+                name, 6, lambda c, o, k=k: o.SetFromVector(self._errors.Eval(c)[k]), inputs
+            )
 
-    def _set_state(self, context):
-        self._plant.SetPositionsAndVelocities(self._plant_context, self._state.Eval(context))
-
-    def _calc_pose_error(self, context, output):
-        self._set_state(context)
-        X_WE_a = self._E.CalcPoseInWorld(self._plant_context)
-        X_WE_d = self._X_WC_d.Eval(context) @ self._X_CE
+    def _calc_errors(self, context, value):
+        pc = self._plant_context
+        self._plant.SetPositionsAndVelocities(pc, self._state.Eval(context))
+        X_WE_a = self._E.CalcPoseInWorld(pc)
+        V_WE_W = self._E.CalcSpatialVelocityInWorld(pc).get_coeffs()
+        X_WC_d = self._X_WC_d.Eval(context)
+        V_WC_d, A_WC_d = self._V_WC_d.Eval(context), self._A_WC_d.Eval(context)
+        X_WE_d = X_WC_d @ self._X_CE
+        # Pose: the differential motion inv(X_WE_d) X_WE_a of E, moved to M.
         dT = X_WE_d.inverse() @ X_WE_a
-        delta_d = np.concatenate([rotation_vector(dT.rotation()), dT.translation()])
-        output.SetFromVector(transfer_motion(delta_d, self._X_EM))
-
-    def _calc_velocity_error(self, context, output):
-        self._set_state(context)
-        R_EW = self._E.CalcPoseInWorld(self._plant_context).rotation().inverse()
-        V_WE_W = self._E.CalcSpatialVelocityInWorld(self._plant_context)
-        V_a_E = np.concatenate([R_EW @ V_WE_W.rotational(), R_EW @ V_WE_W.translational()])
-        X_WC_d = self._X_WC_d.Eval(context)
-        V_WC_d = self._V_WC_d.Eval(context)
-        w_W, v_WC_W = V_WC_d[:3], V_WC_d[3:]
-        # E is fixed to C: shift the desired twist from C's origin to E's.
-        v_WE_W = v_WC_W + cross(w_W, X_WC_d.rotation() @ self._X_CE.translation())
-        R_EdW = (X_WC_d @ self._X_CE).rotation().inverse()
-        V_d_E = np.concatenate([R_EdW @ w_W, R_EdW @ v_WE_W])
-        error = transfer_motion(V_a_E, self._X_EM) - transfer_motion(V_d_E, self._X_EM)
-        output.SetFromVector(error)
-
-    def _calc_desired_acceleration(self, context, output):
-        X_WC_d = self._X_WC_d.Eval(context)
-        w, A = self._V_WC_d.Eval(context)[:3], self._A_WC_d.Eval(context)
-        alpha, a_WC = A[:3], A[3:]
-        p_CM_W = X_WC_d.rotation() @ self._X_CM.translation()
-        a_WM = a_WC + cross(alpha, p_CM_W) + cross(w, cross(w, p_CM_W))
-        R_MdW = (X_WC_d @ self._X_CM).rotation().inverse()
-        output.SetFromVector(np.concatenate([R_MdW @ alpha, R_MdW @ a_WM]))
+        X_me = self._T_EM @ np.concatenate([rotation_vector(dT.rotation()), dT.translation()])
+        # Velocity: actual and desired twists of E, each in its own E (rows [w; v] times
+        # R_WE is R_EW times each), moved to M.
+        R_WC_d = X_WC_d.rotation().matrix()
+        w_W = V_WC_d[:3]
+        V_WEd_W = np.array([w_W, V_WC_d[3:] + cross(w_W, R_WC_d @ self._p_CE)])  # E is fixed to C
+        V_me_E = (V_WE_W.reshape(2, 3) @ X_WE_a.rotation().matrix()
+                  - V_WEd_W @ X_WE_d.rotation().matrix()).ravel()
+        # Feed-forward: the desired acceleration of M, in the desired M.
+        alpha = A_WC_d[:3]
+        p_CM_W = R_WC_d @ self._p_CM
+        a_WM = A_WC_d[3:] + cross(alpha, p_CM_W) + cross(w_W, cross(w_W, p_CM_W))
+        Xddot_md = (np.array([alpha, a_WM]) @ (R_WC_d @ self._R_CM)).ravel()
+        value.set_value((X_me, self._T_EM @ V_me_E, Xddot_md))

@@ -6,7 +6,7 @@ from __future__ import annotations
 from pydrake.systems.framework import LeafSystem
 
 from rmfc.load import LoadModel
-from rmfc.spatial import transfer_wrench
+from rmfc.spatial import wrench_transfer_matrix
 
 
 def paper_zeta(arm_link_masses: float, m_g: float, m_e: float) -> float:
@@ -42,8 +42,8 @@ class MassCentreServo(LeafSystem):
 
     def __init__(self, load: LoadModel, wn: float, zeta: float):
         super().__init__()
-        self._M = load.mass_matrix()
-        self._X_SM = load.X_SM
+        # F_mw = W M Xddot_ma, with W the move of a wrench from M to S: one 6 x 6 map.
+        self._WM = wrench_transfer_matrix(load.X_SM) @ load.mass_matrix()
         self._Kp = wn**2
         self._Kv = 2.0 * zeta * wn
         self._X_me = self.DeclareVectorInputPort("X_me", 6)
@@ -59,4 +59,4 @@ class MassCentreServo(LeafSystem):
             - self._Kp * self._X_me.Eval(context)
             + self._Xddot_md.Eval(context)
         )
-        output.SetFromVector(transfer_wrench(self._M @ Xddot_ma, self._X_SM))
+        output.SetFromVector(self._WM @ Xddot_ma)

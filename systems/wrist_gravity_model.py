@@ -4,10 +4,11 @@ the paper's eqs. 14-16)."""
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from rmfc.load import LoadModel
-from rmfc.spatial import gravity_holding_wrench
+from rmfc.spatial import gravity_holding_map
 
 
 class WristGravityModel(LeafSystem):
@@ -43,17 +44,24 @@ class WristGravityModel(LeafSystem):
         self._g_W = np.asarray(gravity, dtype=float)
         self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
         self._load_input = self.DeclareVectorInputPort("load_mass_com", 4)
+        self._g_S = self.DeclareCacheEntry(  # once per state sample, whatever the load does
+            "gravity in S",
+            ValueProducer(allocate=lambda: AbstractValue.Make(object()), calc=self._calc_g_S),
+            {self.input_port_ticket(self._state.get_index())},
+        )
+        self._G = gravity_holding_map(load.mass, load.X_SM.translation())  # F_gw = G g_S
         self.DeclareVectorOutputPort(
             "F_S_gravity", 6, self._calc, {self.all_input_ports_ticket()}
         )
 
-    def _calc(self, context, output):
-        self._plant.SetPositionsAndVelocities(self._plant_context, self._state.Eval(context))
-        R_WS = self._S.CalcPoseInWorld(self._plant_context).rotation()
-        mass_com = self._mass_com(context)
-        output.SetFromVector(gravity_holding_wrench(R_WS, mass_com[1:], mass_com[0], self._g_W))
+    def _calc_g_S(self, context, value):
+        self._plant.SetPositions(self._plant_context, self._state.Eval(context)[: self._plant.num_positions()])
+        value.set_value(self._g_W @ self._S.CalcPoseInWorld(self._plant_context).rotation().matrix())
 
-    def _mass_com(self, context) -> np.ndarray:
-        if self._load_input.HasValue(context):
-            return self._load_input.Eval(context)
-        return np.concatenate([[self._load.mass], self._load.X_SM.translation()])
+    def _calc(self, context, output):
+        if self._load_input.HasValue(context):  # an online estimate of the load
+            mass_com = self._load_input.Eval(context)
+            G = gravity_holding_map(mass_com[0], mass_com[1:])
+        else:
+            G = self._G
+        output.SetFromVector(G @ self._g_S.Eval(context))

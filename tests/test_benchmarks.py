@@ -60,3 +60,16 @@ def test_sweep_speedup_prints_both_timings_and_their_ratio(tmp_path):
     out = _run("sweep_speedup.py", tmp_path / "results.md")
     one, two, ratio = re.search(r"\| 1 \| (\S+) \|\n\| 2 \| (\S+) \|\n\| speed-up \| (\S+)x", out).groups()
     np.testing.assert_allclose(float(ratio), float(one) / float(two), rtol=0.02)
+
+
+def test_profile_charges_every_microsecond_of_a_tick_to_one_place():
+    done = subprocess.run(
+        [sys.executable, str(BENCHMARKS / "profile.py"), "--seconds", "0.05"],
+        capture_output=True, text=True, timeout=600,
+    )
+    assert done.returncode == 0, done.stderr
+    rows = dict(re.findall(r"^\| ([^|]+?) \| (\d+\.\d+) \| \d+% \|$", done.stdout, flags=re.MULTILINE))
+    total = float(rows.pop("total (profiled)"))
+    assert {"C++: plant, framework, loggers", "systems/mass_centre_error.py", "systems/force_convergent_estimator.py"} <= set(rows)
+    # Each row is printed to 0.1 us: their sum is the total to within that rounding.
+    np.testing.assert_allclose(sum(map(float, rows.values())), total, atol=0.05 * len(rows) + 1e-9)

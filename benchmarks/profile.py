@@ -1,0 +1,77 @@
+"""Where a tick's time goes, stage by stage (figures, not a timed test).
+
+    python benchmarks/profile.py [--seconds 1.0] [--load 8.0]
+
+Simulates the paper's scenario under cProfile and charges each Python callback's own
+time to the module (the stage) it belongs to; whatever is left of the wall time is C++:
+the plant, the framework and the loggers. Prints microseconds per sensor tick.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+# This script's name shadows the standard library's ``profile``, which cProfile imports.
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
+
+import argparse  # noqa: E402
+import cProfile  # noqa: E402
+import collections  # noqa: E402
+import pstats  # noqa: E402
+import time  # noqa: E402
+
+from pydrake.systems.analysis import Simulator  # noqa: E402
+
+from rmfc import MakeRmfcDiagram, Scenario  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _owner(filename: str, name: str) -> str:
+    """The repository module a function is in, or where else its time goes."""
+    if "AdvanceTo" in name:  # the simulator's own time: all that no Python callback took
+        return "C++: plant, framework, loggers"
+    if filename == "~":
+        return "numpy and pydrake calls"
+    path = Path(filename)
+    if REPO in path.parents and ".venv" not in path.parts:
+        return path.relative_to(REPO).as_posix()
+    return "Python libraries"
+
+
+def profile(load: float, seconds: float) -> tuple[dict, float, int]:
+    """(module -> own seconds, wall seconds, sensor ticks) of ``seconds`` simulated."""
+    scenario = Scenario().with_(**{"payload.mass": load})
+    simulator = Simulator(MakeRmfcDiagram(scenario))
+    simulator.AdvanceTo(0.05)  # past the first ticks' allocations
+    profiler = cProfile.Profile()
+    start = time.perf_counter()
+    profiler.enable()  # not runcall: it misses the call of a built-in such as AdvanceTo
+    simulator.AdvanceTo(0.05 + seconds)
+    profiler.disable()
+    wall = time.perf_counter() - start
+    own = collections.Counter()
+    for (filename, _, name), (_, _, tottime, _, _) in pstats.Stats(profiler).stats.items():
+        own[_owner(filename, name)] += tottime
+    return own, wall, round(seconds / scenario.sensor.period)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seconds", type=float, default=1.0, help="simulated seconds profiled")
+    ap.add_argument("--load", type=float, default=8.0, help="payload mass (kg)")
+    args = ap.parse_args(argv)
+    own, wall, ticks = profile(args.load, args.seconds)
+    total = sum(own.values())
+    print(f"The paper's scenario, {args.load:g} kg, {args.seconds:g} simulated s under cProfile "
+          f"({wall:.2f} s wall, {ticks} sensor ticks); microseconds per sensor tick:\n")
+    print("| where | us / tick | share |\n|---|---|---|")
+    for where, seconds in own.most_common():
+        print(f"| {where} | {seconds / ticks * 1e6:.1f} | {seconds / total:.0%} |")
+    print(f"| total (profiled) | {total / ticks * 1e6:.1f} | 100% |")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
