@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from rmfc.ik import solve_pose_ik
+from rmfc.systems.paul_trajectory_source import DeclareDesiredMotionInputPorts
 
 # Largest pose error (rad, m) that the IK may leave at a sample.
 IK_TOLERANCE = 1e-9
@@ -63,11 +62,7 @@ class JointReferenceIK(LeafSystem):
         self._C = control_frame
         n = plant.num_positions()
         self._n = n
-        self._X_WC_d = self.DeclareAbstractInputPort(
-            "X_WC_desired", AbstractValue.Make(RigidTransform())
-        )
-        self._V_WC_d = self.DeclareVectorInputPort("V_WC_desired", 6)
-        self._A_WC_d = self.DeclareVectorInputPort("A_WC_desired", 6)
+        self._X_WC_d, self._V_WC_d, self._A_WC_d = DeclareDesiredMotionInputPorts(self)
         initial = np.concatenate([np.asarray(q0, dtype=float), np.zeros(2 * n)])
         state = self.DeclareDiscreteState(BasicVector(initial))
         self.DeclarePeriodicDiscreteUpdateEvent(period, offset, self._sample)

@@ -9,6 +9,7 @@ from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from rmfc.spatial import cross, motion_transfer_matrix, rotation_vector
+from rmfc.systems.paul_trajectory_source import DeclareDesiredMotionInputPorts
 
 
 class MassCentreError(LeafSystem):
@@ -56,11 +57,7 @@ class MassCentreError(LeafSystem):
         X_CM = X_CE @ X_EM
         self._R_CM, self._p_CM = X_CM.rotation().matrix(), X_CM.translation()
         self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
-        self._X_WC_d = self.DeclareAbstractInputPort(
-            "X_WC_desired", AbstractValue.Make(RigidTransform())
-        )
-        self._V_WC_d = self.DeclareVectorInputPort("V_WC_desired", 6)
-        self._A_WC_d = self.DeclareVectorInputPort("A_WC_desired", 6)
+        self._X_WC_d, self._V_WC_d, self._A_WC_d = DeclareDesiredMotionInputPorts(self)
         inputs = {self.all_input_ports_ticket()}
         # The three outputs, computed together once per sample (the kinematics are shared).
         self._errors = self.DeclareCacheEntry(

@@ -8,12 +8,12 @@ Also the pieces that the task-space baselines share (``task_space_inertia``,
 from __future__ import annotations
 
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem
 
 from rmfc.spatial import rotation_vector
+from rmfc.systems.paul_trajectory_source import DeclareDesiredMotionInputPorts
 
 # Relative cut-off on the singular values of J M^-1 J^T (mixed units: 1/kg and
 # 1/(kg m^2)): near a singularity the pseudo-inverse drops the direction that would need
@@ -69,12 +69,10 @@ class TaskSpaceController(LeafSystem):
         # u = B^T tau: B maps actuators to generalized forces (a permutation here).
         self._B_T = plant.MakeActuationMatrix().T
         self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
-        self._X_WC_d = self.DeclareAbstractInputPort(
-            "X_WC_desired", AbstractValue.Make(RigidTransform())
-        )
-        self._V_WC_d = self.DeclareVectorInputPort("V_WC_desired", 6)
+        desired = DeclareDesiredMotionInputPorts(self, with_acceleration)
+        self._X_WC_d, self._V_WC_d = desired[:2]
         if with_acceleration:
-            self._A_WC_d = self.DeclareVectorInputPort("A_WC_desired", 6)
+            self._A_WC_d = desired[2]
         self.DeclareVectorOutputPort(
             "actuation", plant.num_actuators(), self._calc, {self.all_input_ports_ticket()}
         )

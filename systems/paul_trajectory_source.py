@@ -9,6 +9,16 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from rmfc.paul import PaulPath
 
 
+def DeclareDesiredMotionInputPorts(system: LeafSystem, with_acceleration: bool = True) -> tuple:
+    """Declares on ``system`` the inputs that take this source's outputs, and returns them:
+    ``X_WC_desired`` (RigidTransform), ``V_WC_desired`` and, if asked, ``A_WC_desired``."""
+    ports = (
+        system.DeclareAbstractInputPort("X_WC_desired", AbstractValue.Make(RigidTransform())),
+        system.DeclareVectorInputPort("V_WC_desired", 6),
+    )
+    return ports + (system.DeclareVectorInputPort("A_WC_desired", 6),) if with_acceleration else ports
+
+
 class PaulTrajectorySource(LeafSystem):
     """Desired pose, twist and acceleration of the control point C, sampled.
 

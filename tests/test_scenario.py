@@ -1,6 +1,5 @@
 """Scenario loading: strict YAML, the shipped paper.yaml, one-line errors."""
 
-import dataclasses
 from pathlib import Path
 
 import numpy as np
