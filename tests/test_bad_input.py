@@ -1,8 +1,11 @@
 """Bad input: one line `rmfc: error: <where>: <what>`, exit 2, nothing written."""
 
+import re
+
 import pytest
 
 from rmfc.app.cli import main
+from rmfc.models import MODELS_DIR
 
 TILTED = "[[0.0, 1.0, 0.0, 30], [0.6, 0.0, 0.8, 10], [0.8, 0.0, -0.6, 2]]"  # POSC1
 
@@ -40,7 +43,11 @@ CASES = {
     "no model file": ("plant:\n  model: nope.urdf\n", "plant.model: nope.urdf: no such file"),
     "no frame": ("plant:\n  hand_body: gripper\n", "plant.hand_body: no body or frame named 'gripper' in the model"),
     "broken URDF": ("plant:\n  model: broken.urdf\n", "broken.urdf:1: error: Failed to parse XML file"),
+    "no transmissions": ("plant:\n  model: bare.urdf\n", "bare.urdf: joint(s) without an actuator: joint1, joint2, joint3, joint4, joint5, joint6"),
+    "no effort limits": ("plant:\n  model: unlimited.urdf\n", "unlimited.urdf: no effort limit on joint1, joint2"),
+    "initial_q length": ("plant:\n  initial_q: [0.0, 1.0]\n", "plant.initial_q: needs 6 numbers (the model's joints), got 2"),
 }
+ARM = (MODELS_DIR / "stanford_arm.urdf").read_text()
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -48,6 +55,8 @@ def test_bad_input_is_one_line_exit_2_and_nothing_written(case, tmp_path, monkey
     text, message = CASES[case]
     monkeypatch.chdir(tmp_path)
     (tmp_path / "broken.urdf").write_text("<robot name='x'><link name='a'><joint></robot>")
+    (tmp_path / "bare.urdf").write_text(re.sub(r"<transmission.*?</transmission>", "", ARM, flags=re.S))
+    (tmp_path / "unlimited.urdf").write_text(re.sub(r' effort="[^"]*"', "", ARM))
     (tmp_path / "bad.yaml").write_text(text)
     assert main(["run", "bad.yaml", "--out", "out"]) == 2
     lines = capsys.readouterr().err.strip().splitlines()
