@@ -1,4 +1,4 @@
-"""The ``rmfc`` command: the paper's grid, or one scenario."""
+"""The ``rmfc`` command: the paper's grid, one run, sweeps, checks, payload identification."""
 
 from __future__ import annotations
 
@@ -99,7 +99,6 @@ def _port(text: str) -> int:
 
 def _live_meshcat(args):
     """With --meshcat: Meshcat on localhost (URL printed) and its pause/stop buttons."""
-
     if not args.meshcat:
         return None, None
     meshcat = start_meshcat(args.port, say=lambda line: print(line, flush=True))
@@ -109,7 +108,6 @@ def _live_meshcat(args):
 
 def _paper_replays(args, scenarios) -> dict:
     """Replay files of the grid: the no-load runs always, every run with --record."""
-
     replays = {s.name: [args.out / replay_name(s)] if s.payload.mass == 0 else [] for s in scenarios}
     if args.record:
         stem = args.record.with_suffix("")
@@ -120,7 +118,6 @@ def _paper_replays(args, scenarios) -> dict:
 
 def _paper_live(scenarios, replays, meshcat, controls, rate):
     """Runs the grid one by one through one Meshcat; stops early on its Stop button."""
-
     results = []
     for i, s in enumerate(scenarios):
         if controls.stop_requested():
@@ -248,7 +245,7 @@ def _check(args) -> int:
     if args.sweep:
         sweep = load_sweep(args.scenario)
         for overrides in sweep.runs:
-            _naming(f"{args.scenario}: run {overrides}", CheckScenario, sweep.base.with_(**overrides))
+            _checked(sweep.base.with_(**overrides), f"{args.scenario}: run {overrides}")
         print(f"rmfc: {args.scenario}: ok ({len(sweep.runs)} runs)")
         return 0
     scenario = load_scenario(args.scenario)

@@ -440,6 +440,11 @@ class _Checker:
     def within(self, value: float, low: float, high: float, key: str, unit: str = "") -> None:
         self(low <= value <= high, key, f"must be in [{low:g}, {high:g}]{unit}, got {value:g}")
 
+    def offset(self, values, key: str) -> None:
+        """A 3-vector on the hand (m), within MAX_LENGTH."""
+        self.sized(values, 3, key)
+        self(max(map(abs, values)) <= MAX_LENGTH, key, f"beyond {MAX_LENGTH:g} m")
+
     def sized(self, values, n: int, key: str, optional: bool = False) -> None:
         ok = len(values) == n or (optional and not values)
         self(ok, key, f"needs {n} numbers{' or none' if optional else ''}, got {len(values)}")
@@ -488,8 +493,7 @@ def _validate_payload(payload: PayloadConfig, check: _Checker) -> None:
     check.within(payload.mass, 0, MAX_MASS, "payload.mass", " kg (0: no load)")
     check.choice(payload.source, "payload.source")
     check(0 < payload.edge <= MAX_LENGTH, "payload.edge", f"must be in (0, {MAX_LENGTH:g}] m, got {payload.edge}")
-    check.sized(payload.p_SP, 3, "payload.p_SP")
-    check(max(map(abs, payload.p_SP)) <= MAX_LENGTH, "payload.p_SP", f"beyond {MAX_LENGTH:g} m")
+    check.offset(payload.p_SP, "payload.p_SP")
     check.sized(payload.rpy_SP, 3, "payload.rpy_SP")
     check.sized(payload.inertia, 3, "payload.inertia", optional=True)
     if payload.inertia:
@@ -504,8 +508,7 @@ def _validate_payload(payload: PayloadConfig, check: _Checker) -> None:
 
 
 def _validate_controller(ctrl: ControllerConfig, sensor: SensorConfig, check: _Checker) -> None:
-    check.sized(ctrl.p_SC, 3, "controller.p_SC")
-    check(max(map(abs, ctrl.p_SC)) <= MAX_LENGTH, "controller.p_SC", f"beyond {MAX_LENGTH:g} m")
+    check.offset(ctrl.p_SC, "controller.p_SC")
     check(0 < ctrl.wn <= 1e4, "controller.wn", f"must be in (0, 1e4] rad/s, got {ctrl.wn}")
     check.within(ctrl.servo_period, 0, MAX_PERIOD, "controller.servo_period", " s")
     check(
@@ -516,8 +519,7 @@ def _validate_controller(ctrl: ControllerConfig, sensor: SensorConfig, check: _C
     error = ctrl.load_error
     check(0 < error.mass_factor <= 100, "controller.load_error.mass_factor", "must be in (0, 100]")
     check(0 < error.inertia_factor <= 100, "controller.load_error.inertia_factor", "must be in (0, 100]")
-    check.sized(error.com_offset, 3, "controller.load_error.com_offset")
-    check(max(map(abs, error.com_offset)) <= MAX_LENGTH, "controller.load_error.com_offset", f"beyond {MAX_LENGTH:g} m")
+    check.offset(error.com_offset, "controller.load_error.com_offset")
     if isinstance(ctrl, Rmfc):
         _validate_rmfc(ctrl, sensor, check)
 

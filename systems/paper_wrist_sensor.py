@@ -7,7 +7,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from rmfc.load import LoadModel
 from rmfc.sensor_faults import SensorFaults
-from rmfc.spatial import gravity_holding_wrench, transfer_wrench
+from rmfc.spatial import gravity_holding_wrench, wrench_transfer_matrix
 
 
 class PaperWristSensor(LeafSystem):
@@ -54,7 +54,7 @@ class PaperWristSensor(LeafSystem):
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only
         self._S = sensor_frame
         self._load = load
-        self._M = load.mass_matrix()
+        self._WM = wrench_transfer_matrix(load.X_SM) @ load.mass_matrix()  # M's wrench, at S
         self._period = period
         self._g_W = np.asarray(gravity, dtype=float)
         self._faults = faults or SensorFaults()
@@ -82,7 +82,7 @@ class PaperWristSensor(LeafSystem):
         R_MW = (X_WS @ self._load.X_SM).rotation().inverse()
         A_WM = (V_WM - V_prev) / self._period
         A_M = np.concatenate([R_MW @ A_WM[:3], R_MW @ A_WM[3:]])
-        F_S = transfer_wrench(self._M @ A_M, self._load.X_SM) + gravity_holding_wrench(
+        F_S = self._WM @ A_M + gravity_holding_wrench(
             X_WS.rotation(), self._load.X_SM.translation(), self._load.mass, self._g_W
         )
         tick = round(context.get_time() / self._period)
