@@ -13,9 +13,10 @@ from pydrake.systems.framework import DiagramBuilder
 
 from rmfc.load import LoadModel
 from rmfc.spatial import gravity_holding_wrench
-from rmfc.models import add_rmfc_package
+from rmfc.models import add_model_packages
 from rmfc.models.payload import AddCubePayload
 from rmfc.scenario import PayloadConfig, Scenario, ScenarioError
+from rmfc.diagrams.arm_model import DriveJoints, MountHand, ParseModel, WeldBase
 
 
 @dataclasses.dataclass
@@ -48,17 +49,6 @@ class ArmPlant:
         return np.array([plant.get_joint_actuator(i).effort_limit() for i in plant.GetJointActuatorIndices()])
 
 
-def _parse_model(parser, model: str):
-    try:
-        if "://" in model:
-            (instance,) = parser.AddModels(url=model)
-        else:
-            (instance,) = parser.AddModels(file_name=model)
-    except Exception as e:  # Drake's parser raises RuntimeError with the file's problem
-        raise ScenarioError(f"plant.model: {model}: {' '.join(str(e).split())}") from None
-    return instance
-
-
 def _named(getter, key: str, name: str, instance):
     try:
         return getter(name, instance)
@@ -80,9 +70,9 @@ def _sensor_weld(plant, hand):
     return welds[0]
 
 
-def _require_serial(plant, base_body, hand, instance) -> None:
+def _require_serial(plant, base_body, hand) -> None:
     """Every moving joint must lie on the one path from the base to the hand."""
-    joints = [plant.get_joint(j) for j in plant.GetJointIndices(instance)]
+    joints = [plant.get_joint(j) for j in plant.GetJointIndices()]  # the hand's model too
     parent_joint = {j.child_body().index(): j for j in joints}
     on_path, body = set(), hand
     while body.index() != base_body.index():
@@ -95,7 +85,7 @@ def _require_serial(plant, base_body, hand, instance) -> None:
         if joint.num_velocities() > 0 and joint.index() not in on_path:
             raise ScenarioError(
                 f"plant.model: not a serial chain: joint {joint.name()!r} is not between the "
-                f"base and {hand.name()!r}"
+                f"base and {hand.name()!r} (list the joints to drive in plant.actuated_joints; the others are welded)"
             )
 
 
@@ -109,8 +99,21 @@ def _require_actuated(plant, instance, model: str) -> None:
     if bare:
         raise ScenarioError(
             f"plant.model: {model}: joint(s) without an actuator: {', '.join(bare)} (a URDF needs "
-            "a <transmission> per joint)"
+            "a <transmission> per joint, or list the driven ones in plant.actuated_joints)"
         )
+
+
+def _beyond(plant, body) -> list:
+    """``body`` and every body attached beyond it (welded: the rigid hand's subtree)."""
+    children = {}
+    for j in plant.GetJointIndices():
+        joint = plant.get_joint(j)
+        children.setdefault(joint.parent_body().index(), []).append(joint.child_body())
+    found, todo = [], [body]
+    while todo:
+        found.append(todo.pop())
+        todo += children.get(found[-1].index(), [])
+    return found
 
 
 def AddArmPlant(builder, scenario: Scenario) -> ArmPlant:
@@ -118,19 +121,22 @@ def AddArmPlant(builder, scenario: Scenario) -> ArmPlant:
     config = scenario.plant
     plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=config.time_step), builder)
     parser = Parser(plant)
-    add_rmfc_package(parser)
-    instance = _parse_model(parser, config.model)
+    add_model_packages(parser)
+    instance, efforts = ParseModel(parser, config.model)
+    hand_instance = ParseModel(parser, config.hand_model, "plant.hand_model")[0] if config.hand_model else instance
     base = _named(plant.GetFrameByName, "plant.base_frame", config.base_frame, instance)
-    plant.WeldFrames(plant.world_frame(), base)
-    hand = _named(plant.GetBodyByName, "plant.hand_body", config.hand_body, instance)
-    beyond_sensor = [hand]
+    WeldBase(plant, base, config)
+    hand = _named(plant.GetBodyByName, "plant.hand_body", config.hand_body, hand_instance)
+    MountHand(plant, hand, config, instance)
+    DriveJoints(plant, instance, config, efforts)
     payload = scenario.payload
+    beyond_sensor = _beyond(plant, hand)
     if payload.mass > 0:
         beyond_sensor.append(AddCubePayload(plant, hand.body_frame(), payload, instance))
     X_SC = RigidTransform(np.asarray(scenario.controller.p_SC, dtype=float))
     control_point = plant.AddFrame(FixedOffsetFrame("control_point", hand.body_frame(), X_SC))
     plant.Finalize()
-    _require_serial(plant, base.body(), hand, instance)
+    _require_serial(plant, base.body(), hand)
     _require_actuated(plant, instance, config.model)
 
     context = plant.CreateDefaultContext()

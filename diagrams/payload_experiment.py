@@ -55,7 +55,7 @@ class Rig:
         plant.CalcForceElementsContribution(context, forces)  # gravity
         tau = plant.CalcInverseDynamics(context, vdot, forces)
         plant.get_actuation_input_port().FixValue(context, plant.MakeActuationMatrix().T @ tau)
-        clean = plant.get_reaction_forces_output_port().Eval(context)[joint_slot(self.arm.weld)].get_coeffs()
+        clean = plant.get_reaction_forces_output_port().Eval(context)[joint_slot(plant, self.arm.weld)].get_coeffs()
         return self.faults.apply(clean, clean, tick)[0]
 
 

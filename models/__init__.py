@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.metadata
 from pathlib import Path
 
 from rmfc.models.chain import make_chain  # noqa: F401  (n-joint chains)
@@ -31,3 +32,26 @@ def add_rmfc_package(parser) -> None:
             f" not at {MODELS_DIR}")
     package_map.AddPackageXml(str(_PACKAGE_XML))
 
+
+
+#: The package name that example-robot-data's URDFs use in their ``package://`` URLs.
+EXAMPLE_ROBOT_DATA = "example-robot-data"
+
+
+def example_robot_data_path() -> Path:
+    """The folder of the ``example-robot-data`` wheel's models (a dependency of rmfc)."""
+    try:
+        distribution = importlib.metadata.distribution(EXAMPLE_ROBOT_DATA)
+    except importlib.metadata.PackageNotFoundError:
+        raise RuntimeError(f"{EXAMPLE_ROBOT_DATA} is not installed: pip install {EXAMPLE_ROBOT_DATA}") from None
+    # The wheel is a cmeel prefix; its package.xml names another package, so the
+    # folder is registered under the name the URDFs use.
+    return Path(distribution.locate_file(f"cmeel.prefix/share/{EXAMPLE_ROBOT_DATA}"))
+
+
+def add_model_packages(parser) -> None:
+    """Registers ``rmfc`` and ``example-robot-data`` (Panda, UR5, ...) on ``parser``."""
+    add_rmfc_package(parser)
+    package_map = parser.package_map()
+    if not package_map.Contains(EXAMPLE_ROBOT_DATA):
+        package_map.Add(EXAMPLE_ROBOT_DATA, str(example_robot_data_path()))

@@ -168,7 +168,20 @@ class SensorConfig:
 class PlantConfig:
     model: str = "package://rmfc/stanford_arm.urdf"  # URDF or SDFormat, URL or path
     base_frame: str = "base"  # welded to the world, which is the task frame W
+    # [x, y, z, roll, pitch, yaw] (m, rad) of base_frame in W; empty = identity
+    base_pose: list[float] = dataclasses.field(default_factory=list)
+    # The joints the controllers drive (URDF): each gets an actuator with the URDF's
+    # effort limit if it has no <transmission>; every other moving joint (a gripper's
+    # fingers) is welded at position 0. Empty = every moving joint, each with a transmission.
+    actuated_joints: list[str] = dataclasses.field(default_factory=list)
     hand_body: str = "hand"  # welded beyond the sensor; its body frame is the sensor frame S
+    hand_model: str = ""  # a model file holding hand_body (URL or path); empty = plant.model
+    # The link the wrist sensor mounts on: the station welds hand_body to it at
+    # sensor_pose, and that weld is the sensor. Empty = hand_body's own weld to its
+    # parent link is the sensor (as in the shipped Stanford arm).
+    sensor_link: str = ""
+    # [x, y, z, roll, pitch, yaw] (m, rad) of S in sensor_link's frame (with sensor_link)
+    sensor_pose: list[float] = dataclasses.field(default_factory=list)
     # N m (N for prismatic joints) per actuator; empty = the model's effort limits
     torque_limits: list[float] = dataclasses.field(default_factory=list)
     time_step: float = 2.5e-4  # s, the MultibodyPlant's discrete step
@@ -282,12 +295,14 @@ def load_scenario(filename: Union[str, Path]) -> Scenario:
     except Exception as e:  # pydrake raises RuntimeError; PyYAML its own errors
         message = " ".join(str(e).split())
         raise ScenarioError(f"{filename}: {message}") from None
-    model = scenario.plant.model
-    if "://" not in model and not Path(model).is_absolute():
-        # A model file given by path is relative to the scenario that names it.
-        scenario.plant.model = str((filename.parent / model).resolve())
-    if "://" not in scenario.plant.model and not Path(scenario.plant.model).is_file():
-        raise ScenarioError(f"{filename}: plant.model: {model}: no such file")
+    for key in ("model", "hand_model"):
+        model = getattr(scenario.plant, key)
+        if model and "://" not in model:
+            # A model file given by path is relative to the scenario that names it.
+            path = filename.parent / model
+            if not path.is_file():
+                raise ScenarioError(f"{filename}: plant.{key}: {model}: no such file")
+            setattr(scenario.plant, key, str(path.resolve()))
     validate(scenario, where=str(filename))
     return scenario
 
@@ -459,8 +474,9 @@ def _is_multiple(big: float, small: float) -> bool:
 
 def _validate_set_point(point: SetPoint, key: str, check: _Checker) -> None:
     check(bool(point.rows), f"{key}.rows", "missing required field")
+    lengths = [len(row) for row in point.rows]
+    check(lengths == [4, 4, 4], key, f"needs 3 rows of 4 numbers, got rows of {lengths}")
     rows = np.asarray(point.rows, dtype=float)
-    check(rows.shape == (3, 4), key, f"needs 3 rows of 4 numbers, got shape {rows.shape}")
     R = rows[:, :3]
     check(bool(np.all(np.abs(rows[:, 3]) <= MAX_POSITION)), key, f"position beyond {MAX_POSITION:g} (length_unit)")
     off = np.max(np.abs(R @ R.T - np.eye(3)))
@@ -561,6 +577,17 @@ def _non_finite(node, path: str):
     return None
 
 
+def _validate_mounts(plant: PlantConfig, check: _Checker) -> None:
+    check.sized(plant.base_pose, 6, "plant.base_pose", optional=True)
+    check.sized(plant.sensor_pose, 6, "plant.sensor_pose", optional=True)
+    for key in ("base_pose", "sensor_pose"):
+        check(max(map(abs, getattr(plant, key)[:3]), default=0) <= MAX_LENGTH, f"plant.{key}", f"beyond {MAX_LENGTH:g} m")
+    check(bool(plant.sensor_link) or not plant.sensor_pose, "plant.sensor_pose", "given without plant.sensor_link")
+    check(bool(plant.sensor_link) or not plant.hand_model, "plant.hand_model", "needs plant.sensor_link (where the hand mounts)")
+    repeated = {name for name in plant.actuated_joints if plant.actuated_joints.count(name) > 1}
+    check(not repeated, "plant.actuated_joints", f"{', '.join(sorted(repeated))} given twice")
+
+
 def validate(scenario: Scenario, where: str = "scenario") -> None:
     """Checks what YAML types cannot express; the message names the offending key."""
     check = _Checker(where)
@@ -584,6 +611,7 @@ def validate(scenario: Scenario, where: str = "scenario") -> None:
         f"{plant.time_step} s does not divide sensor.period ({scenario.sensor.period} s)",
     )
     check(min(plant.torque_limits, default=1) > 0, "plant.torque_limits", "must be > 0")
+    _validate_mounts(plant, check)
     monitor = scenario.monitor
     check(monitor.max_position_error > 0, "monitor.max_position_error", "must be > 0")
     check(monitor.max_joint_velocity > 0, "monitor.max_joint_velocity", "must be > 0")

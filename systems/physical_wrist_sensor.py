@@ -8,10 +8,10 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from rmfc.sensor_faults import SensorFaults
 
 
-def joint_slot(joint) -> int:
-    """Where ``joint``'s wrench sits in the plant's reaction-forces output."""
-    # Drake >= 1.5x orders per-joint outputs by ordinal; older releases by index.
-    return int(joint.ordinal() if hasattr(joint, "ordinal") else joint.index())
+def joint_slot(plant, joint) -> int:
+    """Where ``joint``'s wrench sits in the plant's reaction-forces output: its ordinal,
+    its place among the joints (a removed joint leaves a gap in the indices)."""
+    return list(plant.GetJointIndices()).index(joint.index())
 
 
 class PhysicalWristSensor(LeafSystem):
@@ -45,7 +45,7 @@ class PhysicalWristSensor(LeafSystem):
 
     def __init__(self, plant, weld, period: float, initial_F_S_measured, faults=None):
         super().__init__()
-        self._slot = joint_slot(weld)
+        self._slot = joint_slot(plant, weld)
         self._period = period
         self._faults = faults or SensorFaults()
         self._reactions = self.DeclareAbstractInputPort(

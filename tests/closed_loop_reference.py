@@ -15,7 +15,7 @@ from importlib.metadata import version
 from pathlib import Path
 
 from rmfc.app.sweep import execute, load_sweep, make_sweep
-from rmfc.scenario import Scenario
+from rmfc.scenario import load_scenario
 
 REFERENCE = Path(__file__).resolve().parent / "reference" / "closed_loop.json"
 # Every metric pinned, by its path in the metrics.json record.
@@ -29,7 +29,7 @@ def _six(moment: float, force: float) -> list:
 
 THREE_KG = {"payload.mass": 3.0}
 # name -> overrides of the paper's scenario; the paper grid comes from its shipped sweep.
-RUNS = {
+PAPER_RUNS = {
     **{o["name"]: o for o in load_sweep("paper").runs},
     "ablation feedforward 3kg": {**THREE_KG, "controller.estimator": "feedforward"},
     "ablation none 3kg": {**THREE_KG, "controller.estimator": "none"},
@@ -44,6 +44,13 @@ RUNS = {
     "fault saturation 20 N 3kg": {**THREE_KG, "sensor.saturation": _six(2.0, 20.0)},
     "fault torque limit 50 3kg": {**THREE_KG, "plant.torque_limits": [50.0] * 6},
 }
+# name -> (shipped base scenario, overrides): the paper's, and the arms of example-robot-data
+# with their 1 kg cube.
+RUNS = {
+    **{name: ("paper", o) for name, o in PAPER_RUNS.items()},
+    "panda rmfc 1kg": ("panda", {}),
+    "ur5 rmfc 1kg": ("ur5", {}),
+}
 
 
 def metric(record: dict, path: str):
@@ -54,8 +61,10 @@ def metric(record: dict, path: str):
 
 def measure(out: Path, workers: int = 2) -> dict:
     """name -> {metric: value, "diverged": bool} of every run, as a sweep in ``out``."""
-    runs = [{**o, "name": name} for name, o in RUNS.items()]
-    records = execute(make_sweep("pinned", Scenario(), runs), out, workers=workers)
+    records = []
+    for base in dict.fromkeys(base for base, _ in RUNS.values()):
+        runs = [{**o, "name": name} for name, (b, o) in RUNS.items() if b == base]
+        records += execute(make_sweep("pinned", load_scenario(base), runs), out / base, workers=workers)
     failed = [r for r in records if "error" in r]
     assert not failed, failed[0]["error"]
     return {r["name"]: {**{m: metric(r, m) for m in METRICS}, "diverged": r["diverged"]} for r in records}

@@ -42,7 +42,7 @@ CASES = {
     "short segment": ("trajectory:\n  segment_time: 0.3\n", "trajectory.segment_time: 0.3 s is shorter than twice the transition time (0.2 s)"),
     "no model file": ("plant:\n  model: nope.urdf\n", "plant.model: nope.urdf: no such file"),
     "no frame": ("plant:\n  hand_body: gripper\n", "plant.hand_body: no body or frame named 'gripper' in the model"),
-    "broken URDF": ("plant:\n  model: broken.urdf\n", "broken.urdf:1: error: Failed to parse XML file"),
+    "broken URDF": ("plant:\n  model: broken.urdf\n", "broken.urdf: mismatched tag: line 1, column 40"),
     "no transmissions": ("plant:\n  model: bare.urdf\n", "bare.urdf: joint(s) without an actuator: joint1, joint2, joint3, joint4, joint5, joint6"),
     "no effort limits": ("plant:\n  model: unlimited.urdf\n", "unlimited.urdf: no effort limit on joint1, joint2"),
     "initial_q length": ("plant:\n  initial_q: [0.0, 1.0]\n", "plant.initial_q: needs 6 numbers (the model's joints), got 2"),

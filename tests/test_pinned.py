@@ -118,3 +118,10 @@ def test_the_feedforward_ablations_apply_F_mw_plus_their_share_of_F_gw(estimator
         dut.GetInputPort(name).FixValue(context, value)
     np.testing.assert_allclose(dut.GetOutputPort("F_S_applied").Eval(context), F_mw + gravity_gain * F_gw, rtol=1e-15)
     np.testing.assert_allclose(dut.GetOutputPort("F_S_observed").Eval(context), F_meas - F_gw, rtol=1e-15)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("arm", ["panda", "ur5"])
+def test_the_real_arms_end_within_a_millimetre_of_the_path(measured, arm):
+    assert _final(measured, f"{arm} rmfc 1kg") < 1.0
+    assert not measured[f"{arm} rmfc 1kg"]["diverged"]

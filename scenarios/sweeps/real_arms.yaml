@@ -1,0 +1,9 @@
+# RMFC and OSC on an arm from example-robot-data, with no load and a 1 kg and a 3 kg cube.
+#   rmfc sweep real_arms                  # the Panda (7 joints)
+#   rmfc sweep real_arms --base ur5 --out out/real_arms_ur5
+name: real_arms
+base: panda
+grid:
+  payload.mass: [0.0, 1.0, 3.0]
+  controller.kind: [rmfc, osc]
+run_name: "{s.name}_{s.controller.kind}_{s.payload.mass:g}kg"
