@@ -92,3 +92,26 @@ def test_a_held_arm_reads_the_weight_of_hand_and_cube_on_the_wrist_sensor(arm, h
 def test_a_wrong_completion_is_named(overrides, message):
     with pytest.raises(ScenarioError, match=message.replace("(", r"\(").replace(")", r"\)")):
         CheckScenario(load_scenario("panda").with_(**overrides))
+
+
+def test_generated_hand_file_is_up_to_date():
+    from rmfc.models import MODELS_DIR, generate_hand
+
+    assert (MODELS_DIR / "wrist_hand.urdf").read_text() == generate_hand.urdf_text()
+
+
+def test_meshcat_draws_the_libraries_meshes():
+    from pydrake.geometry import Meshcat, Role
+
+    meshcat = Meshcat()
+    station = MakeArmStation(load_scenario("panda"), meshcat)
+    station.ForcedPublish(station.CreateDefaultContext())
+    plant = _plant(station)
+    inspector = station.GetSubsystemByName("scene_graph").model_inspector()
+    link = plant.GetBodyByName("panda_link1")
+    (geometry,) = plant.GetVisualGeometriesForBody(link)
+    shape = inspector.GetShape(geometry)
+    assert type(shape).__name__ == "Mesh"
+    assert str(shape.source().path()) == str(example_robot_data_path() / "robots/panda_description/meshes/visual/link1.dae")
+    assert inspector.GetProperties(geometry, Role.kIllustration) is not None
+    assert meshcat.HasPath("/drake/visualizer/panda/panda_link1")
