@@ -15,7 +15,7 @@ from rmfc.diagrams.rmfc_controller import STAGES, BlockName
 from rmfc.diagrams.rmfc_diagram import MakeRmfcDiagram
 from rmfc.diagrams.trajectory import MakePaulPath
 from rmfc.scenario import Rmfc, Scenario
-from rmfc.spatial import rotation_vector
+from rmfc.spatial import rotation_angles
 
 
 @dataclasses.dataclass
@@ -51,17 +51,15 @@ def control_point_errors(scenario: Scenario, diagram, context):
     """
     log = diagram.GetSubsystemByName("state_log").FindLog(context)
     plant = _plant(diagram)
-    path = MakePaulPath(scenario)
+    desired = MakePaulPath(scenario).sample(log.sample_times())
     frame = plant.GetFrameByName("control_point")
     plant_context = plant.CreateDefaultContext()
-    p_error, angle = [], []
-    for t, x in zip(log.sample_times(), log.data().T):
+    R, p = np.empty((len(desired.p), 3, 3)), np.empty_like(desired.p)
+    for j, x in enumerate(log.data().T):
         plant.SetPositionsAndVelocities(plant_context, x)
-        X_WC = frame.CalcPoseInWorld(plant_context)
-        X_WC_d = path.evaluate(t)[0]
-        p_error.append(X_WC.translation() - X_WC_d.translation())
-        angle.append(np.linalg.norm(rotation_vector(X_WC_d.rotation().inverse() @ X_WC.rotation())))
-    return np.array(p_error).T, np.array(angle)
+        X_WC = frame.CalcPoseInWorld(plant_context).GetAsMatrix4()
+        R[j], p[j] = X_WC[:3, :3], X_WC[:3, 3]
+    return (p - desired.p).T, rotation_angles(np.transpose(desired.R, (0, 2, 1)) @ R)
 
 
 def _divergence_monitor(diagram, scenario: Scenario, verdict: list):
@@ -74,9 +72,7 @@ def _divergence_monitor(diagram, scenario: Scenario, verdict: list):
     def monitor(root_context):
         context = plant.GetMyContextFromRoot(root_context)
         t = root_context.get_time()
-        error = np.linalg.norm(
-            frame.CalcPoseInWorld(context).translation() - path.evaluate(t)[0].translation()
-        )
+        error = np.linalg.norm(frame.CalcPoseInWorld(context).translation() - path.position(t))
         speed = np.max(np.abs(plant.GetVelocities(context)))
         if error > bounds.max_position_error or speed > bounds.max_joint_velocity:
             verdict.append(

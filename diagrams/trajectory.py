@@ -77,8 +77,10 @@ def CheckPathFeasible(scenario: Scenario, arm: ArmPlant, q0) -> None:
     plant, path = arm.plant, MakePaulPath(scenario)
     lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
     q = q0
-    for t in np.arange(0.0, path.duration + PATH_CHECK_STEP, PATH_CHECK_STEP):
-        X_WC = path.evaluate(min(t, path.duration))[0]
+    times = np.arange(0.0, path.duration + PATH_CHECK_STEP, PATH_CHECK_STEP)
+    poses = path.sample(np.minimum(times, path.duration))
+    for j, t in enumerate(times):
+        X_WC = poses.pose(j)
         q, residual = _ik(arm, X_WC, q, clip=False)
         where = f"trajectory: {_segment_name(scenario, t)}, t = {t:.2f} s"
         if residual > 1e-6:

@@ -52,21 +52,9 @@ def drive_parameters(X_A: RigidTransform, X_B: RigidTransform) -> DriveParams:
     return DriveParams(float(n_A @ dp), float(o_A @ dp), float(a_A @ dp), psi, theta, phi)
 
 
-def _zyz(psi: float, theta: float, gamma: float) -> np.ndarray:
-    """The matrix Rz(psi) Ry(theta) Rz(gamma)."""
-    sp, cp = math.sin(psi), math.cos(psi)
-    st, ct = math.sin(theta), math.cos(theta)
-    sg, cg = math.sin(gamma), math.cos(gamma)
-    return np.array([
-        [cp * ct * cg - sp * sg, -cp * ct * sg - sp * cg, cp * st],
-        [sp * ct * cg + cp * sg, -sp * ct * sg + cp * cg, sp * st],
-        [-st * cg, st * sg, ct],
-    ])
-
-
 def drive_transform(params: DriveParams, r: float) -> RigidTransform:
     """Paul's drive transform ``D(r) = Tr(r) Ra(r) Ro(r)``."""
-    R = _zyz(params.psi, r * params.theta, r * params.phi - params.psi)
+    R = _zyz(np.array([params.psi]), np.array([r * params.theta]), np.array([r * params.phi - params.psi]))[0]
     p = r * np.array([params.x, params.y, params.z])
     return RigidTransform(RotationMatrix(R), p)
 
@@ -93,25 +81,17 @@ def _psi_pair(d_B: DriveParams, d_C: DriveParams) -> tuple[float, float]:
 
 
 @dataclasses.dataclass(frozen=True)
-class _Transition:
-    """Transition centred on set point B, precomputed (docs/algorithm.md, section 8)."""
+class PathSamples:
+    """The path at k instants, as arrays: rotations R_WC (k, 3, 3), positions p_WC
+    (k, 3), spatial velocities ``[w; v]`` and accelerations ``[alpha; a]`` (k, 6), in W."""
 
-    R_WB: np.ndarray
-    p_WB: np.ndarray
-    d_B: np.ndarray  # (x, y, z, theta, phi) of B -> A'
-    K: np.ndarray  # dC tau/T + dB
-    psi_B: float
-    dpsi: float  # psi_C - psi_B
+    R: np.ndarray
+    p: np.ndarray
+    V: np.ndarray
+    A: np.ndarray
 
-
-@dataclasses.dataclass(frozen=True)
-class _Segment:
-    """Straight segment from set point A to B: the pose is A D(r)."""
-
-    R_WA: np.ndarray
-    p_WA: np.ndarray
-    d: np.ndarray  # (x, y, z, theta, phi) of A -> B
-    psi: float
+    def pose(self, j: int) -> RigidTransform:
+        return RigidTransform(RotationMatrix(self.R[j]), self.p[j])
 
 
 class PaulPath:
@@ -121,6 +101,9 @@ class PaulPath:
     ``2 * transition_time`` (tau, s) rounds the corner. The motion starts at rest at the
     first set point at t = 0, passes nominally through set point i at t = tau + i T and
     ends at rest at the last at t = (n - 1) T + 2 tau.
+
+    ``sample(times)`` evaluates it at many instants at once (numpy over the instants);
+    ``evaluate(t)`` is one instant of it.
     """
 
     def __init__(self, set_points: Sequence[RigidTransform], segment_time: float,
@@ -134,16 +117,27 @@ class PaulPath:
             raise ValueError(f"segment_time ({T}) must be >= 2 * transition_time ({tau}): "
                              "the transitions at both ends of a segment would overlap")
         self._T, self._tau = T, tau
-        self._first = set_points[0]
-        self._last = set_points[-1]
+        self._ends = [(X.rotation().matrix(), X.translation()) for X in (set_points[0], set_points[-1])]
         drives = [drive_parameters(A, B) for A, B in zip(set_points[:-1], set_points[1:])]
-        self._segments = [
-            _Segment(A.rotation().matrix(), A.translation(), _as_vector(d), d.psi)
-            for A, d in zip(set_points, drives)]
-        self._transitions = [self._make_transition(set_points, drives, i)
-                             for i in range(len(set_points))]
+        # Segment i, from set point i to i + 1: the pose is X_i D(r).
+        self._segments = _Pieces(
+            R=np.array([A.rotation().matrix() for A in set_points[:-1]]),
+            p=np.array([A.translation() for A in set_points[:-1]]),
+            d=np.array([_as_vector(d) for d in drives]),
+            psi=np.array([d.psi for d in drives]),
+        )
+        # Transition i, centred on set point i: d_B (B -> A'), K = dC tau/T + dB, psi sweep.
+        ends = [self._transition_ends(set_points, drives, i) for i in range(len(set_points))]
+        self._transitions = _Pieces(
+            R=np.array([B.rotation().matrix() for B in set_points]),
+            p=np.array([B.translation() for B in set_points]),
+            d=np.array([d_B for d_B, _, _, _ in ends]),
+            psi=np.array([psi for _, _, psi, _ in ends]),
+            K=np.array([K for _, K, _, _ in ends]),
+            dpsi=np.array([dpsi for _, _, _, dpsi in ends]),
+        )
 
-    def _make_transition(self, set_points, drives, i) -> _Transition:
+    def _transition_ends(self, set_points, drives, i):
         B = set_points[i]
         zero = DriveParams(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         if i == 0:
@@ -154,57 +148,129 @@ class PaulPath:
         d_C = drives[i] if i < len(drives) else zero
         psi_B, psi_C = _psi_pair(d_B, d_C)
         K = _as_vector(d_C) * (self._tau / self._T) + _as_vector(d_B)
-        return _Transition(B.rotation().matrix(), B.translation(), _as_vector(d_B), K,
-                           psi_B, psi_C - psi_B)
+        return _as_vector(d_B), K, psi_B, psi_C - psi_B
 
     @property
     def duration(self) -> float:
         """Time (s) from rest at the first set point to rest at the last."""
-        return len(self._segments) * self._T + 2 * self._tau
+        return len(self._segments.psi) * self._T + 2 * self._tau
 
     def evaluate(self, t: float) -> tuple[RigidTransform, np.ndarray, np.ndarray]:
         """``(X_WC, V_WC, A_WC)`` at time t (s): pose, spatial velocity ``[w; v]`` and its
         time derivative ``[alpha; a]``, all in W. Before 0 and after ``duration`` the
         control point rests at the first, respectively last, set point."""
+        samples = self.sample([t])
+        return samples.pose(0), samples.V[0], samples.A[0]
+
+    def _piece(self, t):
+        """(the transition i that time t falls in or follows, time s since its start)."""
+        i = np.clip(t // self._T, 0, len(self._transitions.psi) - 1).astype(int)
+        return i, t - i * self._T
+
+    def position(self, t: float) -> np.ndarray:
+        """p_WC at time t (s): ``evaluate(t)[0].translation()``, for one instant, cheaply
+        (the divergence monitor asks at every simulator step)."""
         if t <= 0.0 or t >= self.duration:
-            X = RigidTransform(self._first if t <= 0.0 else self._last)  # a copy
-            return X, np.zeros(6), np.zeros(6)
+            return self._ends[int(t > 0.0)][1]
+        i, s = self._piece(t)
+        if s < 2 * self._tau:
+            tr = self._transitions
+            q = _transition_q(tr.K[i], tr.d[i], s / (2 * self._tau))
+            return tr.p[i] + tr.R[i] @ q[:3]
+        seg = self._segments
+        return seg.p[i] + seg.R[i] @ (((s - self._tau) / self._T) * seg.d[i][:3])
+
+    def sample(self, times) -> PathSamples:
+        """The path at each of ``times`` (s), as ``evaluate`` gives it, in arrays."""
+        t = np.asarray(times, dtype=float)
         T, tau = self._T, self._tau
-        i = min(int(t // T), len(self._transitions) - 1)
-        s = t - i * T  # time since the start of transition i
-        if s < 2 * tau:
-            tr = self._transitions[i]
-            h = s / (2 * tau)
-            # Spec polynomials for x, y, z, theta, phi; psi sweeps linearly.
-            q = (tr.K * ((2 - h) * h**2) - 2 * tr.d_B) * h + tr.d_B
-            qd = (tr.K * ((1.5 - h) * 2 * h**2) - tr.d_B) / tau
-            qdd = tr.K * (3 * h * (1 - h) / tau**2)
-            psi, psid = tr.psi_B + h * tr.dpsi, tr.dpsi / (2 * tau)
-            return _kinematics(tr.R_WB, tr.p_WB, q, qd, qdd, psi, psid)
-        seg = self._segments[i]
-        r = (s - tau) / T
-        return _kinematics(seg.R_WA, seg.p_WA, r * seg.d, seg.d / T, np.zeros(5), seg.psi, 0.0)
+        i, s = self._piece(t)
+        in_transition = s < 2 * tau
+        # Spec polynomials for x, y, z, theta, phi in a transition; psi sweeps linearly.
+        tr = self._transitions.at(i)
+        h = (s / (2 * tau))[:, None]
+        q = np.where(in_transition[:, None], _transition_q(tr.K, tr.d, h), 0.0)
+        qd = np.where(in_transition[:, None], (tr.K * ((1.5 - h) * 2 * h**2) - tr.d) / tau, 0.0)
+        qdd = np.where(in_transition[:, None], tr.K * (3 * h * (1 - h) / tau**2), 0.0)
+        psi = tr.psi + h[:, 0] * tr.dpsi
+        psid = np.where(in_transition, tr.dpsi / (2 * tau), 0.0)
+        # On segment i the drive moves linearly: r * d, d / T.
+        seg = self._segments.at(np.minimum(i, len(self._segments.psi) - 1))
+        on_segment = ~in_transition
+        r = ((s - tau) / T)[:, None]
+        q = np.where(on_segment[:, None], r * seg.d, q)
+        qd = np.where(on_segment[:, None], seg.d / T, qd)
+        psi = np.where(on_segment, seg.psi, psi)
+        R_WB = np.where(on_segment[:, None, None], seg.R, tr.R)
+        p_WB = np.where(on_segment[:, None], seg.p, tr.p)
+        samples = _kinematics(R_WB, p_WB, q, qd, qdd, psi, psid)
+        for rest, (R, p) in zip((t <= 0.0, t >= self.duration), self._ends):
+            samples.R[rest], samples.p[rest], samples.V[rest], samples.A[rest] = R, p, 0.0, 0.0
+        return samples
 
 
-def _kinematics(R_WB, p_WB, q, qd, qdd, psi, psid):
-    """Pose, spatial velocity and acceleration in W of ``X_WB D(q)``, where D has the
-    translation q[0:3] and the rotation Rz(psi) Ry(theta) Rz(gamma), theta = q[3],
-    gamma = phi - psi with phi = q[4]. psi moves at the constant rate psid."""
-    theta, thetad, thetadd = q[3], qd[3], qdd[3]
-    gamma, gammad, gammadd = q[4] - psi, qd[4] - psid, qdd[4]
-    sp, cp = math.sin(psi), math.cos(psi)
-    st, ct = math.sin(theta), math.cos(theta)
-    z = np.array([0.0, 0.0, 1.0])
-    k = np.array([-sp, cp, 0.0])  # Rz(psi) y: the axis of the theta rotation
-    u = np.array([cp * st, sp * st, ct])  # Rz(psi) Ry(theta) z: the axis of gamma
-    w_B = psid * z + thetad * k + gammad * u
+def _transition_q(K, d_B, h):
+    """The transition polynomial of (x, y, z, theta, phi) at h = s / (2 tau) in [0, 1]."""
+    return (K * ((2 - h) * h**2) - 2 * d_B) * h + d_B
+
+
+@dataclasses.dataclass(frozen=True)
+class _Pieces:
+    """The segments or the transitions, stacked: the pose of their start (R, p in W),
+    their drive vector d = (x, y, z, theta, phi) and psi; for transitions also K and the
+    psi sweep dpsi."""
+
+    R: np.ndarray
+    p: np.ndarray
+    d: np.ndarray
+    psi: np.ndarray
+    K: np.ndarray = None
+    dpsi: np.ndarray = None
+
+    def at(self, i: np.ndarray) -> "_Pieces":
+        """The pieces of index i (one per instant)."""
+        return _Pieces(*(None if a is None else a[i] for a in dataclasses.astuple(self)))
+
+
+def _zyz(psi, theta, gamma) -> np.ndarray:
+    """The matrices Rz(psi) Ry(theta) Rz(gamma), (k, 3, 3)."""
+    sp, cp = np.sin(psi), np.cos(psi)
+    st, ct = np.sin(theta), np.cos(theta)
+    sg, cg = np.sin(gamma), np.cos(gamma)
+    return np.stack([
+        np.stack([cp * ct * cg - sp * sg, -cp * ct * sg - sp * cg, cp * st], axis=-1),
+        np.stack([sp * ct * cg + cp * sg, -sp * ct * sg + cp * cg, sp * st], axis=-1),
+        np.stack([-st * cg, st * sg, ct], axis=-1),
+    ], axis=-2)
+
+
+def _kinematics(R_WB, p_WB, q, qd, qdd, psi, psid) -> PathSamples:
+    """Pose, spatial velocity and acceleration in W of ``X_WB D(q)`` at each instant,
+    where D has the translation q[:, 0:3] and the rotation Rz(psi) Ry(theta) Rz(gamma),
+    theta = q[:, 3], gamma = phi - psi with phi = q[:, 4]. psi moves at the constant
+    rate psid."""
+    theta, thetad, thetadd = q[:, 3], qd[:, 3], qdd[:, 3]
+    gamma, gammad, gammadd = q[:, 4] - psi, qd[:, 4] - psid, qdd[:, 4]
+    sp, cp = np.sin(psi), np.cos(psi)
+    st, ct = np.sin(theta), np.cos(theta)
+    zero, one = np.zeros_like(psi), np.ones_like(psi)
+    z = np.stack([zero, zero, one], axis=-1)
+    k = np.stack([-sp, cp, zero], axis=-1)  # Rz(psi) y: the axis of the theta rotation
+    u = np.stack([cp * st, sp * st, ct], axis=-1)  # Rz(psi) Ry(theta) z: the axis of gamma
+    w_B = psid[:, None] * z + thetad[:, None] * k + gammad[:, None] * u
     # psidd = 0; d/dt k = psid z x k, d/dt u = (psid z + thetad k) x u = du/dpsi psid +
-    # du/dtheta thetad (np.cross is slow on 3-vectors, so the products are written out).
-    dk = psid * np.array([-cp, -sp, 0.0])
-    du = psid * np.array([-sp * st, cp * st, 0.0]) + thetad * np.array([cp * ct, sp * ct, -st])
-    alpha_B = thetadd * k + thetad * dk + gammadd * u + gammad * du
-    R_WC = R_WB @ _zyz(psi, theta, gamma)
-    X_WC = RigidTransform(RotationMatrix(R_WC), p_WB + R_WB @ q[:3])
-    V_WC = np.concatenate([R_WB @ w_B, R_WB @ qd[:3]])
-    A_WC = np.concatenate([R_WB @ alpha_B, R_WB @ qdd[:3]])
-    return X_WC, V_WC, A_WC
+    # du/dtheta thetad.
+    dk = psid[:, None] * np.stack([-cp, -sp, zero], axis=-1)
+    du = (psid[:, None] * np.stack([-sp * st, cp * st, zero], axis=-1)
+          + thetad[:, None] * np.stack([cp * ct, sp * ct, -st], axis=-1))
+    alpha_B = thetadd[:, None] * k + thetad[:, None] * dk + gammadd[:, None] * u + gammad[:, None] * du
+
+    def in_W(v):
+        return (R_WB @ v[:, :, None])[:, :, 0]
+
+    return PathSamples(
+        R=R_WB @ _zyz(psi, theta, gamma),
+        p=p_WB + in_W(q[:, :3]),
+        V=np.concatenate([in_W(w_B), in_W(qd[:, :3])], axis=1),
+        A=np.concatenate([in_W(alpha_B), in_W(qdd[:, :3])], axis=1),
+    )

@@ -47,6 +47,15 @@ def rotation_vector(R: RotationMatrix) -> np.ndarray:
     return angle_axis.angle() * angle_axis.axis()
 
 
+def rotation_angles(R: np.ndarray) -> np.ndarray:
+    """The angles (rad, in [0, pi]) of rotation matrices R (k, 3, 3): the norm of each
+    one's ``rotation_vector``, from sin and cos together so that small angles keep their
+    relative precision."""
+    vee = np.stack([R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0], R[:, 1, 0] - R[:, 0, 1]], axis=1)
+    cos = (np.trace(R, axis1=1, axis2=2) - 1.0) / 2.0
+    return np.arctan2(np.linalg.norm(vee, axis=1) / 2.0, cos)
+
+
 def small_angle_vector(R: RotationMatrix) -> np.ndarray:
     """The seed's eq. 2-3 reading of a near-identity rotation: [R32, R13, R21]."""
     m = R.matrix()

@@ -41,8 +41,10 @@ class JacobianTransposeMap(LeafSystem):
         self._plant = plant
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only
         self._S = sensor_frame
-        # u = B^T tau: B maps actuators to generalized forces (a permutation here).
-        self._B_T = plant.MakeActuationMatrix().T
+        # u = B^T tau: B maps actuators to generalized forces (a permutation here; None
+        # when it is the identity, which saves a product per sample).
+        B_T = plant.MakeActuationMatrix().T
+        self._B_T = None if np.array_equal(B_T, np.eye(len(B_T))) else B_T
         self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
         self._F = self.DeclareVectorInputPort("F_S_applied", 6)
         # B^T J_S^T, once per state sample: F_aw changes twice as often (N = 2).
@@ -61,7 +63,7 @@ class JacobianTransposeMap(LeafSystem):
         J_S = plant.CalcJacobianSpatialVelocity(
             self._plant_context, JacobianWrtVariable.kV, self._S, _ORIGIN, plant.world_frame(), self._S,
         )
-        value.set_value(self._B_T @ J_S.T)
+        value.set_value(J_S.T if self._B_T is None else self._B_T @ J_S.T)
 
     def _calc(self, context, output):
         output.SetFromVector(self._map.Eval(context) @ self._F.Eval(context))

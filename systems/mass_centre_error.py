@@ -8,7 +8,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from rmfc.spatial import cross, motion_transfer_matrix, rotation_vector
+from rmfc.spatial import motion_transfer_matrix, rotation_vector
 from rmfc.systems.paul_trajectory_source import DeclareDesiredMotionInputPorts
 
 
@@ -51,11 +51,16 @@ class MassCentreError(LeafSystem):
         self._E = end_frame
         X_CE = X_EC.inverse()
         self._X_CE = X_CE
-        # Constants as numpy: each RotationMatrix product costs microseconds.
+        # Constants folded into 6 x 6 maps: each RotationMatrix product, cross product or
+        # small array costs microseconds, and this runs every servo tick.
         self._T_EM = motion_transfer_matrix(X_EM)  # Paul's differential transform, E to M
-        self._p_CE = X_CE.translation()
+        # The same transfer from C to M moves the desired twist of C to the desired M
+        # (E and M are fixed to C), and the desired acceleration [alpha; a] of C to
+        # [alpha; a + alpha x p_CM] of M, all in M; the centripetal w x (w x p_CM),
+        # quadratic in w, is added apart.
         X_CM = X_CE @ X_EM
-        self._R_CM, self._p_CM = X_CM.rotation().matrix(), X_CM.translation()
+        self._T_CM = motion_transfer_matrix(X_CM)
+        self._R_MC, self._p_CM = X_CM.rotation().inverse().matrix(), X_CM.translation()
         self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
         self._X_WC_d, self._V_WC_d, self._A_WC_d = DeclareDesiredMotionInputPorts(self)
         inputs = {self.all_input_ports_ticket()}
@@ -76,21 +81,20 @@ class MassCentreError(LeafSystem):
         X_WE_a = self._E.CalcPoseInWorld(pc)
         V_WE_W = self._E.CalcSpatialVelocityInWorld(pc).get_coeffs()
         X_WC_d = self._X_WC_d.Eval(context)
-        V_WC_d, A_WC_d = self._V_WC_d.Eval(context), self._A_WC_d.Eval(context)
-        X_WE_d = X_WC_d @ self._X_CE
         # Pose: the differential motion inv(X_WE_d) X_WE_a of E, moved to M.
-        dT = X_WE_d.inverse() @ X_WE_a
+        dT = (X_WC_d @ self._X_CE).inverse() @ X_WE_a
         X_me = self._T_EM @ np.concatenate([rotation_vector(dT.rotation()), dT.translation()])
-        # Velocity: actual and desired twists of E, each in its own E (rows [w; v] times
-        # R_WE is R_EW times each), moved to M.
-        R_WC_d = X_WC_d.rotation().matrix()
-        w_W = V_WC_d[:3]
-        V_WEd_W = np.array([w_W, V_WC_d[3:] + cross(w_W, R_WC_d @ self._p_CE)])  # E is fixed to C
-        V_me_E = (V_WE_W.reshape(2, 3) @ X_WE_a.rotation().matrix()
-                  - V_WEd_W @ X_WE_d.rotation().matrix()).ravel()
+        # Twists [w; v]: a row times R_WF is that vector expressed in F.
+        R_WC_d = X_WC_d.GetAsMatrix4()[:3, :3]
+        V_C = (self._V_WC_d.Eval(context).reshape(2, 3) @ R_WC_d).ravel()
+        V_a = (V_WE_W.reshape(2, 3) @ X_WE_a.GetAsMatrix4()[:3, :3]).ravel()
+        Xdot_me = self._T_EM @ V_a - self._T_CM @ V_C
         # Feed-forward: the desired acceleration of M, in the desired M.
-        alpha = A_WC_d[:3]
-        p_CM_W = R_WC_d @ self._p_CM
-        a_WM = A_WC_d[3:] + cross(alpha, p_CM_W) + cross(w_W, cross(w_W, p_CM_W))
-        Xddot_md = (np.array([alpha, a_WM]) @ (R_WC_d @ self._R_CM)).ravel()
-        value.set_value((X_me, self._T_EM @ V_me_E, Xddot_md))
+        A_C = (self._A_WC_d.Eval(context).reshape(2, 3) @ R_WC_d).ravel()
+        w, p = V_C[:3], self._p_CM
+        centripetal = self._R_MC @ ((w @ p) * w - (w @ w) * p)  # w x (w x p)
+        Xddot_md = self._T_CM @ A_C + np.concatenate([_ZERO3, centripetal])
+        value.set_value((X_me, Xdot_me, Xddot_md))
+
+
+_ZERO3 = np.zeros(3)

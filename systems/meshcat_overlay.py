@@ -114,7 +114,7 @@ class MeshcatOverlay(LeafSystem):
             head = MeshcatCone(0.03, 2.5 * radius, 2.5 * radius)
             meshcat.SetObject(f"{prefix}/{name}/head", head, rgba)
         times = np.linspace(0.0, self._path.duration, self._path_samples)
-        line = np.column_stack([self._path.evaluate(t)[0].translation() for t in times])
+        line = self._path.sample(times).p.T
         meshcat.SetLine(f"{prefix}/C_path", line, 3.0, PATH_RGBA)
         sliders = meshcat.GetSliderNames()
         if SCALE_SLIDER not in sliders:

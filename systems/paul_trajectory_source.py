@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import BasicVector, LeafSystem
@@ -41,12 +42,19 @@ class PaulTrajectorySource(LeafSystem):
 
     Outputs: ``X_WC_desired`` (RigidTransform), ``V_WC_desired`` = [w; v] of C in W,
     ``A_WC_desired`` = its time derivative in W (6-vectors, rad/s, m/s, rad/s^2, m/s^2).
+
+    The path is evaluated at the ticks ``k * period`` exactly, ``CHUNK`` ticks at a time
+    with ``PaulPath.sample`` (numpy over the ticks), and kept in a cache of the latest
+    chunk: a pure function of k, never state.
     """
+
+    CHUNK = 1000  # ticks evaluated together
 
     def __init__(self, path: PaulPath, period: float):
         super().__init__()
         self._path = path
-        self._memo = (None, None)  # (sample time, path sample): a cache, never state
+        self._period = period
+        self._chunk = (None, None)  # (first tick, PathSamples of CHUNK ticks): a cache
         self._tick = self.DeclareDiscreteState(BasicVector([0.0]))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._sample_time)
         held = {self.discrete_state_ticket(self._tick)}
@@ -60,16 +68,23 @@ class PaulTrajectorySource(LeafSystem):
         discrete_state.set_value([context.get_time()])
 
     def _sample(self, context):
-        t = context.get_discrete_state(self._tick).GetAtIndex(0)
-        if self._memo[0] != t:
-            self._memo = (t, self._path.evaluate(t))
-        return self._memo[1]
+        """(the path samples of the chunk holding the held tick, the tick's place in it)."""
+        k = round(context.get_discrete_state(self._tick).GetAtIndex(0) / self._period)
+        first, samples = self._chunk
+        if first is None or not first <= k < first + self.CHUNK:
+            first = k
+            samples = self._path.sample(self._period * np.arange(k, k + self.CHUNK))
+            self._chunk = (first, samples)
+        return samples, k - first
 
     def _calc_pose(self, context, output):
-        output.set_value(self._sample(context)[0])
+        samples, j = self._sample(context)
+        output.set_value(samples.pose(j))
 
     def _calc_velocity(self, context, output):
-        output.SetFromVector(self._sample(context)[1])
+        samples, j = self._sample(context)
+        output.SetFromVector(samples.V[j])
 
     def _calc_acceleration(self, context, output):
-        output.SetFromVector(self._sample(context)[2])
+        samples, j = self._sample(context)
+        output.SetFromVector(samples.A[j])

@@ -56,7 +56,7 @@ class WristGravityModel(LeafSystem):
 
     def _calc_g_S(self, context, value):
         self._plant.SetPositions(self._plant_context, self._state.Eval(context)[: self._plant.num_positions()])
-        value.set_value(self._g_W @ self._S.CalcPoseInWorld(self._plant_context).rotation().matrix())
+        value.set_value(self._g_W @ self._S.CalcPoseInWorld(self._plant_context).GetAsMatrix4()[:3, :3])
 
     def _calc(self, context, output):
         if self._load_input.HasValue(context):  # an online estimate of the load

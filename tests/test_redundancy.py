@@ -30,6 +30,7 @@ def test_a_branched_model_is_refused_naming_the_joint(tmp_path, monkeypatch, cap
     assert main(["run", "b.yaml"]) == 2
     assert capsys.readouterr().err.strip() == (
         "rmfc: error: b.yaml: plant.model: not a serial chain: joint 'side' is not between the base and 'hand'"
+        " (list the joints to drive in plant.actuated_joints; the others are welded)"
     )
 
 
