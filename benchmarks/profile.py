@@ -26,12 +26,11 @@ from pydrake.systems.analysis import Simulator  # noqa: E402
 from rmfc import MakeRmfcDiagram, Scenario  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
+CPP = "C++: plant, framework, loggers"
 
 
 def _owner(filename: str, name: str) -> str:
     """The repository module a function is in, or where else its time goes."""
-    if "AdvanceTo" in name:  # the simulator's own time: all that no Python callback took
-        return "C++: plant, framework, loggers"
     if filename == "~":
         return "numpy and pydrake calls"
     path = Path(filename)
@@ -53,7 +52,10 @@ def profile(load: float, seconds: float) -> tuple[dict, float, int]:
     wall = time.perf_counter() - start
     own = collections.Counter()
     for (filename, _, name), (_, _, tottime, _, _) in pstats.Stats(profiler).stats.items():
-        own[_owner(filename, name)] += tottime
+        if "AdvanceTo" not in name:  # Python 3.12+ does not report this built-in's call
+            own[_owner(filename, name)] += tottime
+    # The simulator's own time: all of the wall time that no Python callback took.
+    own[CPP] = wall - sum(own.values())
     return own, wall, round(seconds / scenario.sensor.period)
 
 

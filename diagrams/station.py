@@ -121,7 +121,7 @@ def MakeArmStation(scenario: Scenario = None, meshcat=None) -> Diagram:
     builder.ExportOutput(arm.scene_graph.get_query_output_port(), "query_object")
     if meshcat is not None:
         visualizer = builder.AddNamedSystem("meshcat_visualizer", MeshcatVisualizer(meshcat))
-        builder.Connect(arm.scene_graph.get_query_output_port(), visualizer.get_input_port())
+        builder.Connect(arm.scene_graph.get_query_output_port(), visualizer.GetInputPort("query_object"))
     station = builder.Build()
     station.set_name("station")
     return station
