@@ -46,11 +46,20 @@ def _load_slug(load_kg: float) -> str:
     return "noload" if load_kg == 0 else f"{load_kg:g}kg"
 
 
+def _N(r: RunResult) -> int:
+    """RMFC's N, or 0 for a baseline (which has none)."""
+    return getattr(r.scenario.controller, "N", 0)
+
+
+def _run_label(r: RunResult) -> str:
+    return f"N = {_N(r)}" if _N(r) else r.scenario.controller.kind
+
+
 def error_figure(results: Sequence[RunResult], axis: int) -> bytes:
     """Control-point position error along one axis of W vs time, one line per run."""
     fig, ax = plt.subplots(figsize=(7, 3.6))
     for r in results:
-        ax.plot(r.t, r.p_error[axis] * 1e3, label=f"N = {r.scenario.controller.N}")
+        ax.plot(r.t, r.p_error[axis] * 1e3, label=_run_label(r))
     ax.axvline(results[0].motion_end, color="0.6", ls=":", lw=1, label="end of motion")
     ax.set_xlabel("time (s)")
     ax.set_ylabel(f"{AXES[axis]} error (mm)")
@@ -67,11 +76,11 @@ def overview_figure(groups: Dict[float, List[RunResult]]) -> bytes:
     fig, ax = plt.subplots(figsize=(8, 4.2))
     for load, results in groups.items():
         for r in results:
-            style = "-" if r.scenario.controller.N > 1 else "--"
+            style = "--" if _N(r) == 1 else "-"
             norm = np.linalg.norm(r.p_error, axis=0) * 1e3
             ax.semilogy(
                 r.t, np.maximum(norm, 1e-5), style, lw=1,
-                label=f"{_load_label(load)}, N = {r.scenario.controller.N}",
+                label=f"{_load_label(load)}, {_run_label(r)}",
             )
     ax.set_title("Control-point position error, all loads")
     return _log_axes_figure(fig, ax, "time (s)", "|position error| (mm)")
@@ -81,7 +90,7 @@ def force_figure(results: Sequence[RunResult]) -> bytes:
     """F_o against F_mw: time series of the force parts, and F_o vs F_mw per sample."""
     fig, axes = plt.subplots(len(results), 2, figsize=(10, 3.0 * len(results)), squeeze=False)
     for (left, right), r in zip(axes, results):
-        label = f"{_load_label(r.scenario.payload.mass)}, N = {r.scenario.controller.N}"
+        label = f"{_load_label(r.scenario.payload.mass)}, {_run_label(r)}"
         for i, colour in zip(range(3, 6), ("C0", "C1", "C2")):
             left.plot(r.t, r.F_S_desired[i], color=colour, lw=1.2, label=f"F_mw {AXES[i - 3]}")
             left.plot(r.t, r.F_S_observed[i], color=colour, lw=0.6, ls="--", label=f"F_o {AXES[i - 3]}")
@@ -104,6 +113,11 @@ def force_figure(results: Sequence[RunResult]) -> bytes:
     return _figure_bytes(fig)
 
 
+def _ratio(value) -> str:
+    """A force ratio to 3 places; a baseline has none (no force loop)."""
+    return "-" if value is None else f"{value:.3f}"
+
+
 def table_markdown(records: Sequence[dict]) -> str:
     head = (
         "| load | N | sensor | peak X | peak Y | peak Z | peak norm | RMS | final "
@@ -114,10 +128,10 @@ def table_markdown(records: Sequence[dict]) -> str:
     for m in records:
         p = m["peak_error_mm"]
         rows.append(
-            f"| {_load_label(m['load_kg'])} | {m['N']} | {m['sensor']} | {p['x']:.3f} | "
+            f"| {_load_label(m['load_kg'])} | {m['N'] or m['controller']} | {m['sensor']} | {p['x']:.3f} | "
             f"{p['y']:.3f} | {p['z']:.3f} | {p['norm']:.3f} | {m['rms_error_mm']:.3f} | "
             f"{m['final_error_mm']:.4f} | {m['peak_orientation_error_deg']:.3f} | "
-            f"{m['force_tracking_rms_ratio']:.3f} |"
+            f"{_ratio(m['force_tracking_rms_ratio'])} |"
         )
     note = (
         "\nErrors of the control point against its desired trajectory, in mm "
@@ -131,7 +145,7 @@ def table_markdown(records: Sequence[dict]) -> str:
 def write_report(results: Sequence[RunResult], out: Path, extra: dict) -> List[dict]:
     """Writes figures per load, the force figure, table.md and metrics.json into ``out``."""
     groups: Dict[float, List[RunResult]] = {}
-    for r in sorted(results, key=lambda r: (r.scenario.payload.mass, r.scenario.controller.N)):
+    for r in sorted(results, key=lambda r: (r.scenario.payload.mass, _N(r))):
         groups.setdefault(r.scenario.payload.mass, []).append(r)
     files: Dict[str, bytes] = {}
     for load, runs in groups.items():
@@ -141,9 +155,12 @@ def write_report(results: Sequence[RunResult], out: Path, extra: dict) -> List[d
             if load == 0:
                 files[f"{PAPER_FIGURE[name]}_error_{name.lower()}_noload.png"] = figure
     files["error_norm_all.png"] = overview_figure(groups)
-    # The loop's convergence, for the lightest and heaviest load at the largest N.
+    # The loop's convergence, for the lightest and heaviest load at the largest N (a
+    # baseline has no force loop: no figure).
     ends = [groups[min(groups)][-1]] + ([groups[max(groups)][-1]] if len(groups) > 1 else [])
-    files["force_convergence.png"] = force_figure(ends)
+    ends = [r for r in ends if r.F_S_desired is not None]
+    if ends:
+        files["force_convergence.png"] = force_figure(ends)
     records = [metrics(r) for runs in groups.values() for r in runs]
     files["table.md"] = table_markdown(records).encode()
     files["metrics.json"] = (json.dumps({**extra, "runs": records}, indent=2) + "\n").encode()

@@ -66,6 +66,18 @@ def test_run_writes_metrics_table_and_figures(tmp_path):
         assert (tmp_path / "res" / name).stat().st_size > 0
 
 
+def test_run_of_a_baseline_writes_its_report_without_a_force_loop(tmp_path):
+    (tmp_path / "osc.yaml").write_text("name: osc\ncontroller: !Osc {}\ntrajectory:\n  settle_time: 0.1\n")
+    result = rmfc("run", "osc.yaml", "--out", "res", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    (run,) = json.loads((tmp_path / "res" / "metrics.json").read_text())["runs"]
+    assert (run["controller"], run["N"], run["force_tracking_rms_ratio"]) == ("osc", None, None)
+    row = (tmp_path / "res" / "table.md").read_text().splitlines()[2]
+    assert row.startswith("| no load | osc | physical |") and row.endswith("| - |")
+    assert not (tmp_path / "res" / "force_convergence.png").exists()
+    assert (tmp_path / "res" / "error_x_noload.png").stat().st_size > 0
+
+
 TINY = (
     "name: tiny\ntrajectory:\n  segment_time: 0.02\n  transition_time: 0.01\n  settle_time: 0.0\n  set_points:\n"
     "    - {name: POSC1, rows: [[0, 1, 0, 30], [0.6, 0, 0.8, 10], [0.8, 0, -0.6, 2]]}\n"
