@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import sys
 import time
 from pathlib import Path
 
+from rmfc.app.control import ControlOptions, NoRobot, run_control
 from rmfc.app.files import FolderTaken, claim_folder, write_atomically
+from rmfc.app.lcm_link import DEFAULT_URL, load_faults
+from rmfc.app.robot import NoController, RobotOptions, run_robot
 from rmfc.app.report import (
     identification_report,
     robustness_table,
@@ -20,6 +24,7 @@ from rmfc.app.report import (
 from rmfc.app.simulate import simulate
 from rmfc.app.sweep import SweepBroken, check_scheduler, execute, load_result, load_sweep, result_path
 from rmfc.app.viewer import RunControls, SimulateRecording, hold, replay_name, start_meshcat, write_replay
+from rmfc.diagrams.over_lcm import Channels
 from rmfc.diagrams.payload_experiment import identify_payload
 from rmfc.diagrams.rmfc_diagram import CheckScenario, MakeRmfcDiagram
 from rmfc.scenario import Scenario, ScenarioError, load_scenario
@@ -75,6 +80,24 @@ def _parser() -> argparse.ArgumentParser:
     )
     check.add_argument("scenario", type=Path, help="a scenario file, or the name of a shipped one")
     check.add_argument("--sweep", action="store_true", help="SCENARIO is a sweep: check every run of it")
+    link = argparse.ArgumentParser(add_help=False)
+    link.add_argument("scenario", type=Path, help="a scenario file, or the name of a shipped one")
+    link.add_argument("--lcm", default=DEFAULT_URL, metavar="URL", help=f"LCM URL (default {DEFAULT_URL})")
+    for name, default in dataclasses.asdict(Channels()).items():
+        link.add_argument(f"--{name}-channel", default=default, help=f"default {default}")
+    link.add_argument("--faults", type=Path, metavar="FILE", help="YAML: loss and delay_ms per channel, seed")
+    robot = commands.add_parser(
+        "robot", help="the station alone, in real time, on LCM (a stand-in for hardware)",
+        parents=[writes, link],
+    )
+    robot.add_argument("--out", type=Path, help="default: out/<scenario name>_robot")
+    robot.add_argument("--timeout", type=float, default=5.0, metavar="MS", help="oldest command followed (default 5 ms)")
+    robot.add_argument("--wait", type=float, default=60.0, metavar="S", help="for the first command (default 60 s)")
+    control = commands.add_parser(
+        "control", help="the controller against a robot's LCM channels, in real time", parents=[writes, link]
+    )
+    control.add_argument("--out", type=Path, help="also write control.json there")
+    control.add_argument("--startup-timeout", type=float, default=3.0, metavar="S", help="for the robot's status (default 3 s)")
     graph = commands.add_parser("diagram", help="write the block diagram as Graphviz dot", parents=[common])
     graph.add_argument("--scenario", type=Path, help="default: built-in paper")
     graph.add_argument("--out", type=Path, default=Path("out/diagram.dot"))
@@ -187,6 +210,57 @@ def _run(args) -> int:
     return _diverged(results)
 
 
+def _channels(args) -> Channels:
+    return Channels(args.status_channel, args.wrench_channel, args.command_channel)
+
+
+def _robot(args) -> int:
+    scenario = _checked(load_scenario(args.scenario), args.scenario)
+    if not 0 < args.timeout <= 1000 or not 0 < args.wait:
+        raise ScenarioError(f"--timeout {args.timeout:g} ms, --wait {args.wait:g} s: need 0 < timeout <= 1000, wait > 0")
+    options = RobotOptions(args.lcm, _channels(args), args.timeout * 1e-3, args.wait, load_faults(args.faults))
+    out = args.out or _default_out(args.scenario, f"{scenario.name}_robot")
+    claim_folder(out, f"rmfc robot {scenario.name}", args.force)
+    print(f"rmfc: robot: {scenario.name} on {args.lcm}, holding until a command on {args.command_channel}", flush=True)
+    run = run_robot(scenario, options)
+    extra = {"command": f"rmfc robot {args.scenario}", "lcm": run.lcm, "interrupted": run.interrupted}
+    if run.result is None:
+        write_atomically(out / "metrics.json", (json.dumps({**extra, "runs": []}, indent=2) + "\n").encode())
+    else:
+        write_report([run.result], out, {**extra, "wall_s_total": run.result.wall_s})
+    lcm = run.lcm
+    print(
+        f"rmfc: robot: {lcm['commands_answering_ticks_after_start']}/{lcm['ticks_after_start']} ticks answered, "
+        f"latency p50 {_ms(lcm['latency_ms']['p50'])} p99 {_ms(lcm['latency_ms']['p99'])}, "
+        f"{lcm['missed_deadlines_after_start']} missed deadlines, {lcm['timeout_events']} timeouts; wrote {out}/",
+        flush=True,
+    )
+    return 130 if run.interrupted else 0
+
+
+def _control(args) -> int:
+    scenario = _checked(load_scenario(args.scenario), args.scenario)
+    if not args.startup_timeout > 0:
+        raise ScenarioError(f"--startup-timeout: must be > 0 s, got {args.startup_timeout:g}")
+    options = ControlOptions(args.lcm, _channels(args), args.startup_timeout, load_faults(args.faults))
+    if args.out:
+        claim_folder(args.out, f"rmfc control {scenario.name}", args.force)
+    record = run_control(scenario, options)
+    print(
+        f"rmfc: control: {record['status_received']} statuses ({record['status_lost']} lost), "
+        f"{record['commands_sent']} commands, compute p50 {_ms(record['compute_ms']['p50'])} "
+        f"p99 {_ms(record['compute_ms']['p99'])}",
+        flush=True,
+    )
+    if args.out:
+        write_atomically(args.out / "control.json", (json.dumps(record, indent=2) + "\n").encode())
+    return 130 if record["interrupted"] else 0
+
+
+def _ms(value) -> str:
+    return "-" if value is None else f"{value:.3f} ms"
+
+
 def _default_out(where, name: str) -> Path:
     """out/<name>, for a name that can be a folder's."""
     if not name or "/" in name or name in (".", ".."):
@@ -269,6 +343,7 @@ def main(argv=None) -> int:
         commands = {
             "paper": _paper, "run": _run, "sweep": _sweep, "robustness": _robustness,
             "identify": _identify, "check": _check, "diagram": _diagram,
+            "robot": _robot, "control": _control,
         }
         code = commands[args.command](args)
     except (ScenarioError, FolderTaken) as e:
@@ -276,6 +351,11 @@ def main(argv=None) -> int:
             raise
         print(f"rmfc: error: {e}", file=sys.stderr)
         return 2
+    except (NoRobot, NoController) as e:
+        if args.debug:
+            raise
+        print(f"rmfc: error: {e}", file=sys.stderr)
+        return 1
     except SweepBroken as e:
         if args.debug:
             raise

@@ -113,11 +113,12 @@ def table_markdown(records: Sequence[dict]) -> str:
     rows = []
     for m in records:
         p = m["peak_error_mm"]
+        ratio = m["force_tracking_rms_ratio"]
         rows.append(
             f"| {_load_label(m['load_kg'])} | {m['N']} | {m['sensor']} | {p['x']:.3f} | "
             f"{p['y']:.3f} | {p['z']:.3f} | {p['norm']:.3f} | {m['rms_error_mm']:.3f} | "
             f"{m['final_error_mm']:.4f} | {m['peak_orientation_error_deg']:.3f} | "
-            f"{m['force_tracking_rms_ratio']:.3f} |"
+            f"{'-' if ratio is None else f'{ratio:.3f}'} |"
         )
     note = (
         "\nErrors of the control point against its desired trajectory, in mm "
@@ -143,7 +144,9 @@ def write_report(results: Sequence[RunResult], out: Path, extra: dict) -> List[d
     files["error_norm_all.png"] = overview_figure(groups)
     # The loop's convergence, for the lightest and heaviest load at the largest N.
     ends = [groups[min(groups)][-1]] + ([groups[max(groups)][-1]] if len(groups) > 1 else [])
-    files["force_convergence.png"] = force_figure(ends)
+    ends = [r for r in ends if r.F_S_desired is not None]  # a run without the force loop's logs
+    if ends:
+        files["force_convergence.png"] = force_figure(ends)
     records = [metrics(r) for runs in groups.values() for r in runs]
     files["table.md"] = table_markdown(records).encode()
     files["metrics.json"] = (json.dumps({**extra, "runs": records}, indent=2) + "\n").encode()

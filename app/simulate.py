@@ -43,11 +43,12 @@ def _plant(diagram):
     return diagram.GetSubsystemByName("station").GetSubsystemByName("plant")
 
 
-def control_point_errors(scenario: Scenario, diagram, context):
+def control_point_errors(scenario: Scenario, diagram, context, start_time: float = 0.0):
     """Position error (3, k) in W and orientation error angle (k,) of the logged run.
 
-    Actual: the plant's ``control_point`` frame at each state of ``state_log``;
-    desired: the scenario's path at the same instant.
+    Actual: the plant's ``control_point`` frame at each state of ``state_log`` from
+    ``start_time`` on; desired: the scenario's path at the same instant, less
+    ``start_time`` (the instant the path started, s).
     """
     log = diagram.GetSubsystemByName("state_log").FindLog(context)
     plant = _plant(diagram)
@@ -55,13 +56,20 @@ def control_point_errors(scenario: Scenario, diagram, context):
     frame = plant.GetFrameByName("control_point")
     plant_context = plant.CreateDefaultContext()
     p_error, angle = [], []
-    for t, x in zip(log.sample_times(), log.data().T):
+    for t, x in zip(*_logged_from(log, start_time)):
         plant.SetPositionsAndVelocities(plant_context, x)
         X_WC = frame.CalcPoseInWorld(plant_context)
-        X_WC_d = path.evaluate(t)[0]
+        X_WC_d = path.evaluate(t - start_time)[0]
         p_error.append(X_WC.translation() - X_WC_d.translation())
         angle.append(np.linalg.norm(rotation_vector(X_WC_d.rotation().inverse() @ X_WC.rotation())))
     return np.array(p_error).T, np.array(angle)
+
+
+def _logged_from(log, start_time: float):
+    """(sample times, data (k, size)) of a VectorLog from ``start_time`` on."""
+    times = log.sample_times()
+    kept = times >= start_time - 1e-9
+    return times[kept], log.data().T[kept]
 
 
 def _divergence_monitor(diagram, scenario: Scenario, verdict: list):
@@ -152,16 +160,31 @@ def simulate(
     if visualizer is not None:
         visualizer.StopRecording()
         visualizer.PublishRecording()
-    context = simulator.get_context()
+    return run_result(
+        scenario, diagram, simulator.get_context(), start, motion_end,
+        diverged=verdict[0] if verdict else None, swapped=tuple(sorted(blocks or {})),
+    )
+
+
+def run_result(
+    scenario: Scenario, diagram, context, wall_start: float, motion_end: float,
+    start_time: float = 0.0, diverged: Optional[str] = None, swapped: tuple = (),
+) -> RunResult:
+    """The RunResult of a run's named loggers (``state_log``, ``actuation_log``, ...) in
+    ``diagram``, from ``start_time`` (s, when the path started) on, with times counted
+    from there. ``wall_start`` is the ``time.perf_counter()`` at which the run began.
+    """
     logs = {
-        system.get_name()[: -len("_log")]: system.FindLog(context).data()
+        system.get_name()[: -len("_log")]: _logged_from(system.FindLog(context), start_time)[1].T
         for system in diagram.GetSystems()
         if system.get_name().endswith("_log")
     }
-    p_error, angle = control_point_errors(scenario, diagram, context)
+    t = _logged_from(diagram.GetSubsystemByName("state_log").FindLog(context), start_time)[0]
+    p_error, angle = control_point_errors(scenario, diagram, context, start_time)
+    controller = [s for s in diagram.GetSystems() if s.get_name() == "controller"]
     return RunResult(
         scenario=scenario,
-        t=diagram.GetSubsystemByName("state_log").FindLog(context).sample_times(),
+        t=t - start_time,
         p_error=p_error,
         angle_error=angle,
         actuation=logs["actuation"],
@@ -171,10 +194,10 @@ def simulate(
         F_S_applied=logs.get("F_S_applied"),
         dropouts=int(logs["dropouts"][0, -1]) if "dropouts" in logs else 0,
         motion_end=motion_end,
-        diverged=verdict[0] if verdict else None,
-        wall_s=time.perf_counter() - start,
-        blocks=block_names(diagram.GetSubsystemByName("controller")),
-        swapped=tuple(sorted(blocks or {})),
+        diverged=diverged,
+        wall_s=time.perf_counter() - wall_start,
+        blocks=block_names(controller[0]) if controller else {},
+        swapped=swapped,
     )
 
 

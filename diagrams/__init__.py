@@ -8,5 +8,6 @@ from rmfc.diagrams.baselines import (  # noqa: F401
 )
 from rmfc.diagrams.rmfc_controller import BlockError, MakeRmfcController, StageArgs, StagePorts  # noqa: F401
 from rmfc.diagrams.rmfc_diagram import CheckScenario, MakeController, MakeRmfcDiagram  # noqa: F401
+from rmfc.diagrams.over_lcm import Channels, MakeLcmController, MakeLcmRobot  # noqa: F401
 from rmfc.diagrams.station import MakeArmStation  # noqa: F401
 from rmfc.diagrams.trajectory import MakePaulPath, MakeTrajectorySource  # noqa: F401

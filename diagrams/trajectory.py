@@ -20,13 +20,13 @@ def MakePaulPath(scenario: Scenario) -> PaulPath:
     return PaulPath(set_point_poses(scenario), traj.segment_time, traj.transition_time)
 
 
-def MakeTrajectorySource(scenario: Scenario) -> PaulTrajectorySource:
-    """The path sampled every servo period, named ``trajectory``.
+def MakeTrajectorySource(scenario: Scenario, start_time: float = 0.0) -> PaulTrajectorySource:
+    """The path sampled every servo period from ``start_time`` (s), named ``trajectory``.
 
     Outputs ``X_WC_desired`` (RigidTransform), ``V_WC_desired`` and ``A_WC_desired``
     (6-vectors [angular; linear] in W), as every controller takes them.
     """
-    source = PaulTrajectorySource(MakePaulPath(scenario), scenario.controller.servo_period)
+    source = PaulTrajectorySource(MakePaulPath(scenario), scenario.controller.servo_period, start_time)
     source.set_name("trajectory")
     return source
 

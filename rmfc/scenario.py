@@ -274,14 +274,7 @@ def load_scenario(filename: Union[str, Path]) -> Scenario:
     Unknown keys and wrong types are errors that name the key.
     """
     filename = resolve_file(filename)
-    try:
-        _check_keys(read_yaml(filename) or {}, Scenario, "")
-        scenario = yaml_load_typed(schema=Scenario, filename=str(filename))
-    except ScenarioError as e:
-        raise ScenarioError(f"{filename}: {e}") from None
-    except Exception as e:  # pydrake raises RuntimeError; PyYAML its own errors
-        message = " ".join(str(e).split())
-        raise ScenarioError(f"{filename}: {message}") from None
+    scenario = load_typed(filename, Scenario)
     model = scenario.plant.model
     if "://" not in model and not Path(model).is_absolute():
         # A model file given by path is relative to the scenario that names it.
@@ -290,6 +283,19 @@ def load_scenario(filename: Union[str, Path]) -> Scenario:
         raise ScenarioError(f"{filename}: plant.model: {model}: no such file")
     validate(scenario, where=str(filename))
     return scenario
+
+
+def load_typed(filename: Path, schema):
+    """A YAML file read as ``schema`` (a dataclass), strictly: unknown keys, wrong types
+    and bad YAML are ScenarioErrors that name the file and the key."""
+    try:
+        _check_keys(read_yaml(filename) or {}, schema, "")
+        return yaml_load_typed(schema=schema, filename=str(filename))
+    except ScenarioError as e:
+        raise ScenarioError(f"{filename}: {e}") from None
+    except Exception as e:  # pydrake raises RuntimeError; PyYAML its own errors
+        message = " ".join(str(e).split())
+        raise ScenarioError(f"{filename}: {message}") from None
 
 
 _SCALARS = (int, float, str, bool)

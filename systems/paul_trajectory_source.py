@@ -31,23 +31,27 @@ class PaulTrajectorySource(LeafSystem):
         - A_WC_desired
 
     The path is sampled at each servo tick ``k * period`` (discrete state: the tick's
-    time) and held, like the encoders, so that every signal of the controller changes
+    time), at path time ``t - start_time``, and held, like the encoders, so that every signal of the controller changes
     at the same instants and the servo compares desired and measured motion of the
     same instant.
 
     Args:
         path: the drive-transform path through the set points (rmfc.paul.PaulPath).
         period: servo period (s).
+        start_time: the time (s) at which the path starts, a numeric parameter
+            (``SetStartTime``): a controller that joins a running robot at its clock's
+            ``s0`` follows the path from there. Before it, the path holds its start.
 
     Outputs: ``X_WC_desired`` (RigidTransform), ``V_WC_desired`` = [w; v] of C in W,
     ``A_WC_desired`` = its time derivative in W (6-vectors, rad/s, m/s, rad/s^2, m/s^2).
     """
 
-    def __init__(self, path: PaulPath, period: float):
+    def __init__(self, path: PaulPath, period: float, start_time: float = 0.0):
         super().__init__()
         self._path = path
-        self._memo = (None, None)  # (sample time, path sample): a cache, never state
+        self._memo = (None, None)  # (path time, path sample): a cache, never state
         self._tick = self.DeclareDiscreteState(BasicVector([0.0]))
+        self._start_time = self.DeclareNumericParameter(BasicVector([start_time]))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._sample_time)
         held = {self.discrete_state_ticket(self._tick)}
         self.DeclareAbstractOutputPort(
@@ -59,8 +63,13 @@ class PaulTrajectorySource(LeafSystem):
     def _sample_time(self, context, discrete_state):
         discrete_state.set_value([context.get_time()])
 
+    def SetStartTime(self, context, start_time: float) -> None:
+        """Starts the path at ``start_time`` (s) in ``context``."""
+        context.get_mutable_numeric_parameter(self._start_time).SetAtIndex(0, start_time)
+
     def _sample(self, context):
-        t = context.get_discrete_state(self._tick).GetAtIndex(0)
+        tick = context.get_discrete_state(self._tick).GetAtIndex(0)
+        t = tick - context.get_numeric_parameter(self._start_time).GetAtIndex(0)
         if self._memo[0] != t:
             self._memo = (t, self._path.evaluate(t))
         return self._memo[1]

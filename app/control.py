@@ -1,0 +1,125 @@
+"""``rmfc control``: the controller Diagram against a robot's LCM channels, in real time."""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+from drake import lcmt_panda_status
+from pydrake.systems.analysis import Simulator
+
+from rmfc.scenario import Scenario
+from rmfc.diagrams.over_lcm import Channels, MakeLcmController
+from rmfc.diagrams.trajectory import MakePaulPath
+from rmfc.app.lcm_link import DEFAULT_URL, Link, LinkFaults, open_bus, percentiles_ms
+
+#: s without a status, once running, after which the robot counts as gone.
+SILENCE = 1.0
+
+
+class NoRobot(RuntimeError):
+    """No status, a stale one, or the robot stopped answering."""
+
+
+@dataclasses.dataclass
+class ControlOptions:
+    url: str = DEFAULT_URL
+    channels: Channels = dataclasses.field(default_factory=Channels)
+    startup_timeout: float = 3.0  # s, for statuses whose stamp advances
+    faults: LinkFaults = dataclasses.field(default_factory=LinkFaults)
+
+
+class _Statuses:
+    """Each status's stamp (us) and arrival, as LCM hands them over."""
+
+    def __init__(self):
+        self.received = []  # (arrival, utime, num_joints)
+
+    def handler(self, data: bytes) -> None:  # called from LCM: never raises
+        try:
+            status = lcmt_panda_status.decode(data)
+        except ValueError:
+            return
+        self.received.append((time.perf_counter(), status.utime, status.num_joints))
+
+
+def _wait_for_start(bus, statuses: _Statuses, options: ControlOptions, servo_us: int, n: int) -> int:
+    """The stamp s0 (us) to start at: a status whose stamp advanced, on a servo tick."""
+    channel, deadline = options.channels.status, time.perf_counter() + options.startup_timeout
+    while time.perf_counter() < deadline:
+        bus.HandleSubscriptions(1)
+        if statuses.received and statuses.received[-1][2] != n:
+            raise NoRobot(f"{channel}: the status has {statuses.received[-1][2]} joints, the scenario's arm {n}")
+        stamps = [utime for _, utime, _ in statuses.received]
+        if len(stamps) > 1 and stamps[-1] > stamps[0] and stamps[-1] % servo_us == 0:
+            return stamps[-1]
+    if not statuses.received:
+        raise NoRobot(
+            f"no status on {channel} within {options.startup_timeout:g} s "
+            f"(is `rmfc robot` running on {options.url}?)"
+        )
+    raise NoRobot(
+        f"{channel}: the status is stale: its stamp stays at {statuses.received[-1][1]} us "
+        f"for {options.startup_timeout:g} s"
+    )
+
+
+def run_control(scenario: Scenario, options: ControlOptions, say=print) -> dict:
+    """Follows the robot: for each new status, advances the controller to its stamp
+    and publishes one command that echoes it. Returns the controller's record; raises
+    NoRobot when there is no robot to follow. Ctrl-C ends it with its record so far.
+    """
+    bus = open_bus(options.url)
+    diagram = MakeLcmController(scenario, bus, options.channels)
+    command_port = diagram.GetOutputPort("lcmt_panda_command")
+    statuses = _Statuses()
+    bus.Subscribe(options.channels.status, statuses.handler)
+    link = Link(bus, options.channels.command, options.faults.command, options.faults.seed, 2)
+    n = command_port.Eval(diagram.CreateDefaultContext()).num_joint_torque
+    servo_us, dS_us = (round(p * 1e6) for p in (scenario.controller.servo_period, scenario.sensor.period))
+    end_us = round((MakePaulPath(scenario).duration + scenario.trajectory.settle_time) * 1e6)
+    record = {"url": options.url, "channels": dataclasses.asdict(options.channels),
+              "faults": dataclasses.asdict(options.faults)}
+    compute, gaps, interrupted = [], 0, False
+    try:
+        s0_us = _wait_for_start(bus, statuses, options, servo_us, n)
+        simulator = Simulator(diagram)
+        context = simulator.get_mutable_context()
+        context.SetTime(s0_us * 1e-6)
+        trajectory = diagram.GetSubsystemByName("trajectory")
+        trajectory.SetStartTime(trajectory.GetMyMutableContextFromRoot(context), s0_us * 1e-6)
+        simulator.Initialize()
+        say(f"rmfc: control: started at the robot's t = {s0_us * 1e-6:.3f} s", flush=True)
+        last_us, arrival, seen = s0_us - dS_us, statuses.received[-1][0], len(statuses.received)
+        while last_us + dS_us < s0_us + end_us:
+            newest = statuses.received[-1]
+            if newest[1] > last_us:
+                arrival, stamp = newest[0], newest[1]
+                gaps += (stamp - last_us) // dS_us - 1 if last_us >= s0_us else 0
+                simulator.AdvanceTo((stamp + dS_us / 2) * 1e-6)
+                command = command_port.Eval(context)
+                now = time.perf_counter()
+                link.send(command.encode(), now)
+                compute.append(now - arrival)
+                last_us = stamp
+            bus.HandleSubscriptions(1)
+            link.flush(time.perf_counter())
+            if len(statuses.received) == seen and time.perf_counter() - arrival > SILENCE:
+                raise NoRobot(
+                    f"no status on {options.channels.status} for {SILENCE:g} s: the robot stopped at "
+                    f"path time {(last_us - s0_us) * 1e-6:.3f} s"
+                )
+            seen = len(statuses.received)
+    except KeyboardInterrupt:
+        interrupted = True
+    started = [r for r in statuses.received if compute and r[1] >= s0_us]
+    record |= {
+        "start_stamp_s": s0_us * 1e-6 if compute else None,
+        "status_received": len(started),
+        "status_lost": int(gaps),
+        "commands_sent": link.sent,
+        "commands_dropped": link.dropped,
+        "compute_ms": percentiles_ms(compute),
+        "interrupted": interrupted,
+    }
+    return record

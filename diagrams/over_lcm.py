@@ -1,0 +1,159 @@
+"""The two sides of a run over LCM: the robot (station and driver) and the controller."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from drake import lcmt_force_torque, lcmt_panda_status
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.lcm import LcmSubscriberSystem
+from pydrake.systems.primitives import LogVectorOutput
+
+from rmfc.scenario import Scenario
+from rmfc.systems.arm_status_receiver import ArmStatusReceiver
+from rmfc.systems.arm_status_sender import ArmStatusSender
+from rmfc.systems.command_watchdog import CommandWatchdog
+from rmfc.systems.force_torque_receiver import ForceTorqueReceiver
+from rmfc.systems.force_torque_sender import ForceTorqueSender
+from rmfc.systems.torque_command_sender import TorqueCommandSender
+from rmfc.diagrams.arm_plant import AddArmPlant
+from rmfc.diagrams.controller_ports import CONTROLLER_INPUTS, MakeControllerModel
+from rmfc.diagrams.rmfc_diagram import CheckScenario, MakeController
+from rmfc.diagrams.station import MakeArmStation, TorqueLimits
+from rmfc.diagrams.trajectory import MakeTrajectorySource
+
+
+@dataclasses.dataclass
+class Channels:
+    """The LCM channel names of a run."""
+
+    status: str = "RMFC_STATUS"  # drake.lcmt_panda_status, robot -> controller
+    wrench: str = "RMFC_WRENCH"  # drake.lcmt_force_torque, robot -> controller
+    command: str = "RMFC_COMMAND"  # drake.lcmt_panda_command, controller -> robot
+
+
+@dataclasses.dataclass
+class HoldGains:
+    """The robot's hold PD, per joint on the diagonal of M(q0): kp = wn^2 M_ii,
+    kd = 2 zeta wn M_ii."""
+
+    wn: float = 20.0  # rad/s
+    zeta: float = 1.0
+
+
+def TickOffsets(scenario: Scenario) -> tuple:
+    """(read, driver) offsets (s) after each robot tick k dS: the robot publishes its
+    samples of k dS once it reached k dS + read (a quarter plant step, as a controller
+    reads them in one process), and its driver takes the answering command at k dS +
+    driver (half a plant step, as the compare-add): the torque acts from the next plant
+    step, with no more delay than in one process."""
+    h = scenario.plant.time_step
+    return 0.25 * h, 0.5 * h
+
+
+def MakeLcmRobot(scenario: Scenario, timeout: float = 5e-3, gains: HoldGains = HoldGains()) -> Diagram:
+    """The robot side: the station behind a driver, named ``robot``.
+
+    .. pydrake_system::
+
+        name: robot
+        input_ports:
+        - lcmt_panda_command
+        output_ports:
+        - lcmt_panda_status
+        - lcmt_force_torque
+        - timeouts
+        - clamped_ticks
+        - holding
+
+    Subsystems: ``station`` (``MakeArmStation``), ``watchdog`` (``CommandWatchdog``:
+    commands older than ``timeout`` s hold the arm with the ``gains`` PD plus
+    gravity; torques clamped to the limits), ``status_sender`` and ``wrench_sender``
+    (the encoders' and the wrist sensor's samples as LCM messages), and the loggers
+    ``state_log``, ``actuation_log`` (the driver's torques), ``applied_actuation_log``
+    and ``dropouts_log`` every dS, as in ``MakeRmfcDiagram``.
+    """
+    q0 = CheckScenario(scenario)
+    arm = AddArmPlant(DiagramBuilder(), scenario)
+    context = arm.plant.CreateDefaultContext()
+    arm.plant.SetPositions(context, q0)
+    M = np.diag(arm.plant.CalcMassMatrix(context))
+    dS = scenario.sensor.period
+    builder = DiagramBuilder()
+    station = builder.AddNamedSystem("station", MakeArmStation(scenario))
+    watchdog = builder.AddNamedSystem("watchdog", CommandWatchdog(
+        station.GetSubsystemByName("plant"), dS, TickOffsets(scenario)[1], timeout,
+        gains.wn**2 * M, 2 * gains.zeta * gains.wn * M, TorqueLimits(scenario, arm), q0,
+    ))
+    n = len(q0)
+    status = builder.AddNamedSystem("status_sender", ArmStatusSender(n, dS))
+    wrench = builder.AddNamedSystem("wrench_sender", ForceTorqueSender(dS))
+    builder.Connect(station.GetOutputPort("state_estimated"), watchdog.GetInputPort("state_estimated"))
+    builder.Connect(watchdog.GetOutputPort("actuation"), station.GetInputPort("actuation"))
+    builder.Connect(station.GetOutputPort("state_estimated"), status.GetInputPort("state_estimated"))
+    builder.Connect(station.GetOutputPort("actuation_applied"), status.GetInputPort("actuation_applied"))
+    builder.Connect(station.GetOutputPort("wrist_wrench"), wrench.get_input_port())
+    logged = {
+        "state": station.GetOutputPort("state"),
+        "actuation": watchdog.GetOutputPort("actuation"),
+        "applied_actuation": station.GetOutputPort("actuation_applied"),
+        "dropouts": station.GetOutputPort("sensor_dropouts"),
+    }
+    for name, port in logged.items():
+        LogVectorOutput(port, builder, dS).set_name(f"{name}_log")
+    builder.ExportInput(watchdog.GetInputPort("lcmt_panda_command"), "lcmt_panda_command")
+    builder.ExportOutput(status.get_output_port(), "lcmt_panda_status")
+    builder.ExportOutput(wrench.get_output_port(), "lcmt_force_torque")
+    for name in ("timeouts", "clamped_ticks", "holding"):
+        builder.ExportOutput(watchdog.GetOutputPort(name), name)
+    robot = builder.Build()
+    robot.set_name("robot")
+    return robot
+
+
+def MakeLcmController(scenario: Scenario, lcm, channels: Channels = Channels()) -> Diagram:
+    """The controller side: the controller Diagram on LCM, named ``lcm_controller``.
+
+    .. pydrake_system::
+
+        name: lcm_controller
+        output_ports:
+        - lcmt_panda_command
+
+    Subsystems: ``status_subscriber`` and ``wrench_subscriber`` (Drake's
+    ``LcmSubscriberSystem`` on ``lcm``; the caller handles the subscriptions),
+    ``status_receiver`` (``ArmStatusReceiver``: ``state_estimated`` and the status's
+    stamp), ``wrench_receiver`` (``ForceTorqueReceiver``: ``wrist_wrench``),
+    ``trajectory`` (``MakeTrajectorySource``; its start is set to the robot's clock at
+    the first command, ``SetStartTime``), ``controller`` (``MakeController``) and
+    ``command_sender`` (``TorqueCommandSender``: the torques, stamped with the status
+    they answer). The caller publishes ``lcmt_panda_command``.
+    """
+    CheckScenario(scenario)
+    model = MakeControllerModel(scenario)
+    builder = DiagramBuilder()
+    status_sub = builder.AddNamedSystem(
+        "status_subscriber", LcmSubscriberSystem.Make(channels.status, lcmt_panda_status, lcm)
+    )
+    wrench_sub = builder.AddNamedSystem(
+        "wrench_subscriber", LcmSubscriberSystem.Make(channels.wrench, lcmt_force_torque, lcm)
+    )
+    status = builder.AddNamedSystem("status_receiver", ArmStatusReceiver(model.x0))
+    F0 = model.arm.gravity_wrench(model.arm.load, model.q0)
+    wrench = builder.AddNamedSystem("wrench_receiver", ForceTorqueReceiver(F0))
+    trajectory = builder.AddNamedSystem("trajectory", MakeTrajectorySource(scenario))
+    controller = builder.AddNamedSystem("controller", MakeController(scenario))
+    sender = builder.AddNamedSystem("command_sender", TorqueCommandSender(len(model.q0)))
+    builder.Connect(status_sub.get_output_port(), status.get_input_port())
+    builder.Connect(wrench_sub.get_output_port(), wrench.get_input_port())
+    builder.Connect(status.GetOutputPort("state_estimated"), controller.GetInputPort("state_estimated"))
+    builder.Connect(wrench.get_output_port(), controller.GetInputPort("wrist_wrench"))
+    for name in CONTROLLER_INPUTS[2:]:
+        builder.Connect(trajectory.GetOutputPort(name), controller.GetInputPort(name))
+    builder.Connect(controller.GetOutputPort("actuation"), sender.GetInputPort("actuation"))
+    builder.Connect(status.GetOutputPort("status_time"), sender.GetInputPort("status_time"))
+    builder.ExportOutput(sender.get_output_port(), "lcmt_panda_command")
+    diagram = builder.Build()
+    diagram.set_name("lcm_controller")
+    return diagram

@@ -1,0 +1,56 @@
+"""The controller's side of the status message: lcmt_panda_status to the estimated state."""
+
+from __future__ import annotations
+
+import numpy as np
+from drake import lcmt_panda_status
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem
+
+
+class ArmStatusReceiver(LeafSystem):
+    """Unpacks the last ``drake.lcmt_panda_status`` into the state a controller reads.
+
+    .. pydrake_system::
+
+        name: ArmStatusReceiver
+        input_ports:
+        - lcmt_panda_status
+        output_ports:
+        - state_estimated
+        - status_time
+
+    ``state_estimated`` = [joint_position; joint_velocity] (2n; rad, m, rad/s, m/s),
+    ``status_time`` = utime (s, the robot's clock): the stamp a command answering this
+    status echoes. Before the first message (no joints in it), ``x0`` and 0. A message
+    with another number of joints is an error that says so.
+
+    Args:
+        x0: [q; v] until the first message (2n).
+    """
+
+    def __init__(self, x0):
+        super().__init__()
+        self._x0 = np.asarray(x0, dtype=float)
+        self._n = len(self._x0) // 2
+        self._status = self.DeclareAbstractInputPort(
+            "lcmt_panda_status", AbstractValue.Make(lcmt_panda_status())
+        )
+        self.DeclareVectorOutputPort("state_estimated", 2 * self._n, self._calc_state)
+        self.DeclareVectorOutputPort("status_time", 1, self._calc_time)
+
+    def _message(self, context):
+        status = self._status.Eval(context)
+        if status.num_joints not in (0, self._n):
+            raise RuntimeError(f"lcmt_panda_status: {status.num_joints} joints, the arm has {self._n}")
+        return status
+
+    def _calc_state(self, context, output):
+        status = self._message(context)
+        if status.num_joints == 0:
+            output.SetFromVector(self._x0)
+        else:
+            output.SetFromVector(np.concatenate([status.joint_position, status.joint_velocity]))
+
+    def _calc_time(self, context, output):
+        output.SetAtIndex(0, self._message(context).utime * 1e-6)

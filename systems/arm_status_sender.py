@@ -1,0 +1,61 @@
+"""The robot's status message: the arm's sampled state and torques, as lcmt_panda_status."""
+
+from __future__ import annotations
+
+import numpy as np
+from drake import lcmt_panda_status
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem
+
+
+def sample_utime(t: float, period: float) -> int:
+    """The last sample instant k period at or before t, in us."""
+    return round(np.floor(t / period + 1e-6) * period * 1e6)
+
+
+class ArmStatusSender(LeafSystem):
+    """Packs the arm's status into a ``drake.lcmt_panda_status``, for any n joints.
+
+    .. pydrake_system::
+
+        name: ArmStatusSender
+        input_ports:
+        - state_estimated
+        - actuation_applied
+        output_ports:
+        - lcmt_panda_status
+
+    ``utime`` is the last sample instant k ``period`` at or before the context's time
+    (us): the encoders sampled the state there. ``joint_position`` and ``joint_velocity``
+    come from ``state_estimated`` = [q; v] (2n; rad, m, rad/s, m/s), ``joint_torque``
+    from ``actuation_applied`` (n; N m, N). The fields a torque-controlled stand-in
+    has no value for (desired motion, external torque) are zeros.
+
+    Args:
+        num_joints: n.
+        period: the encoders' sample period (s).
+    """
+
+    def __init__(self, num_joints: int, period: float):
+        super().__init__()
+        self._n = num_joints
+        self._period = period
+        self._state = self.DeclareVectorInputPort("state_estimated", 2 * num_joints)
+        self._torque = self.DeclareVectorInputPort("actuation_applied", num_joints)
+        self.DeclareAbstractOutputPort(
+            "lcmt_panda_status", lambda: AbstractValue.Make(lcmt_panda_status()), self._calc
+        )
+
+    def _calc(self, context, output):
+        q, v = np.split(self._state.Eval(context), 2)
+        zeros = [0.0] * self._n
+        status = lcmt_panda_status()
+        status.utime = sample_utime(context.get_time(), self._period)
+        status.num_joints = self._n
+        status.joint_position, status.joint_velocity = q.tolist(), v.tolist()
+        status.joint_torque = self._torque.Eval(context).tolist()
+        for name in ("joint_position_desired", "joint_velocity_desired", "joint_acceleration_desired",
+                     "joint_torque_desired", "joint_torque_external"):
+            setattr(status, name, zeros)
+        status.robot_utime = status.utime
+        output.set_value(status)

@@ -1,0 +1,41 @@
+"""The controller's side of the wrist-sensor message: lcmt_force_torque to the wrench."""
+
+from __future__ import annotations
+
+import numpy as np
+from drake import lcmt_force_torque
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem
+
+
+class ForceTorqueReceiver(LeafSystem):
+    """Unpacks the last ``drake.lcmt_force_torque`` into the wrench a controller reads.
+
+    .. pydrake_system::
+
+        name: ForceTorqueReceiver
+        input_ports:
+        - lcmt_force_torque
+        output_ports:
+        - wrist_wrench
+
+    ``wrist_wrench`` = [tx, ty, tz, fx, fy, fz]: [moment; force] about S, in S (6;
+    N m, N). Before the first message (timestamp 0 and all zeros), ``initial_value``.
+
+    Args:
+        initial_value: the wrench until the first message (6; N m, N), e.g. the
+            load's weight at the start pose.
+    """
+
+    def __init__(self, initial_value):
+        super().__init__()
+        self._initial = np.asarray(initial_value, dtype=float)
+        self._message = self.DeclareAbstractInputPort(
+            "lcmt_force_torque", AbstractValue.Make(lcmt_force_torque())
+        )
+        self.DeclareVectorOutputPort("wrist_wrench", 6, self._calc)
+
+    def _calc(self, context, output):
+        m = self._message.Eval(context)
+        wrench = np.array([m.tx, m.ty, m.tz, m.fx, m.fy, m.fz])
+        output.SetFromVector(self._initial if m.timestamp == 0 and not wrench.any() else wrench)

@@ -1,0 +1,48 @@
+"""The controller's command message: joint torques as lcmt_panda_command."""
+
+from __future__ import annotations
+
+from drake import lcmt_panda_command
+from pydrake.common.value import AbstractValue
+from pydrake.manipulation import PandaControlMode
+from pydrake.systems.framework import LeafSystem
+
+
+class TorqueCommandSender(LeafSystem):
+    """Packs joint torques into a torque-mode ``drake.lcmt_panda_command``, for n joints.
+
+    .. pydrake_system::
+
+        name: TorqueCommandSender
+        input_ports:
+        - actuation
+        - status_time
+        output_ports:
+        - lcmt_panda_command
+
+    ``utime`` echoes ``status_time`` (s, the robot's clock, sent as us): the stamp of
+    the status the torques answer, from which the robot knows the command's age.
+    ``joint_torque`` is ``actuation`` (n; N m, N); no positions or velocities.
+
+    Args:
+        num_joints: n.
+    """
+
+    def __init__(self, num_joints: int):
+        super().__init__()
+        self._n = num_joints
+        self._actuation = self.DeclareVectorInputPort("actuation", num_joints)
+        self._status_time = self.DeclareVectorInputPort("status_time", 1)
+        self.DeclareAbstractOutputPort(
+            "lcmt_panda_command", lambda: AbstractValue.Make(lcmt_panda_command()), self._calc
+        )
+
+    def _calc(self, context, output):
+        command = lcmt_panda_command()
+        command.utime = round(self._status_time.Eval(context)[0] * 1e6)
+        command.num_joint_position = command.num_joint_velocity = 0
+        command.joint_position, command.joint_velocity = [], []
+        command.num_joint_torque = self._n
+        command.joint_torque = self._actuation.Eval(context).tolist()
+        command.control_mode_expected = int(PandaControlMode.kTorque)
+        output.set_value(command)
