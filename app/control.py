@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import gc
 import time
 
 from drake import lcmt_panda_status
@@ -11,7 +12,7 @@ from pydrake.systems.analysis import Simulator
 from rmfc.scenario import Scenario
 from rmfc.diagrams.over_lcm import Channels, MakeLcmController
 from rmfc.diagrams.trajectory import MakePaulPath
-from rmfc.app.lcm_link import DEFAULT_URL, Link, LinkFaults, open_bus, percentiles_ms
+from rmfc.app.lcm_link import DEFAULT_URL, Link, LinkFaults, open_bus, percentiles_ms, request_realtime
 
 #: s without a status, once running, after which the robot counts as gone.
 SILENCE = 1.0
@@ -69,6 +70,7 @@ def run_control(scenario: Scenario, options: ControlOptions, say=print) -> dict:
     and publishes one command that echoes it. Returns the controller's record; raises
     NoRobot when there is no robot to follow. Ctrl-C ends it with its record so far.
     """
+    scheduler = request_realtime()  # first: LCM's receive thread inherits it
     bus = open_bus(options.url)
     diagram = MakeLcmController(scenario, bus, options.channels)
     command_port = diagram.GetOutputPort("lcmt_panda_command")
@@ -79,7 +81,7 @@ def run_control(scenario: Scenario, options: ControlOptions, say=print) -> dict:
     servo_us, dS_us = (round(p * 1e6) for p in (scenario.controller.servo_period, scenario.sensor.period))
     end_us = round((MakePaulPath(scenario).duration + scenario.trajectory.settle_time) * 1e6)
     record = {"url": options.url, "channels": dataclasses.asdict(options.channels),
-              "faults": dataclasses.asdict(options.faults)}
+              "faults": dataclasses.asdict(options.faults), "scheduler": scheduler}
     compute, gaps, interrupted = [], 0, False
     try:
         s0_us = _wait_for_start(bus, statuses, options, servo_us, n)
@@ -89,6 +91,7 @@ def run_control(scenario: Scenario, options: ControlOptions, say=print) -> dict:
         trajectory = diagram.GetSubsystemByName("trajectory")
         trajectory.SetStartTime(trajectory.GetMyMutableContextFromRoot(context), s0_us * 1e-6)
         simulator.Initialize()
+        gc.disable()  # a collection can take milliseconds: none in the loop
         say(f"rmfc: control: started at the robot's t = {s0_us * 1e-6:.3f} s", flush=True)
         last_us, arrival, seen = s0_us - dS_us, statuses.received[-1][0], len(statuses.received)
         while last_us + dS_us < s0_us + end_us:
@@ -112,6 +115,8 @@ def run_control(scenario: Scenario, options: ControlOptions, say=print) -> dict:
             seen = len(statuses.received)
     except KeyboardInterrupt:
         interrupted = True
+    finally:
+        gc.enable()
     started = [r for r in statuses.received if compute and r[1] >= s0_us]
     record |= {
         "start_stamp_s": s0_us * 1e-6 if compute else None,

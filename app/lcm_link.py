@@ -1,10 +1,9 @@
 """The LCM side of the application: the bus, and each process's sending links with their faults."""
 
-from __future__ import annotations
-
 import collections
 import dataclasses
 import math
+import os
 from pathlib import Path
 from typing import Optional
 
@@ -25,6 +24,7 @@ class ChannelFaults:
 
     loss: float = 0.0  # probability that a message is dropped
     delay_ms: float = 0.0  # ms added before each message is sent
+    from_message: int = 0  # the faults start with this message (0: the first)
 
 
 @dataclasses.dataclass
@@ -51,7 +51,24 @@ def load_faults(filename: Optional[Path]) -> LinkFaults:
             raise ScenarioError(
                 f"{filename}: {name}.delay_ms: must be in [0, {MAX_DELAY_MS:g}] ms, got {channel.delay_ms:g}"
             )
+        if channel.from_message < 0:
+            raise ScenarioError(f"{filename}: {name}.from_message: must be >= 0, got {channel.from_message}")
     return faults
+
+
+#: SCHED_FIFO priority the real-time loops ask for, as robot drivers do (libfranka asks 80).
+REALTIME_PRIORITY = 10
+
+
+def request_realtime() -> str:
+    """Moves this process to the real-time scheduler if it may (root or CAP_SYS_NICE),
+    so that other work on the machine does not delay a 1 ms loop; says which it got.
+    The loops sleep while they wait, and Linux keeps 5 % of each core for the rest."""
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(REALTIME_PRIORITY))
+    except (PermissionError, AttributeError, OSError) as e:
+        return f"SCHED_OTHER ({type(e).__name__}: no real-time priority)"
+    return f"SCHED_FIFO {REALTIME_PRIORITY}"
 
 
 def open_bus(url: str) -> DrakeLcm:
@@ -63,8 +80,9 @@ def open_bus(url: str) -> DrakeLcm:
 
 
 class Link:
-    """Sends one channel's messages on the bus: each is dropped with probability
-    ``faults.loss`` and otherwise sent ``faults.delay_ms`` after it was handed over.
+    """Sends one channel's messages on the bus: from message ``faults.from_message``
+    on, each is dropped with probability ``faults.loss`` and otherwise sent
+    ``faults.delay_ms`` after it was handed over.
 
     ``send(data, now)`` hands a message over at wall time ``now`` (s, perf_counter);
     ``flush(now)`` sends those that are due. Counts: ``sent``, ``dropped``.
@@ -72,16 +90,19 @@ class Link:
 
     def __init__(self, bus: DrakeLcm, channel: str, faults: ChannelFaults, seed: int, index: int):
         self._bus, self.channel = bus, channel
-        self._loss, self._delay = faults.loss, faults.delay_ms * 1e-3
+        self._faults = faults
+        self._handed = 0
         self._rng = np.random.default_rng([seed, index])
         self._queue = collections.deque()
         self.sent = self.dropped = 0
 
     def send(self, data: bytes, now: float) -> None:
-        if self._loss and self._rng.random() < self._loss:
+        faulty = self._handed >= self._faults.from_message
+        self._handed += 1
+        if faulty and self._faults.loss and self._rng.random() < self._faults.loss:
             self.dropped += 1
             return
-        self._queue.append((now + self._delay, data))
+        self._queue.append((now + (self._faults.delay_ms * 1e-3 if faulty else 0.0), data))
         self.flush(now)
 
     def flush(self, now: float) -> None:

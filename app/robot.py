@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import gc
 import sys
 import time
 from typing import Callable, Optional
@@ -16,7 +17,7 @@ from pydrake.systems.analysis import Simulator
 from rmfc.scenario import Scenario
 from rmfc.diagrams.over_lcm import Channels, MakeLcmRobot, TickOffsets
 from rmfc.diagrams.trajectory import MakePaulPath
-from rmfc.app.lcm_link import DEFAULT_URL, Link, LinkFaults, open_bus, percentiles_ms
+from rmfc.app.lcm_link import DEFAULT_URL, Link, LinkFaults, open_bus, percentiles_ms, request_realtime
 from rmfc.app.simulate import RunResult, run_result
 
 #: Sleep (s) between polls of the bus while a tick waits for its deadline.
@@ -87,6 +88,7 @@ def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -
     """
     say = say or (lambda line: print(line, file=sys.stderr, flush=True))
     wall_start = time.perf_counter()
+    scheduler = request_realtime()  # first: LCM's receive thread inherits it
     bus = open_bus(options.url)
     robot = MakeLcmRobot(scenario, options.timeout)
     n = robot.GetOutputPort("lcmt_panda_status").Eval(robot.CreateDefaultContext()).num_joints
@@ -101,12 +103,13 @@ def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -
     command_input.FixValue(context, AbstractValue.Make(lcmt_panda_command()))
     ports = {name: robot.GetOutputPort(name) for name in ("lcmt_panda_status", "lcmt_force_torque", "timeouts", "clamped_ticks")}
     simulator.Initialize()
+    gc.disable()  # a collection can take milliseconds: none in the loop
 
     dS = scenario.sensor.period
     dS_us = round(dS * 1e6)
     read = TickOffsets(scenario)[0]
     duration_us = round((MakePaulPath(scenario).duration + scenario.trajectory.settle_time) * 1e6)
-    sent_at, missed, timeouts, s0_us = {}, [], 0, None
+    sent_at, slot_ends, missed, timeouts, s0_us = {}, {}, [], 0, None
     interrupted = False
     slot_end = time.perf_counter() + dS
     k = 0
@@ -123,6 +126,7 @@ def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -
                 timeouts = count
                 say(f"rmfc: robot: t = {k * dS:.3f} s: no command newer than {options.timeout * 1e3:g} ms; "
                     f"holding (timeout {count})")
+            slot_ends[k * dS_us] = slot_end
             if time.perf_counter() > slot_end:  # the work overran its slot: slip, never burst
                 missed.append(k * dS_us)
                 slot_end = time.perf_counter()
@@ -146,8 +150,12 @@ def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -
                 )
     except KeyboardInterrupt:
         interrupted = True
+    finally:
+        gc.enable()
     end_us = k * dS_us if interrupted or s0_us is None else s0_us + duration_us
-    lcm = _lcm_record(options, status_link, wrench_link, commands, sent_at, missed, s0_us, end_us, dS_us)
+    lcm = _lcm_record(options, status_link, wrench_link, commands, sent_at, slot_ends, missed, s0_us, end_us, dS_us)
+    lcm["scheduler"] = scheduler
+    lcm["holding_at_end"] = bool(robot.GetOutputPort("holding").Eval(context)[0])
     lcm["timeout_events"] = int(ports["timeouts"].Eval(context)[0])
     lcm["clamped_ticks"] = int(ports["clamped_ticks"].Eval(context)[0])
     if s0_us is None:
@@ -157,7 +165,7 @@ def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -
     return RobotRun(result, lcm, interrupted)
 
 
-def _lcm_record(options, status_link, wrench_link, commands, sent_at, missed, s0_us, end_us, dS_us) -> dict:
+def _lcm_record(options, status_link, wrench_link, commands, sent_at, slot_ends, missed, s0_us, end_us, dS_us) -> dict:
     """The ``lcm`` section of the robot's metrics.json."""
     after = [] if s0_us is None else list(range(s0_us, end_us, dS_us))
     answered = [s for s in after if s in commands.arrivals]
@@ -177,6 +185,9 @@ def _lcm_record(options, status_link, wrench_link, commands, sent_at, missed, s0
         "commands_received": len(commands.arrivals),
         "commands_answering_ticks_after_start": len(answered),
         "commands_lost": len(after) - len(answered),
+        # arrived within their status's slot: they act half a plant step after it, as in
+        # one process; the others act a tick later
+        "commands_in_time": sum(1 for s in answered if commands.arrivals[s] <= slot_ends.get(s, -1.0)),
         "commands_refused": commands.rejected,
         "commands_duplicated": commands.duplicates,
         "latency_ms": percentiles_ms(latency),

@@ -294,7 +294,7 @@ def load_typed(filename: Path, schema):
     except ScenarioError as e:
         raise ScenarioError(f"{filename}: {e}") from None
     except Exception as e:  # pydrake raises RuntimeError; PyYAML its own errors
-        message = " ".join(str(e).split())
+        message = " ".join(str(e).split()) or type(e).__name__
         raise ScenarioError(f"{filename}: {message}") from None
 
 
