@@ -16,6 +16,9 @@ from rmfc.app.lcm_link import DEFAULT_URL, Link, LinkFaults, open_bus, percentil
 
 #: s without a status, once running, after which the robot counts as gone.
 SILENCE = 1.0
+#: s before the path's end within which a robot that goes silent has simply ended (its
+#: last statuses lost): the controller then ends too, without an error.
+TAIL = 0.05
 
 
 class NoRobot(RuntimeError):
@@ -108,6 +111,8 @@ def run_control(scenario: Scenario, options: ControlOptions, say=print) -> dict:
             bus.HandleSubscriptions(1)
             link.flush(time.perf_counter())
             if len(statuses.received) == seen and time.perf_counter() - arrival > SILENCE:
+                if last_us >= s0_us + end_us - round(TAIL * 1e6):
+                    break
                 raise NoRobot(
                     f"no status on {options.channels.status} for {SILENCE:g} s: the robot stopped at "
                     f"path time {(last_us - s0_us) * 1e-6:.3f} s"

@@ -4,6 +4,7 @@ import collections
 import dataclasses
 import math
 import os
+import time
 from pathlib import Path
 from typing import Optional
 
@@ -104,6 +105,12 @@ class Link:
             return
         self._queue.append((now + (self._faults.delay_ms * 1e-3 if faulty else 0.0), data))
         self.flush(now)
+
+    def drain(self) -> None:
+        """Sends what is still delayed, each when it is due: the link's tail is not lost."""
+        while self._queue:
+            time.sleep(max(0.0, self._queue[0][0] - time.perf_counter()))
+            self.flush(time.perf_counter())
 
     def flush(self, now: float) -> None:
         while self._queue and self._queue[0][0] <= now:

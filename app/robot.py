@@ -148,6 +148,8 @@ def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -
                     f"no command on {channels.command} within {options.wait:g} s "
                     f"(is `rmfc control` running on {options.url}?)"
                 )
+        for link in (wrench_link, status_link):
+            link.drain()
     except KeyboardInterrupt:
         interrupted = True
     finally:

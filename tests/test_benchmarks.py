@@ -73,3 +73,14 @@ def test_profile_charges_every_microsecond_of_a_tick_to_one_place():
     assert {"C++: plant, framework, loggers", "systems/mass_centre_error.py", "systems/force_convergent_estimator.py"} <= set(rows)
     # Each row is printed to 0.1 us: their sum is the total to within that rounding.
     np.testing.assert_allclose(sum(map(float, rows.values())), total, atol=0.05 * len(rows) + 1e-9)
+
+
+@pytest.mark.slow
+def test_lcm_faults_prints_the_fault_free_row_and_each_fault_against_it(tmp_path):
+    out = _run("lcm_faults.py", tmp_path / "results.md")
+    rows = re.findall(r"^\| (none \(LCM\)|command loss) \| [^|]* \| (\S+) \| (\S+) \| (\S+) \| (\S+) \|", out, flags=re.MULTILINE)
+    (_, peak0, final0, one, one_final), (_, peak, final, ratio, final_ratio) = rows[:2]
+    assert (one, one_final) == ("1.00", "1.00")
+    np.testing.assert_allclose(float(ratio), float(peak) / float(peak0), atol=0.006)
+    np.testing.assert_allclose(float(final_ratio), float(final) / float(final0), atol=0.006)
+    assert "<!-- begin lcm_faults -->" in (tmp_path / "results.md").read_text()

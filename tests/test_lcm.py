@@ -7,6 +7,7 @@ import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,6 +15,7 @@ from drake import lcmt_force_torque, lcmt_panda_command, lcmt_panda_status
 from pydrake.lcm import DrakeLcm
 
 from conftest import make_arm
+from rmfc.app.lcm_pair import ROBOT_FIRST, run_pair, start_rmfc
 from rmfc.app.simulate import metrics, simulate
 from rmfc.diagrams.trajectory import MakePaulPath
 from rmfc.scenario import load_scenario
@@ -168,14 +170,6 @@ def _rmfc(*args):
     return [sys.executable, "-m", "rmfc.app.cli", *args]
 
 
-def _start(args, cwd):
-    """A child with SIGINT at its default (background shells start it ignored)."""
-    return subprocess.Popen(
-        _rmfc(*args), cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
-
-
 def test_the_controller_refuses_to_start_without_a_robot(tmp_path):
     start = time.perf_counter()
     done = subprocess.run(
@@ -219,20 +213,10 @@ def test_the_controller_refuses_a_stale_status(tmp_path):
     ), done.stderr
 
 
-def _run_pair(tmp_path, index, robot_args=(), control_args=()):
+def _run_pair(tmp_path, index, control_args=()):
     (tmp_path / "short8.yaml").write_text(SHORT)
-    url = _url(index)
-    robot = _start(["robot", "short8.yaml", "--lcm", url, "--out", "robot", "--wait", "30", *robot_args], tmp_path)
-    time.sleep(0.5)
-    control = _start(["control", "short8.yaml", "--lcm", url, "--out", "control", "--startup-timeout", "20",
-                      *control_args], tmp_path)
-    c_out, c_err = control.communicate(timeout=60)
-    r_out, r_err = robot.communicate(timeout=60)
-    assert control.returncode == 0, c_err
-    assert robot.returncode == 0, r_err
-    metrics_json = json.loads((tmp_path / "robot" / "metrics.json").read_text())
-    control_json = json.loads((tmp_path / "control" / "control.json").read_text())
-    return metrics_json, control_json, r_err, c_out
+    run = run_pair(Path("short8.yaml"), _url(index), tmp_path, control_args=control_args)
+    return run.robot, run.control, run.robot_stderr, run.control_stdout
 
 
 @pytest.mark.slow
@@ -276,10 +260,10 @@ def test_lost_commands_make_the_robot_count_a_timeout_and_hold(tmp_path):
 def test_ctrl_c_ends_both_with_their_records(tmp_path):
     (tmp_path / "short8.yaml").write_text(SHORT)
     url = _url(4)
-    robot = _start(["robot", "short8.yaml", "--lcm", url, "--out", "robot", "--wait", "30"], tmp_path)
-    time.sleep(0.5)
-    control = _start(["control", "short8.yaml", "--lcm", url, "--out", "control", "--startup-timeout", "20"],
-                     tmp_path)
+    robot = start_rmfc(["robot", "short8.yaml", "--lcm", url, "--out", "robot", "--wait", "30"], tmp_path)
+    time.sleep(ROBOT_FIRST)
+    control = start_rmfc(["control", "short8.yaml", "--lcm", url, "--out", "control", "--startup-timeout", "20"],
+                         tmp_path)
     while "started" not in control.stdout.readline():
         pass
     time.sleep(0.3)

@@ -1,0 +1,57 @@
+"""``rmfc robot`` and ``rmfc control`` as two processes on one machine, for tests and benchmarks."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+#: Between starting the robot and the controller (s): the robot is up first, as on hardware.
+ROBOT_FIRST = 0.5
+
+
+def start_rmfc(args, cwd) -> subprocess.Popen:
+    """``rmfc ARGS`` as a child, with SIGINT at its default (a background shell starts
+    its jobs with it ignored) so that Ctrl-C reaches it."""
+    return subprocess.Popen(
+        [sys.executable, "-m", "rmfc.app.cli", *map(str, args)], cwd=cwd,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+
+
+@dataclasses.dataclass
+class PairRun:
+    robot: dict  # the robot's metrics.json
+    control: dict  # the controller's control.json
+    robot_stderr: str
+    control_stdout: str
+
+
+class PairFailed(RuntimeError):
+    """Either process ended with a non-zero exit code."""
+
+
+def run_pair(scenario: Path, url: str, folder: Path, robot_args=(), control_args=(), timeout=120.0) -> PairRun:
+    """Runs the robot (out ``folder``/robot) and then the controller (``folder``/control)
+    on ``url``, and waits for both."""
+    common = [scenario, "--lcm", url]
+    robot = start_rmfc(["robot", *common, "--out", folder / "robot", "--force", "--wait", 30, *robot_args], folder)
+    time.sleep(ROBOT_FIRST)
+    control = start_rmfc(
+        ["control", *common, "--out", folder / "control", "--force", "--startup-timeout", 20, *control_args], folder
+    )
+    c_out, c_err = control.communicate(timeout=timeout)
+    r_out, r_err = robot.communicate(timeout=timeout)
+    for name, process, err in (("control", control, c_err), ("robot", robot, r_err)):
+        if process.returncode != 0:
+            raise PairFailed(f"rmfc {name} exited with {process.returncode}: {err.strip()}")
+    return PairRun(
+        json.loads((folder / "robot" / "metrics.json").read_text()),
+        json.loads((folder / "control" / "control.json").read_text()),
+        r_err, c_out,
+    )
