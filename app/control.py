@@ -6,7 +6,7 @@ import dataclasses
 import gc
 import time
 
-from drake import lcmt_panda_status
+from drake import lcmt_panda_command, lcmt_panda_status
 from pydrake.systems.analysis import Simulator
 
 from rmfc.scenario import Scenario
@@ -80,12 +80,12 @@ def run_control(scenario: Scenario, options: ControlOptions, say=print) -> dict:
     statuses = _Statuses()
     bus.Subscribe(options.channels.status, statuses.handler)
     link = Link(bus, options.channels.command, options.faults.command, options.faults.seed, 2)
-    n = command_port.Eval(diagram.CreateDefaultContext()).num_joint_torque
+    n = lcmt_panda_command.decode(command_port.Eval(diagram.CreateDefaultContext())).num_joint_torque
     servo_us, dS_us = (round(p * 1e6) for p in (scenario.controller.servo_period, scenario.sensor.period))
     end_us = round((MakePaulPath(scenario).duration + scenario.trajectory.settle_time) * 1e6)
     record = {"url": options.url, "channels": dataclasses.asdict(options.channels),
               "faults": dataclasses.asdict(options.faults), "scheduler": scheduler}
-    compute, gaps, interrupted = [], 0, False
+    compute, gaps, interrupted, s0_us = [], 0, False, None
     try:
         s0_us = _wait_for_start(bus, statuses, options, servo_us, n)
         simulator = Simulator(diagram)
@@ -105,7 +105,7 @@ def run_control(scenario: Scenario, options: ControlOptions, say=print) -> dict:
                 simulator.AdvanceTo((stamp + dS_us / 2) * 1e-6)
                 command = command_port.Eval(context)
                 now = time.perf_counter()
-                link.send(command.encode(), now)
+                link.send(command, now)
                 compute.append(now - arrival)
                 last_us = stamp
             bus.HandleSubscriptions(1)
@@ -122,10 +122,9 @@ def run_control(scenario: Scenario, options: ControlOptions, say=print) -> dict:
         interrupted = True
     finally:
         gc.enable()
-    started = [r for r in statuses.received if compute and r[1] >= s0_us]
     record |= {
-        "start_stamp_s": s0_us * 1e-6 if compute else None,
-        "status_received": len(started),
+        "start_stamp_s": None if s0_us is None else s0_us * 1e-6,
+        "status_received": 0 if s0_us is None else sum(1 for r in statuses.received if r[1] >= s0_us),
         "status_lost": int(gaps),
         "commands_sent": link.sent,
         "commands_dropped": link.dropped,

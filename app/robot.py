@@ -9,7 +9,7 @@ import time
 from typing import Callable, Optional
 
 import numpy as np
-from drake import lcmt_panda_command
+from drake import lcmt_panda_command, lcmt_panda_status
 from pydrake.common.value import AbstractValue
 from pydrake.manipulation import PandaControlMode
 from pydrake.systems.analysis import Simulator
@@ -51,7 +51,7 @@ class _Commands:
 
     def __init__(self, n: int):
         self._n, self._raw = n, []
-        self.latest, self.arrivals, self.rejected, self.duplicates = None, {}, 0, 0
+        self.latest, self.latest_data, self.arrivals, self.rejected, self.duplicates = None, None, {}, 0, 0
 
     def handler(self, data: bytes) -> None:  # called from LCM: never raises
         self._raw.append((time.perf_counter(), data))
@@ -76,7 +76,7 @@ class _Commands:
                 continue
             self.arrivals[command.utime] = arrival
             if self.latest is None or command.utime > self.latest.utime:
-                self.latest, newer = command, True
+                self.latest, self.latest_data, newer = command, data, True
         self._raw.clear()
         return newer
 
@@ -91,7 +91,8 @@ def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -
     scheduler = request_realtime()  # first: LCM's receive thread inherits it
     bus = open_bus(options.url)
     robot = MakeLcmRobot(scenario, options.timeout)
-    n = robot.GetOutputPort("lcmt_panda_status").Eval(robot.CreateDefaultContext()).num_joints
+    n = lcmt_panda_status.decode(robot.GetOutputPort("lcmt_panda_status").Eval(robot.CreateDefaultContext()))
+    n = n.num_joints
     faults, channels = options.faults, options.channels
     status_link = Link(bus, channels.status, faults.status, faults.seed, 0)
     wrench_link = Link(bus, channels.wrench, faults.wrench, faults.seed, 1)
@@ -100,7 +101,7 @@ def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -
     simulator = Simulator(robot)
     context = simulator.get_mutable_context()
     command_input = robot.GetInputPort("lcmt_panda_command")
-    command_input.FixValue(context, AbstractValue.Make(lcmt_panda_command()))
+    command_input.FixValue(context, AbstractValue.Make(lcmt_panda_command().encode()))
     ports = {name: robot.GetOutputPort(name) for name in ("lcmt_panda_status", "lcmt_force_torque", "timeouts", "clamped_ticks")}
     simulator.Initialize()
     gc.disable()  # a collection can take milliseconds: none in the loop
@@ -118,8 +119,8 @@ def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -
             k += 1
             simulator.AdvanceTo(k * dS + read)
             now = time.perf_counter()
-            wrench_link.send(ports["lcmt_force_torque"].Eval(context).encode(), now)
-            status_link.send(ports["lcmt_panda_status"].Eval(context).encode(), now)
+            wrench_link.send(ports["lcmt_force_torque"].Eval(context), now)
+            status_link.send(ports["lcmt_panda_status"].Eval(context), now)
             sent_at[k * dS_us] = now
             count = int(ports["timeouts"].Eval(context)[0])
             if count > timeouts:
@@ -140,7 +141,7 @@ def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -
                 time.sleep(min(POLL, slot_end - now))
             slot_end += dS
             if commands.take(say):
-                command_input.FixValue(context, AbstractValue.Make(commands.latest))
+                command_input.FixValue(context, AbstractValue.Make(commands.latest_data))
                 if s0_us is None:
                     s0_us = commands.latest.utime
             if s0_us is None and time.perf_counter() - wall_start > options.wait:

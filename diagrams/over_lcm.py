@@ -7,7 +7,8 @@ import dataclasses
 import numpy as np
 from drake import lcmt_force_torque, lcmt_panda_status
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.lcm import LcmSubscriberSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.lcm import LcmSubscriberSystem, SerializerInterface
 from pydrake.systems.primitives import LogVectorOutput
 
 from rmfc.scenario import Scenario
@@ -40,6 +41,25 @@ class HoldGains:
 
     wn: float = 20.0  # rad/s
     zeta: float = 1.0
+
+
+class EncodedMessage(SerializerInterface):
+    """A serializer that keeps LCM messages of ``lcm_type`` encoded (bytes, as on the
+    wire): copying a message object between systems (a deep copy) costs more than the
+    rest of a tick, bytes cost nothing. The systems that read them decode."""
+
+    def __init__(self, lcm_type):
+        SerializerInterface.__init__(self)
+        self._default = lcm_type().encode()
+
+    def CreateDefaultValue(self):
+        return AbstractValue.Make(self._default)
+
+    def Deserialize(self, buffer, abstract_value):
+        abstract_value.set_value(bytes(buffer))
+
+    def Serialize(self, abstract_value):
+        return abstract_value.get_value()
 
 
 def TickOffsets(scenario: Scenario) -> tuple:
@@ -122,22 +142,23 @@ def MakeLcmController(scenario: Scenario, lcm, channels: Channels = Channels()) 
         - lcmt_panda_command
 
     Subsystems: ``status_subscriber`` and ``wrench_subscriber`` (Drake's
-    ``LcmSubscriberSystem`` on ``lcm``; the caller handles the subscriptions),
+    ``LcmSubscriberSystem`` on ``lcm``, messages kept encoded; the caller handles the
+    subscriptions),
     ``status_receiver`` (``ArmStatusReceiver``: ``state_estimated`` and the status's
     stamp), ``wrench_receiver`` (``ForceTorqueReceiver``: ``wrist_wrench``),
     ``trajectory`` (``MakeTrajectorySource``; its start is set to the robot's clock at
     the first command, ``SetStartTime``), ``controller`` (``MakeController``) and
     ``command_sender`` (``TorqueCommandSender``: the torques, stamped with the status
-    they answer). The caller publishes ``lcmt_panda_command``.
+    they answer). The caller publishes ``lcmt_panda_command`` (encoded).
     """
     CheckScenario(scenario)
     model = MakeControllerModel(scenario)
     builder = DiagramBuilder()
     status_sub = builder.AddNamedSystem(
-        "status_subscriber", LcmSubscriberSystem.Make(channels.status, lcmt_panda_status, lcm)
+        "status_subscriber", LcmSubscriberSystem(channels.status, EncodedMessage(lcmt_panda_status), lcm)
     )
     wrench_sub = builder.AddNamedSystem(
-        "wrench_subscriber", LcmSubscriberSystem.Make(channels.wrench, lcmt_force_torque, lcm)
+        "wrench_subscriber", LcmSubscriberSystem(channels.wrench, EncodedMessage(lcmt_force_torque), lcm)
     )
     status = builder.AddNamedSystem("status_receiver", ArmStatusReceiver(model.x0))
     F0 = model.arm.gravity_wrench(model.arm.load, model.q0)

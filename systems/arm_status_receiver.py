@@ -9,7 +9,8 @@ from pydrake.systems.framework import LeafSystem
 
 
 class ArmStatusReceiver(LeafSystem):
-    """Unpacks the last ``drake.lcmt_panda_status`` into the state a controller reads.
+    """Unpacks the last encoded ``drake.lcmt_panda_status`` (bytes, as on the wire) into
+    the state a controller reads.
 
     .. pydrake_system::
 
@@ -33,14 +34,18 @@ class ArmStatusReceiver(LeafSystem):
         super().__init__()
         self._x0 = np.asarray(x0, dtype=float)
         self._n = len(self._x0) // 2
+        self._memo = (None, None)  # (bytes, decoded message): a cache, never state
         self._status = self.DeclareAbstractInputPort(
-            "lcmt_panda_status", AbstractValue.Make(lcmt_panda_status())
+            "lcmt_panda_status", AbstractValue.Make(lcmt_panda_status().encode())
         )
         self.DeclareVectorOutputPort("state_estimated", 2 * self._n, self._calc_state)
         self.DeclareVectorOutputPort("status_time", 1, self._calc_time)
 
     def _message(self, context):
-        status = self._status.Eval(context)
+        data = self._status.Eval(context)
+        if self._memo[0] != data:
+            self._memo = (data, lcmt_panda_status.decode(data))
+        status = self._memo[1]
         if status.num_joints not in (0, self._n):
             raise RuntimeError(f"lcmt_panda_status: {status.num_joints} joints, the arm has {self._n}")
         return status

@@ -14,7 +14,7 @@ def sample_utime(t: float, period: float) -> int:
 
 
 class ArmStatusSender(LeafSystem):
-    """Packs the arm's status into a ``drake.lcmt_panda_status``, for any n joints.
+    """Packs the arm's status into an encoded ``drake.lcmt_panda_status``, for any n joints.
 
     .. pydrake_system::
 
@@ -29,7 +29,9 @@ class ArmStatusSender(LeafSystem):
     (us): the encoders sampled the state there. ``joint_position`` and ``joint_velocity``
     come from ``state_estimated`` = [q; v] (2n; rad, m, rad/s, m/s), ``joint_torque``
     from ``actuation_applied`` (n; N m, N). The fields a torque-controlled stand-in
-    has no value for (desired motion, external torque) are zeros.
+    has no value for (desired motion, external torque) are zeros. The output is the
+    message as it goes on the wire (bytes): cheap to copy between systems, unlike the
+    message object.
 
     Args:
         num_joints: n.
@@ -43,7 +45,7 @@ class ArmStatusSender(LeafSystem):
         self._state = self.DeclareVectorInputPort("state_estimated", 2 * num_joints)
         self._torque = self.DeclareVectorInputPort("actuation_applied", num_joints)
         self.DeclareAbstractOutputPort(
-            "lcmt_panda_status", lambda: AbstractValue.Make(lcmt_panda_status()), self._calc
+            "lcmt_panda_status", lambda: AbstractValue.Make(lcmt_panda_status().encode()), self._calc
         )
 
     def _calc(self, context, output):
@@ -58,4 +60,4 @@ class ArmStatusSender(LeafSystem):
                      "joint_torque_desired", "joint_torque_external"):
             setattr(status, name, zeros)
         status.robot_utime = status.utime
-        output.set_value(status)
+        output.set_value(status.encode())

@@ -35,8 +35,9 @@ class CommandWatchdog(LeafSystem):
     counts and the hold are discrete state.
 
     Ports:
-        lcmt_panda_command: the last command received (``drake.lcmt_panda_command``
-            with n torques, ``utime`` in us of the robot's clock), or an empty one.
+        lcmt_panda_command: the last command received, encoded (bytes, as on the
+            wire: a ``drake.lcmt_panda_command`` with n torques, ``utime`` in us of the
+            robot's clock), or an empty one.
         state_estimated: [q; v] as the encoders sampled it (2n).
         actuation: joint torques to apply (n; N m, N for prismatic joints).
         timeouts, clamped_ticks: the counts (1 each); holding: 1 while holding (1).
@@ -62,7 +63,7 @@ class CommandWatchdog(LeafSystem):
         self._kp, self._kd = np.asarray(kp, dtype=float), np.asarray(kd, dtype=float)
         self._limits = np.asarray(limits, dtype=float)
         self._command = self.DeclareAbstractInputPort(
-            "lcmt_panda_command", AbstractValue.Make(lcmt_panda_command())
+            "lcmt_panda_command", AbstractValue.Make(lcmt_panda_command().encode())
         )
         self._state = self.DeclareVectorInputPort("state_estimated", 2 * n)
         q_start = np.asarray(q_start, dtype=float)
@@ -83,7 +84,7 @@ class CommandWatchdog(LeafSystem):
         return self._kp * (q_hold - q) - self._kd * v + g
 
     def _tick(self, context, discrete_state):
-        command = self._command.Eval(context)
+        command = lcmt_panda_command.decode(self._command.Eval(context))
         x = self._state.Eval(context)
         q, v = np.split(x, 2)
         was_holding = context.get_discrete_state(self._holding).GetAtIndex(0) > 0.5

@@ -9,7 +9,8 @@ from pydrake.systems.framework import LeafSystem
 
 
 class ForceTorqueReceiver(LeafSystem):
-    """Unpacks the last ``drake.lcmt_force_torque`` into the wrench a controller reads.
+    """Unpacks the last encoded ``drake.lcmt_force_torque`` (bytes, as on the wire) into
+    the wrench a controller reads.
 
     .. pydrake_system::
 
@@ -31,11 +32,11 @@ class ForceTorqueReceiver(LeafSystem):
         super().__init__()
         self._initial = np.asarray(initial_value, dtype=float)
         self._message = self.DeclareAbstractInputPort(
-            "lcmt_force_torque", AbstractValue.Make(lcmt_force_torque())
+            "lcmt_force_torque", AbstractValue.Make(lcmt_force_torque().encode())
         )
         self.DeclareVectorOutputPort("wrist_wrench", 6, self._calc)
 
     def _calc(self, context, output):
-        m = self._message.Eval(context)
+        m = lcmt_force_torque.decode(self._message.Eval(context))
         wrench = np.array([m.tx, m.ty, m.tz, m.fx, m.fy, m.fz])
         output.SetFromVector(self._initial if m.timestamp == 0 and not wrench.any() else wrench)

@@ -10,7 +10,7 @@ from rmfc.systems.arm_status_sender import sample_utime
 
 
 class ForceTorqueSender(LeafSystem):
-    """Packs the wrist wrench into a ``drake.lcmt_force_torque``.
+    """Packs the wrist wrench into an encoded ``drake.lcmt_force_torque`` (bytes).
 
     .. pydrake_system::
 
@@ -34,7 +34,7 @@ class ForceTorqueSender(LeafSystem):
         self._period = period
         self._wrench = self.DeclareVectorInputPort("wrist_wrench", 6)
         self.DeclareAbstractOutputPort(
-            "lcmt_force_torque", lambda: AbstractValue.Make(lcmt_force_torque()), self._calc
+            "lcmt_force_torque", lambda: AbstractValue.Make(lcmt_force_torque().encode()), self._calc
         )
 
     def _calc(self, context, output):
@@ -43,4 +43,4 @@ class ForceTorqueSender(LeafSystem):
         message.tx, message.ty, message.tz, message.fx, message.fy, message.fz = (
             self._wrench.Eval(context).tolist()
         )
-        output.set_value(message)
+        output.set_value(message.encode())

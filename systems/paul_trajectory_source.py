@@ -31,9 +31,9 @@ class PaulTrajectorySource(LeafSystem):
         - A_WC_desired
 
     The path is sampled at each servo tick ``k * period`` (discrete state: the tick's
-    time), at path time ``t - start_time``, and held, like the encoders, so that every signal of the controller changes
-    at the same instants and the servo compares desired and measured motion of the
-    same instant.
+    time), at path time ``t - start_time``, and held, like the encoders, so that every
+    signal of the controller changes at the same instants and the servo compares
+    desired and measured motion of the same instant.
 
     Args:
         path: the drive-transform path through the set points (rmfc.paul.PaulPath).

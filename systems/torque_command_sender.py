@@ -9,7 +9,8 @@ from pydrake.systems.framework import LeafSystem
 
 
 class TorqueCommandSender(LeafSystem):
-    """Packs joint torques into a torque-mode ``drake.lcmt_panda_command``, for n joints.
+    """Packs joint torques into an encoded torque-mode ``drake.lcmt_panda_command``
+    (bytes), for n joints.
 
     .. pydrake_system::
 
@@ -34,7 +35,7 @@ class TorqueCommandSender(LeafSystem):
         self._actuation = self.DeclareVectorInputPort("actuation", num_joints)
         self._status_time = self.DeclareVectorInputPort("status_time", 1)
         self.DeclareAbstractOutputPort(
-            "lcmt_panda_command", lambda: AbstractValue.Make(lcmt_panda_command()), self._calc
+            "lcmt_panda_command", lambda: AbstractValue.Make(lcmt_panda_command().encode()), self._calc
         )
 
     def _calc(self, context, output):
@@ -45,4 +46,4 @@ class TorqueCommandSender(LeafSystem):
         command.num_joint_torque = self._n
         command.joint_torque = self._actuation.Eval(context).tolist()
         command.control_mode_expected = int(PandaControlMode.kTorque)
-        output.set_value(command)
+        output.set_value(command.encode())

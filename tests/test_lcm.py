@@ -67,7 +67,7 @@ def watchdog():
 def _tick(dut, context, t, command, x):
     """One periodic update of the watchdog at time t; returns its outputs."""
     context.SetTime(t)
-    dut.GetInputPort("lcmt_panda_command").FixValue(context, command)
+    dut.GetInputPort("lcmt_panda_command").FixValue(context, command.encode())
     dut.GetInputPort("state_estimated").FixValue(context, x)
     context.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(context))
     return {name: dut.GetOutputPort(name).Eval(context).copy()
@@ -135,8 +135,9 @@ def test_the_messages_carry_state_wrench_and_the_echoed_stamp():
     context.SetTime(0.0420625)  # a quarter plant step after the sample of 42 ms
     sender.GetInputPort("state_estimated").FixValue(context, x)
     sender.GetInputPort("actuation_applied").FixValue(context, np.arange(n, dtype=float))
-    wire = lcmt_panda_status.decode(sender.get_output_port().Eval(context).encode())
-    assert wire.utime == 42_000 and wire.num_joints == n
+    wire = sender.get_output_port().Eval(context)  # encoded, as on the wire
+    status = lcmt_panda_status.decode(wire)
+    assert status.utime == 42_000 and status.num_joints == n
     receiver = ArmStatusReceiver(np.zeros(2 * n))
     rcontext = receiver.CreateDefaultContext()
     receiver.get_input_port().FixValue(rcontext, wire)
@@ -147,7 +148,7 @@ def test_the_messages_carry_state_wrench_and_the_echoed_stamp():
     ccontext = command.CreateDefaultContext()
     command.GetInputPort("actuation").FixValue(ccontext, -np.arange(n, dtype=float))
     command.GetInputPort("status_time").FixValue(ccontext, [0.042])
-    echoed = lcmt_panda_command.decode(command.get_output_port().Eval(ccontext).encode())
+    echoed = lcmt_panda_command.decode(command.get_output_port().Eval(ccontext))
     assert echoed.utime == 42_000 and echoed.num_joint_torque == n
     np.testing.assert_array_equal(echoed.joint_torque, -np.arange(n))
 
@@ -156,13 +157,14 @@ def test_the_messages_carry_state_wrench_and_the_echoed_stamp():
     wcontext = wrench.CreateDefaultContext()
     wcontext.SetTime(0.0420625)
     wrench.get_input_port().FixValue(wcontext, F)
-    message = lcmt_force_torque.decode(wrench.get_output_port().Eval(wcontext).encode())
+    encoded = wrench.get_output_port().Eval(wcontext)
+    message = lcmt_force_torque.decode(encoded)
     assert message.timestamp == 42_000 and (message.tx, message.fz) == (0.1, 78.5)
     unpack = ForceTorqueReceiver(np.ones(6))
     ucontext = unpack.CreateDefaultContext()
-    unpack.get_input_port().FixValue(ucontext, lcmt_force_torque())
+    unpack.get_input_port().FixValue(ucontext, lcmt_force_torque().encode())
     np.testing.assert_array_equal(unpack.get_output_port().Eval(ucontext), np.ones(6))  # none yet
-    unpack.get_input_port().FixValue(ucontext, message)
+    unpack.get_input_port().FixValue(ucontext, encoded)
     np.testing.assert_array_equal(unpack.get_output_port().Eval(ucontext), F)
 
 
