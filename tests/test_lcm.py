@@ -185,6 +185,22 @@ def test_the_controller_refuses_to_start_without_a_robot(tmp_path):
     assert not list(tmp_path.iterdir())
 
 
+@pytest.mark.parametrize("text, message", [
+    ("command:\n  los: 0.5\n", "command.los: unknown key for ChannelFaults (known: loss, delay_ms, from_message)"),
+    ("status:\n  loss: 1.5\n", "status.loss: must be in [0, 1], got 1.5"),
+    ("wrench:\n  delay_ms: -2\n", "wrench.delay_ms: must be in [0, 1000] ms, got -2"),
+])
+def test_a_bad_faults_file_is_refused_in_one_line_with_nothing_written(tmp_path, text, message):
+    (tmp_path / "faults.yaml").write_text(text)
+    done = subprocess.run(
+        _rmfc("robot", "paper", "--faults", "faults.yaml", "--out", "out"),
+        cwd=tmp_path, capture_output=True, text=True, timeout=60,
+    )
+    assert done.returncode == 2
+    assert done.stderr.strip() == f"rmfc: error: faults.yaml: {message}"
+    assert not (tmp_path / "out").exists()
+
+
 def test_the_controller_refuses_a_stale_status(tmp_path):
     bus, stop = DrakeLcm(_url(1)), threading.Event()
     status = lcmt_panda_status()
