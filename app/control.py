@@ -6,7 +6,7 @@ import dataclasses
 import gc
 import time
 
-from drake import lcmt_panda_command, lcmt_panda_status
+from drake import lcmt_panda_status
 from pydrake.systems.analysis import Simulator
 
 from rmfc.scenario import Scenario
@@ -80,7 +80,7 @@ def run_control(scenario: Scenario, options: ControlOptions, say=print) -> dict:
     statuses = _Statuses()
     bus.Subscribe(options.channels.status, statuses.handler)
     link = Link(bus, options.channels.command, options.faults.command, options.faults.seed, 2)
-    n = lcmt_panda_command.decode(command_port.Eval(diagram.CreateDefaultContext())).num_joint_torque
+    n = diagram.GetSubsystemByName("controller").GetOutputPort("actuation").size()
     servo_us, dS_us = (round(p * 1e6) for p in (scenario.controller.servo_period, scenario.sensor.period))
     end_us = round((MakePaulPath(scenario).duration + scenario.trajectory.settle_time) * 1e6)
     record = {"url": options.url, "channels": dataclasses.asdict(options.channels),

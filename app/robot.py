@@ -8,8 +8,7 @@ import sys
 import time
 from typing import Callable, Optional
 
-import numpy as np
-from drake import lcmt_panda_command, lcmt_panda_status
+from drake import lcmt_panda_command
 from pydrake.common.value import AbstractValue
 from pydrake.manipulation import PandaControlMode
 from pydrake.systems.analysis import Simulator
@@ -91,8 +90,7 @@ def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -
     scheduler = request_realtime()  # first: LCM's receive thread inherits it
     bus = open_bus(options.url)
     robot = MakeLcmRobot(scenario, options.timeout)
-    n = lcmt_panda_status.decode(robot.GetOutputPort("lcmt_panda_status").Eval(robot.CreateDefaultContext()))
-    n = n.num_joints
+    n = robot.GetSubsystemByName("station").GetOutputPort("actuation_applied").size()
     faults, channels = options.faults, options.channels
     status_link = Link(bus, channels.status, faults.status, faults.seed, 0)
     wrench_link = Link(bus, channels.wrench, faults.wrench, faults.seed, 1)
