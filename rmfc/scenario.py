@@ -287,14 +287,7 @@ def load_scenario(filename: Union[str, Path]) -> Scenario:
     Unknown keys and wrong types are errors that name the key.
     """
     filename = resolve_file(filename)
-    try:
-        _check_keys(read_yaml(filename) or {}, Scenario, "")
-        scenario = yaml_load_typed(schema=Scenario, filename=str(filename))
-    except ScenarioError as e:
-        raise ScenarioError(f"{filename}: {e}") from None
-    except Exception as e:  # pydrake raises RuntimeError; PyYAML its own errors
-        message = " ".join(str(e).split())
-        raise ScenarioError(f"{filename}: {message}") from None
+    scenario = load_typed(filename, Scenario)
     for key in ("model", "hand_model"):
         model = getattr(scenario.plant, key)
         if model and "://" not in model:
@@ -305,6 +298,19 @@ def load_scenario(filename: Union[str, Path]) -> Scenario:
             setattr(scenario.plant, key, str(path.resolve()))
     validate(scenario, where=str(filename))
     return scenario
+
+
+def load_typed(filename: Path, schema):
+    """A YAML file read as ``schema`` (a dataclass), strictly: unknown keys, wrong types
+    and bad YAML are ScenarioErrors that name the file and the key."""
+    try:
+        _check_keys(read_yaml(filename) or {}, schema, "")
+        return yaml_load_typed(schema=schema, filename=str(filename))
+    except ScenarioError as e:
+        raise ScenarioError(f"{filename}: {e}") from None
+    except Exception as e:  # pydrake raises RuntimeError; PyYAML its own errors
+        message = " ".join(str(e).split()) or type(e).__name__
+        raise ScenarioError(f"{filename}: {message}") from None
 
 
 _SCALARS = (int, float, str, bool)

@@ -32,30 +32,35 @@ class PaulTrajectorySource(LeafSystem):
         - A_WC_desired
 
     The path is sampled at each servo tick ``k * period`` (discrete state: the tick's
-    time) and held, like the encoders, so that every signal of the controller changes
-    at the same instants and the servo compares desired and measured motion of the
-    same instant.
+    time), at path time ``t - start_time``, and held, like the encoders, so that every
+    signal of the controller changes at the same instants and the servo compares
+    desired and measured motion of the same instant.
 
     Args:
         path: the drive-transform path through the set points (rmfc.paul.PaulPath).
         period: servo period (s).
+        start_time: the time (s) at which the path starts, a numeric parameter
+            (``SetStartTime``): a controller that joins a running robot at its clock's
+            ``s0`` follows the path from there. Before it, the path holds its start.
 
     Outputs: ``X_WC_desired`` (RigidTransform), ``V_WC_desired`` = [w; v] of C in W,
     ``A_WC_desired`` = its time derivative in W (6-vectors, rad/s, m/s, rad/s^2, m/s^2).
 
     The path is evaluated at the ticks ``k * period`` exactly, ``CHUNK`` ticks at a time
     with ``PaulPath.sample`` (numpy over the ticks), and kept in a cache of the latest
-    chunk: a pure function of k, never state.
+    chunk: a pure function of k and the start time, never state.
     """
 
     CHUNK = 1000  # ticks evaluated together
 
-    def __init__(self, path: PaulPath, period: float):
+    def __init__(self, path: PaulPath, period: float, start_time: float = 0.0):
         super().__init__()
         self._path = path
         self._period = period
-        self._chunk = (None, None)  # (first tick, PathSamples of CHUNK ticks): a cache
+        # (first tick, start time, PathSamples of CHUNK ticks from it): a cache
+        self._chunk = (None, None, None)
         self._tick = self.DeclareDiscreteState(BasicVector([0.0]))
+        self._start_time = self.DeclareNumericParameter(BasicVector([start_time]))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._sample_time)
         held = {self.discrete_state_ticket(self._tick)}
         self.DeclareAbstractOutputPort(
@@ -67,14 +72,19 @@ class PaulTrajectorySource(LeafSystem):
     def _sample_time(self, context, discrete_state):
         discrete_state.set_value([context.get_time()])
 
+    def SetStartTime(self, context, start_time: float) -> None:
+        """Starts the path at ``start_time`` (s) in ``context``."""
+        context.get_mutable_numeric_parameter(self._start_time).SetAtIndex(0, start_time)
+
     def _sample(self, context):
         """(the path samples of the chunk holding the held tick, the tick's place in it)."""
         k = round(context.get_discrete_state(self._tick).GetAtIndex(0) / self._period)
-        first, samples = self._chunk
-        if first is None or not first <= k < first + self.CHUNK:
+        start = context.get_numeric_parameter(self._start_time).GetAtIndex(0)
+        first, chunk_start, samples = self._chunk
+        if chunk_start != start or first is None or not first <= k < first + self.CHUNK:
             first = k
-            samples = self._path.sample(self._period * np.arange(k, k + self.CHUNK))
-            self._chunk = (first, samples)
+            samples = self._path.sample(self._period * np.arange(k, k + self.CHUNK) - start)
+            self._chunk = (first, start, samples)
         return samples, k - first
 
     def _calc_pose(self, context, output):

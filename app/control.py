@@ -1,0 +1,134 @@
+"""``rmfc control``: the controller Diagram against a robot's LCM channels, in real time."""
+
+from __future__ import annotations
+
+import dataclasses
+import gc
+import time
+
+from drake import lcmt_panda_status
+from pydrake.systems.analysis import Simulator
+
+from rmfc.scenario import Scenario
+from rmfc.diagrams.over_lcm import Channels, MakeLcmController
+from rmfc.diagrams.trajectory import MakePaulPath
+from rmfc.app.lcm_link import DEFAULT_URL, Link, LinkFaults, open_bus, percentiles_ms, request_realtime
+
+#: s without a status, once running, after which the robot counts as gone.
+SILENCE = 1.0
+#: s before the path's end within which a robot that goes silent has simply ended (its
+#: last statuses lost): the controller then ends too, without an error.
+TAIL = 0.05
+
+
+class NoRobot(RuntimeError):
+    """No status, a stale one, or the robot stopped answering."""
+
+
+@dataclasses.dataclass
+class ControlOptions:
+    url: str = DEFAULT_URL
+    channels: Channels = dataclasses.field(default_factory=Channels)
+    startup_timeout: float = 3.0  # s, for statuses whose stamp advances
+    faults: LinkFaults = dataclasses.field(default_factory=LinkFaults)
+
+
+class _Statuses:
+    """Each status's stamp (us) and arrival, as LCM hands them over."""
+
+    def __init__(self):
+        self.received = []  # (arrival, utime, num_joints)
+
+    def handler(self, data: bytes) -> None:  # called from LCM: never raises
+        try:
+            status = lcmt_panda_status.decode(data)
+        except ValueError:
+            return
+        self.received.append((time.perf_counter(), status.utime, status.num_joints))
+
+
+def _wait_for_start(bus, statuses: _Statuses, options: ControlOptions, servo_us: int, n: int) -> int:
+    """The stamp s0 (us) to start at: a status whose stamp advanced, on a servo tick."""
+    channel, deadline = options.channels.status, time.perf_counter() + options.startup_timeout
+    while time.perf_counter() < deadline:
+        bus.HandleSubscriptions(1)
+        if statuses.received and statuses.received[-1][2] != n:
+            raise NoRobot(f"{channel}: the status has {statuses.received[-1][2]} joints, the scenario's arm {n}")
+        stamps = [utime for _, utime, _ in statuses.received]
+        if len(stamps) > 1 and stamps[-1] > stamps[0] and stamps[-1] % servo_us == 0:
+            return stamps[-1]
+    if not statuses.received:
+        raise NoRobot(
+            f"no status on {channel} within {options.startup_timeout:g} s "
+            f"(is `rmfc robot` running on {options.url}?)"
+        )
+    raise NoRobot(
+        f"{channel}: the status is stale: its stamp stays at {statuses.received[-1][1]} us "
+        f"for {options.startup_timeout:g} s"
+    )
+
+
+def run_control(scenario: Scenario, options: ControlOptions, say=print) -> dict:
+    """Follows the robot: for each new status, advances the controller to its stamp
+    and publishes one command that echoes it. Returns the controller's record; raises
+    NoRobot when there is no robot to follow. Ctrl-C ends it with its record so far.
+    """
+    scheduler = request_realtime()  # first: LCM's receive thread inherits it
+    bus = open_bus(options.url)
+    diagram = MakeLcmController(scenario, bus, options.channels)
+    command_port = diagram.GetOutputPort("lcmt_panda_command")
+    statuses = _Statuses()
+    bus.Subscribe(options.channels.status, statuses.handler)
+    link = Link(bus, options.channels.command, options.faults.command, options.faults.seed, 2)
+    n = diagram.GetSubsystemByName("controller").GetOutputPort("actuation").size()
+    servo_us, dS_us = (round(p * 1e6) for p in (scenario.controller.servo_period, scenario.sensor.period))
+    end_us = round((MakePaulPath(scenario).duration + scenario.trajectory.settle_time) * 1e6)
+    record = {"url": options.url, "channels": dataclasses.asdict(options.channels),
+              "faults": dataclasses.asdict(options.faults), "scheduler": scheduler}
+    compute, gaps, interrupted, s0_us = [], 0, False, None
+    try:
+        s0_us = _wait_for_start(bus, statuses, options, servo_us, n)
+        simulator = Simulator(diagram)
+        context = simulator.get_mutable_context()
+        context.SetTime(s0_us * 1e-6)
+        trajectory = diagram.GetSubsystemByName("trajectory")
+        trajectory.SetStartTime(trajectory.GetMyMutableContextFromRoot(context), s0_us * 1e-6)
+        simulator.Initialize()
+        gc.disable()  # a collection can take milliseconds: none in the loop
+        say(f"rmfc: control: started at the robot's t = {s0_us * 1e-6:.3f} s", flush=True)
+        last_us, arrival, seen = s0_us - dS_us, statuses.received[-1][0], len(statuses.received)
+        while last_us + dS_us < s0_us + end_us:
+            newest = statuses.received[-1]
+            if newest[1] > last_us:
+                arrival, stamp = newest[0], newest[1]
+                gaps += (stamp - last_us) // dS_us - 1 if last_us >= s0_us else 0
+                simulator.AdvanceTo((stamp + dS_us / 2) * 1e-6)
+                command = command_port.Eval(context)
+                now = time.perf_counter()
+                link.send(command, now)
+                compute.append(now - arrival)
+                last_us = stamp
+            bus.HandleSubscriptions(1)
+            link.flush(time.perf_counter())
+            if len(statuses.received) == seen and time.perf_counter() - arrival > SILENCE:
+                if last_us >= s0_us + end_us - round(TAIL * 1e6):
+                    break
+                raise NoRobot(
+                    f"no status on {options.channels.status} for {SILENCE:g} s: the robot stopped at "
+                    f"path time {(last_us - s0_us) * 1e-6:.3f} s"
+                )
+            seen = len(statuses.received)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        gc.enable()
+    record |= {
+        "start_stamp_s": None if s0_us is None else s0_us * 1e-6,
+        "status_received": 0 if s0_us is None else sum(1 for r in statuses.received if r[1] >= s0_us),
+        "status_lost": int(gaps),
+        "commands_sent": link.sent,
+        "commands_dropped": link.dropped,
+        "compute_ms": percentiles_ms(compute),
+        "interrupted": interrupted,
+    }
+    return record
