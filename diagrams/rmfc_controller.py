@@ -14,10 +14,13 @@ from rmfc.load import LoadModel
 from rmfc.scenario import Scenario
 from rmfc.systems.force_convergent_estimator import ForceConvergentEstimator
 from rmfc.systems.jacobian_transpose_map import JacobianTransposeMap
+from rmfc.systems.load_matched_estimator import LoadMatchedEstimator
 from rmfc.systems.mass_centre_error import MassCentreError
+from rmfc.systems.mass_centre_pid_servo import MassCentrePidServo
 from rmfc.systems.mass_centre_servo import MassCentreServo, paper_zeta
 from rmfc.systems.null_space_posture import NullSpacePosture
 from rmfc.systems.online_payload_estimator import OnlinePayloadEstimator
+from rmfc.systems.sensor_tare import SensorTare
 from rmfc.systems.wrist_gravity_model import WristGravityModel
 from rmfc.systems.wrist_wrench_feedforward import WristWrenchFeedforward
 from rmfc.diagrams.controller_ports import (
@@ -26,6 +29,7 @@ from rmfc.diagrams.controller_ports import (
     ControllerModel,
     MakeControllerModel,
 )
+from rmfc.diagrams.arm_plant import ControlArm
 from rmfc.diagrams.payload_experiment import identify_payload
 
 #: Marks an abstract RigidTransform port in a stage's port table.
@@ -80,6 +84,13 @@ def StagePorts(n: int) -> Dict[str, tuple]:
 #: The stage slots, in the order of the algorithm.
 STAGES = tuple(StagePorts(0))
 
+#: Slots that exist only when the scenario (or ``blocks=``) asks for them: slot ->
+#: (inputs, outputs), as StagePorts. ``sensor_tare`` sits between the controller's
+#: ``wrist_wrench`` input and the estimator's ``F_S_measured``.
+OPTIONAL_STAGE_PORTS = {
+    "sensor_tare": ({"estimated_state": None, "F_S_raw": 6}, {"F_S_measured": 6}),
+}
+
 
 def BlockName(system: System) -> str:
     """``module.Class`` of a block, as metrics.json reports it."""
@@ -91,9 +102,15 @@ def _mass_centre_error(a: StageArgs):
     return MassCentreError(a.plant, a.sensor_frame, a.load.X_SM, a.control_point.GetFixedPoseInBodyFrame())
 
 
+def _paper_zeta(a: StageArgs) -> float:
+    return paper_zeta(a.arm_mass, a.scenario.controller.m_g, a.load.mass)
+
+
+# controller.damping -> zeta of the servo.
 DAMPING = {
-    "paper_zeta": lambda a: paper_zeta(a.arm_mass, a.scenario.controller.m_g, a.load.mass),
+    "paper_zeta": _paper_zeta,
     "unit": lambda a: 1.0,
+    "capped_zeta": lambda a: min(_paper_zeta(a), a.scenario.controller.zeta_max),
 }
 
 
@@ -102,12 +119,55 @@ def _servo(a: StageArgs):
     return MassCentreServo(a.load, ctrl.wn, DAMPING[ctrl.damping](a))
 
 
-def _force_convergent(a: StageArgs):
+def _pid_servo(a: StageArgs):
+    ctrl = a.scenario.controller
+
+    def zeta_of_mass(m_e: float) -> float:  # the damping rule for a weighed load
+        return DAMPING[ctrl.damping](dataclasses.replace(a, load=dataclasses.replace(a.load, mass=m_e)))
+
+    hand_mass = INTEGRAL_SCALINGS[ctrl.integral_scaling](a)
+    return MassCentrePidServo(
+        a.load, ctrl.wn, DAMPING[ctrl.damping](a), ctrl.servo_period, ctrl.integral_time,
+        ctrl.integral_limit, offset=a.compute_offset, zeta_of_mass=zeta_of_mass,
+        hand_mass=hand_mass,
+    )
+
+
+# controller.integral_scaling -> the mass (kg) the pid servo's integral leaves out:
+# none (full), or the hand's (the integral scales with the payload's share of m_e).
+INTEGRAL_SCALINGS = {
+    "full": lambda a: 0.0,
+    "payload_share": lambda a: ControlArm(a.scenario.with_(**{"payload.mass": 0.0})).load.mass,
+}
+
+
+# controller.servo -> the block of stage 2.
+SERVOS = {"pd": _servo, "pid": _pid_servo}
+
+def _fixed_gain(a: StageArgs):
     ctrl = a.scenario.controller
     return ForceConvergentEstimator(
         ctrl.servo_period, a.scenario.sensor.period, ctrl.N, a.initial_F_S_gravity,
         ctrl.add_gain, compute_offset=a.compute_offset,
     )
+
+
+def _load_matched_gain(a: StageArgs):
+    ctrl = a.scenario.controller
+    return LoadMatchedEstimator(
+        ctrl.servo_period, a.scenario.sensor.period, ctrl.N, a.initial_F_S_gravity,
+        a.arm_mass + ctrl.m_g, a.load.mass, ctrl.loop_gain_ratio, min_gain=ctrl.add_gain,
+        compute_offset=a.compute_offset, skip_stale=ctrl.skip_stale,
+    )
+
+
+# controller.loop_gain -> the force-convergent block with that gain on its compare-add
+# (docs/algorithm.md, section 16).
+LOOP_GAINS = {"fixed": _fixed_gain, "load_matched": _load_matched_gain}
+
+
+def _force_convergent(a: StageArgs):
+    return LOOP_GAINS[a.scenario.controller.loop_gain](a)
 
 
 # controller.estimator -> its block (the ablations of stage 4).
@@ -118,15 +178,32 @@ ESTIMATORS = {
 }
 
 
+def _tare(a: StageArgs, weigh: bool):
+    hand = ControlArm(a.scenario.with_(**{"payload.mass": 0.0})).load if weigh else None
+    return SensorTare(
+        a.plant, a.sensor_frame, a.load, a.scenario.sensor.period,
+        a.scenario.controller.tare_samples, weigh=weigh, hand=hand, gravity=a.gravity,
+        offset=0.5 * a.compute_offset,  # after the sensor's sample, before the compare-add
+    )
+
+
+# controller.tare -> the block of the sensor_tare slot (None: no such slot).
+TARES = {"none": None, "at_rest": lambda a: _tare(a, False), "weigh": lambda a: _tare(a, True)}
+
+
 def DefaultBlocks(scenario: Scenario) -> Dict[str, Callable[[StageArgs], System]]:
     """slot -> factory of the block the scenario chooses for it."""
-    return {
+    ctrl = scenario.controller
+    blocks = {
         "mass_centre_error": _mass_centre_error,
-        "servo": _servo,
+        "servo": SERVOS[ctrl.servo],
         "wrist_gravity": lambda a: WristGravityModel(a.plant, a.sensor_frame, a.load, a.gravity),
-        "estimator": ESTIMATORS[scenario.controller.estimator],
+        "estimator": ESTIMATORS[ctrl.estimator],
         "jacobian_transpose": lambda a: JacobianTransposeMap(a.plant, a.sensor_frame),
     }
+    if TARES[ctrl.tare] is not None:
+        blocks["sensor_tare"] = TARES[ctrl.tare]
+    return blocks
 
 
 def _identified_load(model: ControllerModel) -> LoadModel:
@@ -196,9 +273,10 @@ def _make_block(slot: str, factory, args: StageArgs, ports: tuple) -> System:
 
 def _resolve_blocks(scenario: Scenario, blocks: Optional[dict]) -> dict:
     factories = DefaultBlocks(scenario)
-    unknown = sorted(set(blocks or {}) - set(factories))
+    unknown = sorted(set(blocks or {}) - set(factories) - set(OPTIONAL_STAGE_PORTS))
     if unknown:
-        raise BlockError(f"blocks[{unknown[0]!r}]: no such stage (stages: {', '.join(factories)})")
+        names = ", ".join([*STAGES, *OPTIONAL_STAGE_PORTS])
+        raise BlockError(f"blocks[{unknown[0]!r}]: no such stage (stages: {names})")
     return factories | (blocks or {})
 
 
@@ -209,6 +287,12 @@ def _add_stages(builder, model: ControllerModel, blocks: Optional[dict]) -> dict
     if model.scenario.payload.source == "online":  # the online estimate feeds stage 3
         ports["wrist_gravity"][0]["load_mass_com"] = 4
     factories = _resolve_blocks(model.scenario, blocks)
+    n = model.arm.plant.num_velocities()
+    for slot, (inputs, outputs) in OPTIONAL_STAGE_PORTS.items():
+        if slot in factories:
+            ports[slot] = ({k: 2 * n if v is None else v for k, v in inputs.items()}, dict(outputs))
+    if model.scenario.controller.tare == "weigh":  # the weighed load feeds stages 3 and 4
+        ports["sensor_tare"][1]["load_mass_com"] = 4
     return {
         slot: builder.AddNamedSystem(slot, _make_block(slot, factories[slot], args, ports[slot]))
         for slot in ports
@@ -246,6 +330,17 @@ def _add_online_estimator(builder, model: ControllerModel, gravity, readers) -> 
     readers["wrist_wrench"].append(online.GetInputPort("F_S_measured"))
     builder.Connect(online.GetOutputPort("load_mass_com"), gravity.GetInputPort("load_mass_com"))
     return {"load_mass_com": online.GetOutputPort("load_mass_com")}
+
+
+def _connect_tare(builder, model: ControllerModel, stage: dict, readers: dict) -> None:
+    tare = stage["sensor_tare"]
+    readers["wrist_wrench"] = [tare.GetInputPort("F_S_raw")]
+    readers["state_estimated"].append(tare.GetInputPort("estimated_state"))
+    builder.Connect(tare.GetOutputPort("F_S_measured"), stage["estimator"].GetInputPort("F_S_measured"))
+    if model.scenario.controller.tare == "weigh":  # its mass replaces the model's in stages 3, 4
+        for sink in (stage["wrist_gravity"], stage["estimator"], stage["servo"]):
+            if sink.HasInputPort("load_mass_com"):
+                builder.Connect(tare.GetOutputPort("load_mass_com"), sink.GetInputPort("load_mass_com"))
 
 
 def MakeRmfcController(scenario: Scenario = None, blocks: Optional[dict] = None) -> Diagram:
@@ -309,6 +404,8 @@ def MakeRmfcController(scenario: Scenario = None, blocks: Optional[dict] = None)
         "wrist_wrench": [stage["estimator"].GetInputPort("F_S_measured")],
         **{name: [error.GetInputPort(name)] for name in ("X_WC_desired", "V_WC_desired", "A_WC_desired")},
     }
+    if "sensor_tare" in stage:  # the raw reading is tared before the force loop reads it
+        _connect_tare(builder, model, stage, readers)
     actuation = _add_null_space(builder, model, stage["jacobian_transpose"].GetOutputPort("actuation"), readers)
     outputs = {
         "actuation": actuation,

@@ -116,7 +116,22 @@ class Rmfc(ControllerCommon):
     add_gain: float = 1.0  # gain on the compare-add step (not in the seed)
     # Ablations of single stages:
     estimator: str = "force_convergent"  # force_convergent | feedforward (F_mw + F_gw) | none (F_mw)
-    damping: str = "paper_zeta"  # paper_zeta: zeta = (m_a + m_e)/m_e | unit: zeta = 1
+    damping: str = "paper_zeta"  # paper_zeta: zeta = (m_a + m_e)/m_e | unit: zeta = 1 | capped_zeta
+    # Robustness (docs/algorithm.md, sections 14-17); all off by default (the paper's scheme):
+    zeta_max: float = 20.0  # capped_zeta: zeta = min((m_a + m_e)/m_e, zeta_max)
+    loop_gain: str = "fixed"  # fixed: g = add_gain | load_matched: g = max(add_gain, loop_gain_ratio zeta_paper)
+    loop_gain_ratio: float = 0.14  # load_matched: g s_hat per step, s_hat = m_e/(m_a + m_e)
+    skip_stale: bool = False  # load_matched: skip a compare-add on a held (lost) sensor sample
+    # none | at_rest: offset = reading - F_gw, averaged over the start (impulse-corrected),
+    # held | weigh: at_rest, and the mass m_e from the same readings feeds stages 3 and 4
+    tare: str = "none"
+    tare_samples: int = 100  # sensor ticks averaged by the tare, from t = 0
+    servo: str = "pd"  # pd (the paper's) | pid: plus Ki z, z the clamped integral of X_me
+    integral_time: float = 0.5  # s, Ti of the pid servo: Ki = Kp / Ti
+    integral_scaling: str = "full"  # full | payload_share: Ki times (m_e - m_hand)/m_e
+    integral_limit: list[float] = dataclasses.field(
+        default_factory=lambda: [200.0, 5.0]
+    )  # rad/s^2, m/s^2: anti-windup bound on |Ki z| per axis [rotational, translational]
     # Redundancy (n > 6): a posture + damping term projected into the null space of J_S.
     null_space: str = "none"  # none | simple (I - J^+ J) | dynamic (dynamically consistent)
     null_space_stiffness: float = 20.0  # N m/rad towards the start posture
@@ -405,7 +420,11 @@ def set_point_poses(scenario: Scenario) -> list[RigidTransform]:
 CHOICES = {
     "controller.kind": tuple(CONTROLLER_KINDS),
     "controller.estimator": ("force_convergent", "feedforward", "none"),
-    "controller.damping": ("paper_zeta", "unit"),
+    "controller.damping": ("paper_zeta", "unit", "capped_zeta"),
+    "controller.loop_gain": ("fixed", "load_matched"),
+    "controller.tare": ("none", "at_rest", "weigh"),
+    "controller.servo": ("pd", "pid"),
+    "controller.integral_scaling": ("full", "payload_share"),
     "controller.null_space": ("none", "simple", "dynamic"),
     "sensor.model": ("physical", "paper"),
     "trajectory.length_unit": ("inch", "m"),
@@ -525,8 +544,20 @@ def _validate_controller(ctrl: ControllerConfig, sensor: SensorConfig, check: _C
 
 
 def _validate_rmfc(ctrl: Rmfc, sensor: SensorConfig, check: _Checker) -> None:
-    for key in ("controller.estimator", "controller.damping", "controller.null_space"):
+    for key in ("controller.estimator", "controller.damping", "controller.null_space",
+                "controller.loop_gain", "controller.tare", "controller.servo",
+                "controller.integral_scaling"):
         check.choice(getattr(ctrl, key.split(".")[1]), key)
+    check.within(ctrl.zeta_max, 1, 1e3, "controller.zeta_max")
+    check(0 < ctrl.loop_gain_ratio <= 1, "controller.loop_gain_ratio", f"must be in (0, 1], got {ctrl.loop_gain_ratio:g}")
+    check(not ctrl.skip_stale or ctrl.loop_gain == "load_matched", "controller.skip_stale", "needs controller.loop_gain load_matched")
+    check.within(ctrl.tare_samples, 1, 100000, "controller.tare_samples", " sensor ticks")
+    check(0 < ctrl.integral_time <= 1e3, "controller.integral_time", f"must be in (0, 1e3] s, got {ctrl.integral_time:g}")
+    check.sized(ctrl.integral_limit, 2, "controller.integral_limit")
+    check(
+        all(0 < x <= 1e6 for x in ctrl.integral_limit), "controller.integral_limit",
+        "must be in (0, 1e6] (rad/s^2, m/s^2)",
+    )
     check.within(ctrl.m_g, 0, MAX_MASS, "controller.m_g", " kg")
     check.within(ctrl.null_space_stiffness, 0, 1e6, "controller.null_space_stiffness", " N m/rad")
     check.within(ctrl.null_space_damping, 0, 1e6, "controller.null_space_damping", " N m s/rad")
@@ -575,6 +606,11 @@ def validate(scenario: Scenario, where: str = "scenario") -> None:
         scenario.payload.source == "configured" or scenario.controller.kind == "rmfc",
         "payload.source",
         f"{scenario.payload.source} needs controller.kind rmfc (the baselines take the configured model)",
+    )
+    check(
+        scenario.payload.source != "online" or getattr(scenario.controller, "tare", "none") != "weigh",
+        "controller.tare",
+        "weigh and payload.source online both set the gravity model's load; choose one",
     )
     plant = scenario.plant
     check(plant.time_step >= MIN_TIME_STEP, "plant.time_step", f"must be >= {MIN_TIME_STEP:g} s, got {plant.time_step}")

@@ -1,0 +1,113 @@
+"""Stage 2 with integral action: the servo at the mass centre plus a clamped integral of
+the pose error (docs/algorithm.md, section 15)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from rmfc.load import LoadModel
+from rmfc.spatial import wrench_transfer_matrix
+
+
+class MassCentrePidServo(LeafSystem):
+    """The mass-centre servo of stage 2 with an integral of the pose error, clamped.
+
+    .. pydrake_system::
+
+        name: MassCentrePidServo
+        input_ports:
+        - X_me
+        - Xdot_me
+        - Xddot_md
+        - load_mass_com (optional)
+        output_ports:
+        - F_S_desired
+
+    ``Xddot_ma = -Kv Xdot_me - Kp X_me - Ki z + Xddot_md``, ``F_mw = M Xddot_ma`` moved
+    from M to S (eq. 12), as ``MassCentreServo``, with ``Kp = wn^2``, ``Kv = 2 zeta wn``
+    and ``Ki = Kp (m_e - hand_mass) / (m_e integral_time)``: the integral is there for
+    what the payload's model gets wrong, which scales with the payload's share of m_e. ``z`` is the integral of ``X_me`` (rad s, m s; in M),
+    discrete state updated once per servo period ``z <- clamp(z + dt X_me)``. The clamp
+    (anti-windup) keeps each axis of ``Ki z`` within ``integral_limit``, so the integral
+    can never command more than that acceleration, however long the error lasts.
+    ``F_S_desired`` is [moment; force] about S in S (N m, N). When the optional
+    ``load_mass_com`` = [m_e (kg), p_SM_S (m, 3)] is connected (a weighed load), M is
+    scaled to that mass (its inertia by the same factor) and zeta is ``zeta_of_mass(m_e)``;
+    the centre of mass stays the model's.
+
+    Args:
+        load: mass properties beyond the sensor (gives M and X_SM).
+        wn: natural frequency (rad/s), > 0.
+        zeta: damping ratio (> 0) for ``load``.
+        servo_period: dt (s), the integration step and the update period.
+        integral_time: Ti (s), > 0: ``Ki = Kp / Ti``.
+        integral_limit: bound on ``|Ki z|`` per axis: [rotational (rad/s^2),
+            translational (m/s^2)], shape (2,).
+        offset: time (s) of the first update, after the servo's samples.
+        zeta_of_mass: the damping rule, m_e (kg) -> zeta, for a weighed load; default:
+            ``zeta`` whatever the mass.
+        hand_mass: the part of m_e known exactly (kg), the hand; 0: the whole integral
+            whatever the load.
+
+    Inputs are 6-vectors [rotational; translational] in M (rad, m, rad/s, m/s, rad/s^2,
+    m/s^2), from MassCentreError.
+    """
+
+    def __init__(self, load: LoadModel, wn: float, zeta: float, servo_period: float,
+                 integral_time: float, integral_limit, offset: float = 0.0, zeta_of_mass=None,
+                 hand_mass: float = 0.0):
+        super().__init__()
+        if integral_time <= 0:
+            raise ValueError(f"integral_time = {integral_time} must be > 0")
+        self._W = wrench_transfer_matrix(load.X_SM)
+        self._WM = self._W @ load.mass_matrix()
+        self._load, self._wn = load, wn
+        self._zeta_of_mass = zeta_of_mass or (lambda m_e: zeta)
+        self._Kp = wn**2
+        self._Kv = 2.0 * zeta * wn
+        self._Ki_full = self._Kp / integral_time
+        self._hand_mass = hand_mass
+        self._Ki = self._Ki_full * self._share(load.mass)
+        self._dt = servo_period
+        self._limit = np.repeat(np.asarray(integral_limit, dtype=float), 3)
+        self._X_me = self.DeclareVectorInputPort("X_me", 6)
+        self._Xdot_me = self.DeclareVectorInputPort("Xdot_me", 6)
+        self._Xddot_md = self.DeclareVectorInputPort("Xddot_md", 6)
+        self._load_input = self.DeclareVectorInputPort("load_mass_com", 4)
+        self._z = self.DeclareDiscreteState(BasicVector(np.zeros(6)))
+        self.DeclarePeriodicDiscreteUpdateEvent(servo_period, offset, self._integrate)
+        self.DeclareForcedDiscreteUpdateEvent(self._integrate)  # one tick, on request (tests)
+        self.DeclareVectorOutputPort(
+            "F_S_desired", 6, self._calc,
+            {self.all_input_ports_ticket(), self.discrete_state_ticket(self._z)},
+        )
+
+    def _share(self, m_e: float) -> float:
+        return max(m_e - self._hand_mass, 0.0) / m_e
+
+    def _weighed_mass(self, context):
+        return max(self._load_input.Eval(context)[0], 1e-3) if self._load_input.HasValue(context) else None
+
+    def _integrate(self, context, discrete_state):
+        m_e = self._weighed_mass(context)
+        Ki = self._Ki if m_e is None else self._Ki_full * self._share(m_e)
+        z = context.get_discrete_state(self._z).value() + self._dt * self._X_me.Eval(context)
+        if Ki > 0:  # the clamp (anti-windup): |Ki z| <= integral_limit per axis
+            z = np.clip(z, -self._limit / Ki, self._limit / Ki)
+        discrete_state.get_mutable_vector(self._z).set_value(z)
+
+    def _calc(self, context, output):
+        WM, Kv, Ki = self._WM, self._Kv, self._Ki
+        m_e = self._weighed_mass(context)
+        if m_e is not None:  # a weighed load: M, zeta and Ki for its mass
+            WM = self._WM * (m_e / self._load.mass)
+            Kv = 2.0 * self._zeta_of_mass(m_e) * self._wn
+            Ki = self._Ki_full * self._share(m_e)
+        Xddot_ma = (
+            -Kv * self._Xdot_me.Eval(context)
+            - self._Kp * self._X_me.Eval(context)
+            - Ki * context.get_discrete_state(self._z).value()
+            + self._Xddot_md.Eval(context)
+        )
+        output.SetFromVector(WM @ Xddot_ma)
