@@ -154,9 +154,12 @@ def _fixed_gain(a: StageArgs):
 
 def _load_matched_gain(a: StageArgs):
     ctrl = a.scenario.controller
+    # loop_gain_ratio is per sensor sample: with N < dt/dS each step follows a longer
+    # hold, and the ratio per step shrinks in proportion (docs/algorithm.md, section 16).
+    ratio = ctrl.loop_gain_ratio * ctrl.N * a.scenario.sensor.period / ctrl.servo_period
     return LoadMatchedEstimator(
         ctrl.servo_period, a.scenario.sensor.period, ctrl.N, a.initial_F_S_gravity,
-        a.arm_mass + ctrl.m_g, a.load.mass, ctrl.loop_gain_ratio, min_gain=ctrl.add_gain,
+        a.arm_mass + ctrl.m_g, a.load.mass, ratio, min_gain=ctrl.add_gain,
         compute_offset=a.compute_offset, skip_stale=ctrl.skip_stale,
     )
 

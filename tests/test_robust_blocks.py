@@ -78,6 +78,8 @@ def test_capped_zeta_and_load_matched_gain():
         np.testing.assert_allclose(zeta, zeta_paper, rtol=2e-3)
         np.testing.assert_allclose(DAMPING["capped_zeta"](args), min(zeta, 20.0), rtol=1e-12)
         np.testing.assert_allclose(LOOP_GAINS["load_matched"](args).gain(args.load.mass), max(1.0, 0.14 * zeta), rtol=1e-12)
+        half = MakeStageArgs(scenario.with_(**{"controller.N": 1}))  # half the samples compared
+        np.testing.assert_allclose(LOOP_GAINS["load_matched"](half).gain(args.load.mass), max(1.0, 0.07 * zeta), rtol=1e-12)
         assert type(LOOP_GAINS["fixed"](args)).__name__ == "ForceConvergentEstimator"
 
 
