@@ -11,7 +11,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
 from rmfc.diagrams.baselines import MODEL_KNOWLEDGE
-from rmfc.diagrams.rmfc_controller import STAGES, BlockName
+from rmfc.diagrams.rmfc_controller import OPTIONAL_STAGE_PORTS, STAGES, BlockName
 from rmfc.diagrams.rmfc_diagram import MakeRmfcDiagram
 from rmfc.diagrams.trajectory import MakePaulPath
 from rmfc.scenario import Rmfc, Scenario
@@ -182,7 +182,7 @@ def block_names(controller) -> dict:
     """slot -> ``module.Class`` of each stage of an RMFC controller Diagram, or of the
     subsystems of a baseline's."""
     systems = {system.get_name(): system for system in controller.GetSystems()}
-    slots = [slot for slot in STAGES if slot in systems] or [
+    slots = [slot for slot in (*STAGES, *OPTIONAL_STAGE_PORTS) if slot in systems] or [
         name for name in systems if name != "servo_encoders" and not name.startswith("unused_")
     ]
     return {slot: BlockName(systems[slot]) for slot in slots}
@@ -199,7 +199,8 @@ def controller_label(scenario: Scenario, blocks: Optional[dict] = None, swapped=
     if ctrl.kind != "rmfc":
         return ctrl.kind
     default = Rmfc()
-    swaps = {k: getattr(ctrl, k) for k in ("estimator", "damping") if getattr(ctrl, k) != getattr(default, k)}
+    choices = ("estimator", "damping", "servo", "loop_gain", "tare")  # the scenario's block choices
+    swaps = {k: getattr(ctrl, k) for k in choices if getattr(ctrl, k) != getattr(default, k)}
     swaps |= {slot: (blocks or {})[slot] for slot in swapped}
     return f"rmfc[{','.join(f'{k}={v}' for k, v in swaps.items())}]" if swaps else "rmfc"
 

@@ -478,8 +478,9 @@ def _is_multiple(big: float, small: float) -> bool:
 
 def _validate_set_point(point: SetPoint, key: str, check: _Checker) -> None:
     check(bool(point.rows), f"{key}.rows", "missing required field")
+    lengths = [len(row) for row in point.rows]
+    check(lengths == [4, 4, 4], key, f"needs 3 rows of 4 numbers, got rows of {lengths} numbers")
     rows = np.asarray(point.rows, dtype=float)
-    check(rows.shape == (3, 4), key, f"needs 3 rows of 4 numbers, got shape {rows.shape}")
     R = rows[:, :3]
     check(bool(np.all(np.abs(rows[:, 3]) <= MAX_POSITION)), key, f"position beyond {MAX_POSITION:g} (length_unit)")
     off = np.max(np.abs(R @ R.T - np.eye(3)))
