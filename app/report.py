@@ -205,7 +205,7 @@ def error_vs_N_figure(records: Sequence[dict]) -> bytes:
     fig, ax = plt.subplots(figsize=(6, 3.8))
     loads: Dict[float, List[dict]] = {}
     for r in _ok(records):
-        if r["controller"] == "rmfc":
+        if r["controller"].startswith("rmfc"):  # the paper's RMFC or a variant of it
             loads.setdefault(r["load_kg"], []).append(r)
     for load, runs in sorted(loads.items()):
         runs = sorted(runs, key=lambda r: r["N"])
