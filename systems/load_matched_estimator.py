@@ -36,13 +36,17 @@ class LoadMatchedEstimator(ForceConvergentEstimator):
     (N m, N). State (discrete): F_aw (6) and the last sample used (6).
 
     Args:
-        servo_period, sensor_period, N, initial_F_S_applied, compute_offset: as for
-            ForceConvergentEstimator.
+        servo_period: dt (s).
+        sensor_period: dS (s); ``servo_period`` is a multiple of it.
+        N: compare-add steps per servo period, 1 <= N <= dt/dS.
+        initial_F_S_applied: F_aw(0), F_gw at the initial pose, [moment; force] about S
+            in S (N m, N), shape (6,).
         arm_mass: m_a, the moving links' masses summed (kg), the one number about the
             arm the paper's zeta uses.
         load_mass: m_e (kg), hand and object, when ``load_mass_com`` is not connected.
         ratio: target share of the mismatch removed per step, in (0, 1].
         min_gain: the smallest g (1: never below the paper's step).
+        compute_offset: delay (s) from the sample instant to the compare-add.
         skip_stale: skip the compare-add on a repeated (held) sample.
     """
 
