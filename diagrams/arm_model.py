@@ -73,20 +73,17 @@ def _free_space_urdf(path: Path, key: str) -> tuple[str, dict]:
 def ParseModel(parser, model: str, key: str = "plant.model"):
     """Adds ``model`` (URL or path); returns (its model instance, URDF effort limits)."""
     path = _file(parser, model, key)
+    urdf = path.suffix.lower() == ".urdf"
+    text, efforts = _free_space_urdf(path, key) if urdf else (None, {})
     try:
-        if path.suffix.lower() == ".urdf":
-            text, efforts = _free_space_urdf(path, key)
-            (instance,) = parser.AddModelsFromString(text, "urdf")
-            return instance, efforts
-        (instance,) = parser.AddModels(file_name=str(path))
-        return instance, {}
-    except ScenarioError:
-        raise
+        (instance,) = parser.AddModelsFromString(text, "urdf") if urdf else parser.AddModels(file_name=str(path))
     except Exception as e:  # Drake's parser raises RuntimeError with the file's problem
         raise ScenarioError(f"{key}: {model}: {' '.join(str(e).split())}") from None
+    return instance, efforts
 
 
-def _joint_to_parent(plant, body):
+def JointToParent(plant, body):
+    """The joint whose child is ``body``, or None (the body is free or the world)."""
     return next(
         (plant.get_joint(j) for j in plant.GetJointIndices() if plant.get_joint(j).child_body().index() == body.index()),
         None,
@@ -95,7 +92,7 @@ def _joint_to_parent(plant, body):
 
 def WeldBase(plant, base_frame, config: PlantConfig) -> None:
     """Welds ``base_frame`` to W at ``plant.base_pose``, replacing a model's own world joint."""
-    joint = _joint_to_parent(plant, base_frame.body())
+    joint = JointToParent(plant, base_frame.body())
     if joint is not None and joint.parent_body().index() == plant.world_body().index():
         plant.RemoveJoint(joint)
     plant.WeldFrames(plant.world_frame(), base_frame, Pose(config.base_pose))
@@ -130,7 +127,7 @@ def MountHand(plant, hand, config: PlantConfig, instance) -> None:
         link = plant.GetBodyByName(config.sensor_link, instance)
     except Exception:
         raise ScenarioError(f"plant.sensor_link: no link named {config.sensor_link!r} in the model") from None
-    joint = _joint_to_parent(plant, hand)
+    joint = JointToParent(plant, hand)
     if joint is not None:
         if joint.num_velocities() > 0:
             raise ScenarioError(f"plant.hand_body: {hand.name()!r} moves on joint {joint.name()!r}; the hand must be rigid")

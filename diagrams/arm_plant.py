@@ -16,7 +16,7 @@ from rmfc.spatial import gravity_holding_wrench
 from rmfc.models import add_model_packages
 from rmfc.models.payload import AddCubePayload
 from rmfc.scenario import PayloadConfig, Scenario, ScenarioError
-from rmfc.diagrams.arm_model import DriveJoints, MountHand, ParseModel, WeldBase
+from rmfc.diagrams.arm_model import DriveJoints, JointToParent, MountHand, ParseModel, WeldBase
 
 
 @dataclasses.dataclass
@@ -57,17 +57,12 @@ def _named(getter, key: str, name: str, instance):
 
 
 def _sensor_weld(plant, hand):
-    welds = [
-        plant.get_joint(j)
-        for j in plant.GetJointIndices()
-        if plant.get_joint(j).child_body().index() == hand.index()
-        and plant.get_joint(j).type_name() == "weld"
-    ]
-    if len(welds) != 1:
+    weld = JointToParent(plant, hand)
+    if weld is None or weld.type_name() != "weld":
         raise ScenarioError(
             f"plant.hand_body: {hand.name()!r} must be welded to the last link (the sensor weld)"
         )
-    return welds[0]
+    return weld
 
 
 def _require_serial(plant, base_body, hand) -> None:

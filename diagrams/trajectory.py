@@ -78,7 +78,7 @@ def CheckPathFeasible(scenario: Scenario, arm: ArmPlant, q0) -> None:
     lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
     q = q0
     times = np.arange(0.0, path.duration + PATH_CHECK_STEP, PATH_CHECK_STEP)
-    poses = path.sample(np.minimum(times, path.duration))
+    poses = path.sample(times)  # past the duration: at rest at the last set point
     for j, t in enumerate(times):
         X_WC = poses.pose(j)
         q, residual = _ik(arm, X_WC, q, clip=False)
