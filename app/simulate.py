@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from typing import Callable, Optional
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import EventStatus
 
 from rmfc.diagrams.baselines import MODEL_KNOWLEDGE
 from rmfc.diagrams.rmfc_controller import OPTIONAL_STAGE_PORTS, STAGES, BlockName
@@ -71,28 +71,51 @@ def _logged_from(log, start_time: float):
     return times[kept], log.data().T[kept]
 
 
-def _divergence_monitor(diagram, scenario: Scenario, verdict: list):
-    """A Simulator monitor that stops the run when the error or a joint speed is too big."""
+def _divergence_check(diagram, root_context, scenario: Scenario, period: float, end: float):
+    """A function that says why the run in ``root_context`` has diverged (the control
+    point too far from its path, or a joint too fast), or None. The path's positions at
+    the instants k ``period`` up to ``end`` are sampled once, for the whole run."""
     plant = _plant(diagram)
+    context = plant.GetMyContextFromRoot(root_context)
     path = MakePaulPath(scenario)
+    p_desired = path.sample(period * np.arange(math.ceil(end / period) + 1)).p
     frame = plant.GetFrameByName("control_point")
     bounds = scenario.monitor
 
-    def monitor(root_context):
-        context = plant.GetMyContextFromRoot(root_context)
-        t = root_context.get_time()
-        error = np.linalg.norm(frame.CalcPoseInWorld(context).translation() - path.position(t))
-        speed = np.max(np.abs(plant.GetVelocities(context)))
-        if error > bounds.max_position_error or speed > bounds.max_joint_velocity:
-            verdict.append(
-                f"diverged at t = {t:.3f} s: control-point error {error * 1e3:.1f} mm "
+    def check() -> Optional[str]:
+        t = context.get_time()
+        k = round(t / period)
+        p_WC_d = p_desired[k] if abs(t - k * period) < 1e-9 else path.position(t)
+        error = frame.CalcPoseInWorld(context).translation() - p_WC_d
+        v = plant.GetVelocities(context)
+        speed = max(v.max(), -v.min())
+        if error @ error > bounds.max_position_error**2 or speed > bounds.max_joint_velocity:
+            return (
+                f"diverged at t = {t:.3f} s: control-point error {np.linalg.norm(error) * 1e3:.1f} mm "
                 f"(bound {bounds.max_position_error * 1e3:g} mm), joint speed {speed:.2f} "
                 f"(bound {bounds.max_joint_velocity:g} rad/s or m/s)"
             )
-            return EventStatus.ReachedTermination(diagram, verdict[-1])
-        return EventStatus.Succeeded()
+        return None
 
-    return monitor
+    return check
+
+
+def _advance_checked(simulator, until: float, period: float, check) -> Optional[str]:
+    """Advances to ``until`` (s), calling ``check()`` at each sample instant k ``period``
+    on the way and at ``until``; stops at the first verdict and returns it.
+
+    The check runs where the state log samples, not at every simulator step: a Python
+    monitor at every step cost more than the rest of the run (60 us a step).
+    """
+    k = math.floor(simulator.get_context().get_time() / period + 1e-9) + 1
+    while k * period < until - 1e-12:
+        simulator.AdvanceTo(k * period)
+        verdict = check()
+        if verdict:
+            return verdict
+        k += 1
+    simulator.AdvanceTo(until)
+    return check()
 
 
 def _start_recording(diagram):
@@ -126,8 +149,8 @@ def simulate(
 
     ``progress(simulated_seconds_since_last_call)`` is called every 0.1 s of sim time;
     ``duration`` overrides the length (motion + settle) for short demonstration runs.
-    A run that diverges (``scenario.monitor``) stops there, with ``diverged`` set and
-    its logs up to that instant.
+    The run is checked against ``scenario.monitor`` at every sample instant k dS; one
+    past a bound stops there, with ``diverged`` set and its logs up to that instant.
 
     With ``meshcat``: ``realtime_rate`` paces the run (0: as fast as it goes);
     ``controls`` (``rmfc.app.viewer.RunControls``) pauses it, or stops it cleanly with its
@@ -140,8 +163,8 @@ def simulate(
     motion_end = MakePaulPath(scenario).duration
     end = duration if duration is not None else motion_end + scenario.trajectory.settle_time
     simulator = Simulator(diagram)
-    verdict = []
-    simulator.set_monitor(_divergence_monitor(diagram, scenario, verdict))
+    check = _divergence_check(diagram, simulator.get_context(), scenario, scenario.sensor.period, end)
+    verdict = None
     simulator.set_target_realtime_rate(realtime_rate)
     visualizer = _start_recording(diagram) if record else None
     simulator.Initialize()
@@ -150,7 +173,7 @@ def simulate(
         if controls is not None and _stop_requested(controls, simulator):
             break
         step = min(0.1, end - t)
-        simulator.AdvanceTo(t + step)
+        verdict = _advance_checked(simulator, t + step, scenario.sensor.period, check)
         t += step
         if progress:
             progress(step)
@@ -159,7 +182,7 @@ def simulate(
         visualizer.PublishRecording()
     return run_result(
         scenario, diagram, simulator.get_context(), start, motion_end,
-        diverged=verdict[0] if verdict else None, swapped=tuple(sorted(blocks or {})),
+        diverged=verdict, swapped=tuple(sorted(blocks or {})),
     )
 
 

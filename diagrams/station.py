@@ -11,7 +11,7 @@ from rmfc.scenario import Scenario, ScenarioError, validate
 from rmfc.sensor_faults import SensorFaults
 from rmfc.systems.paper_wrist_sensor import PaperWristSensor
 from rmfc.systems.physical_wrist_sensor import PhysicalWristSensor
-from rmfc.systems.zero_order_sampler import ZeroOrderSampler
+from rmfc.systems.zero_order_sampler import SampleAndHold
 from rmfc.diagrams.arm_plant import AddArmPlant, ArmPlant
 from rmfc.diagrams.trajectory import InitialPositions
 
@@ -98,9 +98,7 @@ def MakeArmStation(scenario: Scenario = None, meshcat=None) -> Diagram:
     x0 = np.concatenate([q0, np.zeros(plant.num_velocities())])
     dS = scenario.sensor.period
 
-    encoders = builder.AddNamedSystem(
-        "encoders", ZeroOrderSampler(dS, x0, "measured_state", "estimated_state")
-    )
+    encoders = builder.AddNamedSystem("encoders", SampleAndHold(dS, x0))
     builder.Connect(plant.get_state_output_port(), encoders.get_input_port())
     faults = SensorFaults.from_config(scenario.sensor)
     sensor, source = SENSOR_MODELS[scenario.sensor.model](

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
 
 
 _ORIGIN = np.zeros(3)  # the point of S whose Jacobian is taken
@@ -47,23 +46,17 @@ class JacobianTransposeMap(LeafSystem):
         self._B_T = None if np.array_equal(B_T, np.eye(len(B_T))) else B_T
         self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
         self._F = self.DeclareVectorInputPort("F_S_applied", 6)
-        # B^T J_S^T, once per state sample: F_aw changes twice as often (N = 2).
-        self._map = self.DeclareCacheEntry(
-            "B^T J_S^T",
-            ValueProducer(allocate=lambda: AbstractValue.Make(object()), calc=self._calc_map),
-            {self.input_port_ticket(self._state.get_index())},
-        )
+        # One output, no cache of B^T J_S^T: the plant asks for the torque at its own
+        # steps, and by each one both the state and F_aw have changed since the last.
         self.DeclareVectorOutputPort(
             "actuation", plant.num_actuators(), self._calc, {self.all_input_ports_ticket()}
         )
 
-    def _calc_map(self, context, value):
+    def _calc(self, context, output):
         plant, n = self._plant, self._plant.num_positions()
         plant.SetPositions(self._plant_context, self._state.Eval(context)[:n])
         J_S = plant.CalcJacobianSpatialVelocity(
             self._plant_context, JacobianWrtVariable.kV, self._S, _ORIGIN, plant.world_frame(), self._S,
         )
-        value.set_value(J_S.T if self._B_T is None else self._B_T @ J_S.T)
-
-    def _calc(self, context, output):
-        output.SetFromVector(self._map.Eval(context) @ self._F.Eval(context))
+        tau = J_S.T @ self._F.Eval(context)
+        output.SetFromVector(tau if self._B_T is None else self._B_T @ tau)

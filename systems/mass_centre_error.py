@@ -59,7 +59,9 @@ class MassCentreError(LeafSystem):
         # [alpha; a + alpha x p_CM] of M, all in M; the centripetal w x (w x p_CM),
         # quadratic in w, is added apart.
         X_CM = X_CE @ X_EM
-        self._T_CM = motion_transfer_matrix(X_CM)
+        T_CM = motion_transfer_matrix(X_CM)
+        # [Xdot_me; T_CM A_C] = self._rates @ [V_a; V_C; A_C], one product.
+        self._rates = np.block([[self._T_EM, -T_CM, np.zeros((6, 6))], [np.zeros((6, 12)), T_CM]])
         self._R_MC, self._p_CM = X_CM.rotation().inverse().matrix(), X_CM.translation()
         self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
         self._X_WC_d, self._V_WC_d, self._A_WC_d = DeclareDesiredMotionInputPorts(self)
@@ -84,17 +86,16 @@ class MassCentreError(LeafSystem):
         # Pose: the differential motion inv(X_WE_d) X_WE_a of E, moved to M.
         dT = (X_WC_d @ self._X_CE).inverse() @ X_WE_a
         X_me = self._T_EM @ np.concatenate([rotation_vector(dT.rotation()), dT.translation()])
-        # Twists [w; v]: a row times R_WF is that vector expressed in F.
-        R_WC_d = X_WC_d.GetAsMatrix4()[:3, :3]
-        V_C = (self._V_WC_d.Eval(context).reshape(2, 3) @ R_WC_d).ravel()
-        V_a = (V_WE_W.reshape(2, 3) @ X_WE_a.GetAsMatrix4()[:3, :3]).ravel()
-        Xdot_me = self._T_EM @ V_a - self._T_CM @ V_C
-        # Feed-forward: the desired acceleration of M, in the desired M.
-        A_C = (self._A_WC_d.Eval(context).reshape(2, 3) @ R_WC_d).ravel()
-        w, p = V_C[:3], self._p_CM
-        centripetal = self._R_MC @ ((w @ p) * w - (w @ w) * p)  # w x (w x p)
-        Xddot_md = self._T_CM @ A_C + np.concatenate([_ZERO3, centripetal])
-        value.set_value((X_me, Xdot_me, Xddot_md))
+        # Twists and accelerations [w; v] as rows: a row times R_WF is that vector in F.
+        # V_a of E in E; V_C, A_C of the desired C in the desired C.
+        V_a = V_WE_W.reshape(2, 3) @ X_WE_a.GetAsMatrix4()[:3, :3]
+        desired = np.concatenate([self._V_WC_d.Eval(context), self._A_WC_d.Eval(context)])
+        V_A_C = desired.reshape(4, 3) @ X_WC_d.GetAsMatrix4()[:3, :3]  # rows w, v, alpha, a
+        rates = self._rates @ np.concatenate([V_a.ravel(), V_A_C.ravel()])
+        # Feed-forward: the desired acceleration of M, in the desired M, with the
+        # centripetal w x (w x p_CM), quadratic in w, added apart.
+        w, p = V_A_C[0], self._p_CM
+        rates[9:] += self._R_MC @ ((w @ p) * w - (w @ w) * p)
+        value.set_value((X_me, rates[:6], rates[6:]))
 
 
-_ZERO3 = np.zeros(3)

@@ -3,6 +3,7 @@ the paper's eqs. 8-12, 18-19)."""
 
 from __future__ import annotations
 
+import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from rmfc.load import LoadModel
@@ -42,10 +43,10 @@ class MassCentreServo(LeafSystem):
 
     def __init__(self, load: LoadModel, wn: float, zeta: float):
         super().__init__()
-        # F_mw = W M Xddot_ma, with W the move of a wrench from M to S: one 6 x 6 map.
-        self._WM = wrench_transfer_matrix(load.X_SM) @ load.mass_matrix()
-        self._Kp = wn**2
-        self._Kv = 2.0 * zeta * wn
+        # F_mw = W M Xddot_ma, with W the move of a wrench from M to S, is one 6 x 18 map
+        # of [X_me; Xdot_me; Xddot_md]: one product per servo tick.
+        WM = wrench_transfer_matrix(load.X_SM) @ load.mass_matrix()
+        self._servo = np.hstack([-wn**2 * WM, -2.0 * zeta * wn * WM, WM])
         self._X_me = self.DeclareVectorInputPort("X_me", 6)
         self._Xdot_me = self.DeclareVectorInputPort("Xdot_me", 6)
         self._Xddot_md = self.DeclareVectorInputPort("Xddot_md", 6)
@@ -54,9 +55,5 @@ class MassCentreServo(LeafSystem):
         )
 
     def _calc(self, context, output):
-        Xddot_ma = (
-            -self._Kv * self._Xdot_me.Eval(context)
-            - self._Kp * self._X_me.Eval(context)
-            + self._Xddot_md.Eval(context)
-        )
-        output.SetFromVector(self._WM @ Xddot_ma)
+        errors = (self._X_me.Eval(context), self._Xdot_me.Eval(context), self._Xddot_md.Eval(context))
+        output.SetFromVector(self._servo @ np.concatenate(errors))

@@ -51,22 +51,19 @@ class PhysicalWristSensor(LeafSystem):
         self._reactions = self.DeclareAbstractInputPort(
             "reaction_forces", plant.get_reaction_forces_output_port().Allocate()
         )
-        # State: [the held reading (6); the count of dropped samples].
-        state = self.DeclareDiscreteState(
-            BasicVector(np.append(np.asarray(initial_F_S_measured, float), 0.0))
-        )
+        # State: the held reading (6) and the count of dropped samples (1), each a
+        # group that its output port reads in C++.
+        self._reading = self.DeclareDiscreteState(BasicVector(np.asarray(initial_F_S_measured, float)))
+        self._dropped = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._sample)
-        held = {self.discrete_state_ticket(state)}
-        self.DeclareVectorOutputPort(
-            "F_S_measured", 6, lambda c, o: o.SetFromVector(c.get_discrete_state(state).value()[:6]), held
-        )
-        self.DeclareVectorOutputPort(
-            "dropouts", 1, lambda c, o: o.SetFromVector(c.get_discrete_state(state).value()[6:]), held
-        )
+        self.DeclareStateOutputPort("F_S_measured", self._reading)
+        self.DeclareStateOutputPort("dropouts", self._dropped)
 
     def _sample(self, context, discrete_state):
         clean = self._reactions.Eval(context)[self._slot].get_coeffs()
-        held = context.get_discrete_state_vector().value()
+        held = context.get_discrete_state(self._reading).value()
         tick = round(context.get_time() / self._period)
-        reading, dropped = self._faults.apply(clean, held[:6], tick)
-        discrete_state.set_value(np.append(reading, held[6] + dropped))
+        reading, dropped = self._faults.apply(clean, held, tick)
+        discrete_state.set_value(self._reading, reading)
+        if dropped:
+            discrete_state.set_value(self._dropped, context.get_discrete_state(self._dropped).value() + 1.0)

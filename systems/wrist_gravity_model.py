@@ -4,8 +4,7 @@ the paper's eqs. 14-16)."""
 from __future__ import annotations
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
 
 from rmfc.load import LoadModel
 from rmfc.spatial import gravity_holding_map
@@ -44,24 +43,19 @@ class WristGravityModel(LeafSystem):
         self._g_W = np.asarray(gravity, dtype=float)
         self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
         self._load_input = self.DeclareVectorInputPort("load_mass_com", 4)
-        self._g_S = self.DeclareCacheEntry(  # once per state sample, whatever the load does
-            "gravity in S",
-            ValueProducer(allocate=lambda: AbstractValue.Make(object()), calc=self._calc_g_S),
-            {self.input_port_ticket(self._state.get_index())},
-        )
         self._G = gravity_holding_map(load.mass, load.X_SM.translation())  # F_gw = G g_S
+        # One output, no cache of g_S: the state and an online load change at the same
+        # samples, and each Python callback costs more than the product it would save.
         self.DeclareVectorOutputPort(
             "F_S_gravity", 6, self._calc, {self.all_input_ports_ticket()}
         )
 
-    def _calc_g_S(self, context, value):
-        self._plant.SetPositions(self._plant_context, self._state.Eval(context)[: self._plant.num_positions()])
-        value.set_value(self._g_W @ self._S.CalcPoseInWorld(self._plant_context).GetAsMatrix4()[:3, :3])
-
     def _calc(self, context, output):
+        self._plant.SetPositions(self._plant_context, self._state.Eval(context)[: self._plant.num_positions()])
+        g_S = self._g_W @ self._S.CalcPoseInWorld(self._plant_context).GetAsMatrix4()[:3, :3]
         if self._load_input.HasValue(context):  # an online estimate of the load
             mass_com = self._load_input.Eval(context)
             G = gravity_holding_map(mass_com[0], mass_com[1:])
         else:
             G = self._G
-        output.SetFromVector(G @ self._g_S.Eval(context))
+        output.SetFromVector(G @ g_S)

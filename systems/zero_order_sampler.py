@@ -4,6 +4,21 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.primitives import LinearSystem
+
+
+def SampleAndHold(period: float, initial_value) -> LinearSystem:
+    """ZeroOrderSampler at offset 0, in C++: Drake's discrete LinearSystem
+    ``x[k+1] = u[k]``, ``y = x``, with ``initial_value`` as its default state.
+
+    A Python sampler costs a callback at every sample; this one none. Ports ``u0``
+    (input) and ``y0`` (output); period in s, ``initial_value`` shape (size,).
+    """
+    initial_value = np.asarray(initial_value, dtype=float)
+    zero, one = np.zeros((len(initial_value),) * 2), np.eye(len(initial_value))
+    hold = LinearSystem(zero, one, one, zero, period)
+    hold.configure_default_state(initial_value)
+    return hold
 
 
 class ZeroOrderSampler(LeafSystem):
@@ -17,7 +32,8 @@ class ZeroOrderSampler(LeafSystem):
         output_ports:
         - <output_name>
 
-    Unlike Drake's ZeroOrderHold, the held value before the first sample is
+    ``SampleAndHold`` is the same at offset 0, in C++. Unlike Drake's ZeroOrderHold,
+    the held value before the first sample is
     ``initial_value`` rather than zero, so that a default context is already
     consistent with the plant's initial state (an encoder reading q = 0 would
     command garbage torques during the first plant step).

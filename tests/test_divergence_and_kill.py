@@ -24,8 +24,9 @@ def test_diverging_run_exits_3_with_its_reason_and_keeps_its_log(tmp_path, monke
     (run,) = json.loads((tmp_path / "out" / "metrics.json").read_text())["runs"]
     assert run["diverged"] is True and run["diverged_reason"] in line
     assert 0 < run["sim_s"] < 0.1  # stopped early, its log up to then kept
-    # The log (every 1 ms) ends at the sample before the monitor's step: just under 0.2.
-    assert 0.15 < run["peak_error_mm"]["norm"] < 0.2
+    # The bound is checked at each sample of the log (every 1 ms), and the log ends at the
+    # first sample past it: the sag grows about 0.01 mm a sample there.
+    assert 0.2 < run["peak_error_mm"]["norm"] < 0.23
 
 
 @pytest.mark.slow
