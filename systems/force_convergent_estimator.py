@@ -72,6 +72,6 @@ class ForceConvergentEstimator(LeafSystem):
         output.SetFromVector(self._observed(context))
 
     def _compare_add(self, context, discrete_state):
-        F_aw = context.get_discrete_state_vector().value()
         error = self._F_mw.Eval(context) - self._observed(context)
-        discrete_state.set_value(F_aw + self._gain * error)
+        F_aw = discrete_state.get_mutable_value()  # the update starts from the held F_aw
+        F_aw += self._gain * error

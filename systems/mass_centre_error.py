@@ -50,7 +50,7 @@ class MassCentreError(LeafSystem):
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only
         self._E = end_frame
         X_CE = X_EC.inverse()
-        self._X_CE = X_CE
+        self._X_EC = X_EC
         # Constants folded into 6 x 6 maps: each RotationMatrix product, cross product or
         # small array costs microseconds, and this runs every servo tick.
         self._T_EM = motion_transfer_matrix(X_EM)  # Paul's differential transform, E to M
@@ -84,7 +84,7 @@ class MassCentreError(LeafSystem):
         V_WE_W = self._E.CalcSpatialVelocityInWorld(pc).get_coeffs()
         X_WC_d = self._X_WC_d.Eval(context)
         # Pose: the differential motion inv(X_WE_d) X_WE_a of E, moved to M.
-        dT = (X_WC_d @ self._X_CE).inverse() @ X_WE_a
+        dT = self._X_EC @ X_WC_d.InvertAndCompose(X_WE_a)
         X_me = self._T_EM @ np.concatenate([rotation_vector(dT.rotation()), dT.translation()])
         # Twists and accelerations [w; v] as rows: a row times R_WF is that vector in F.
         # V_a of E in E; V_C, A_C of the desired C in the desired C.

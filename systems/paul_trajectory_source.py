@@ -31,10 +31,10 @@ class PaulTrajectorySource(LeafSystem):
         - V_WC_desired
         - A_WC_desired
 
-    The path is sampled at each servo tick ``k * period`` (discrete state: the tick's
-    time), at path time ``t - start_time``, and held, like the encoders, so that every
-    signal of the controller changes at the same instants and the servo compares
-    desired and measured motion of the same instant.
+    The path is sampled at each servo tick ``k * period``, at path time
+    ``t - start_time``, and held, like the encoders, so that every signal of the
+    controller changes at the same instants and the servo compares desired and
+    measured motion of the same instant.
 
     Args:
         path: the drive-transform path through the set points (rmfc.paul.PaulPath).
@@ -46,9 +46,11 @@ class PaulTrajectorySource(LeafSystem):
     Outputs: ``X_WC_desired`` (RigidTransform), ``V_WC_desired`` = [w; v] of C in W,
     ``A_WC_desired`` = its time derivative in W (6-vectors, rad/s, m/s, rad/s^2, m/s^2).
 
-    The path is evaluated at the ticks ``k * period`` exactly, ``CHUNK`` ticks at a time
-    with ``PaulPath.sample`` (numpy over the ticks), and kept in a cache of the latest
-    chunk: a pure function of k and the start time, never state.
+    State: the held tick's time and the three held samples, which the outputs read in
+    C++ (one Python call per tick, at the sample). The path is evaluated at the ticks
+    ``k * period`` exactly, ``CHUNK`` ticks at a time with ``PaulPath.sample`` (numpy
+    over the ticks), and kept in a cache of the latest chunk: a pure function of k and
+    the start time.
     """
 
     CHUNK = 1000  # ticks evaluated together
@@ -59,42 +61,38 @@ class PaulTrajectorySource(LeafSystem):
         self._period = period
         # (first tick, start time, PathSamples of CHUNK ticks from it): a cache
         self._chunk = (None, None, None)
-        self._tick = self.DeclareDiscreteState(BasicVector([0.0]))
         self._start_time = self.DeclareNumericParameter(BasicVector([start_time]))
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._sample_time)
-        held = {self.discrete_state_ticket(self._tick)}
-        self.DeclareAbstractOutputPort(
-            "X_WC_desired", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose, held
-        )
-        self.DeclareVectorOutputPort("V_WC_desired", 6, self._calc_velocity, held)
-        self.DeclareVectorOutputPort("A_WC_desired", 6, self._calc_acceleration, held)
-
-    def _sample_time(self, context, discrete_state):
-        discrete_state.set_value([context.get_time()])
+        X, V, A = self._samples(0, start_time)  # held until the first tick, at t = 0
+        self._tick = self.DeclareDiscreteState(BasicVector([0.0]))
+        self._X = self.DeclareAbstractState(AbstractValue.Make(X))
+        self._V = self.DeclareDiscreteState(BasicVector(V))
+        self._A = self.DeclareDiscreteState(BasicVector(A))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._sample)
+        self.DeclareStateOutputPort("X_WC_desired", self._X)
+        self.DeclareStateOutputPort("V_WC_desired", self._V)
+        self.DeclareStateOutputPort("A_WC_desired", self._A)
 
     def SetStartTime(self, context, start_time: float) -> None:
-        """Starts the path at ``start_time`` (s) in ``context``."""
+        """Starts the path at ``start_time`` (s) in ``context``; the held samples follow."""
         context.get_mutable_numeric_parameter(self._start_time).SetAtIndex(0, start_time)
+        self._hold(context.get_mutable_state(), context.get_discrete_state(self._tick).GetAtIndex(0), start_time)
 
-    def _sample(self, context):
-        """(the path samples of the chunk holding the held tick, the tick's place in it)."""
-        k = round(context.get_discrete_state(self._tick).GetAtIndex(0) / self._period)
-        start = context.get_numeric_parameter(self._start_time).GetAtIndex(0)
+    def _samples(self, k: int, start: float) -> tuple:
+        """(X, V, A) of the path at tick k, for a path started at ``start`` (s)."""
         first, chunk_start, samples = self._chunk
         if chunk_start != start or first is None or not first <= k < first + self.CHUNK:
             first = k
             samples = self._path.sample(self._period * np.arange(k, k + self.CHUNK) - start)
             self._chunk = (first, start, samples)
-        return samples, k - first
+        j = k - first
+        return samples.pose(j), samples.V[j], samples.A[j]
 
-    def _calc_pose(self, context, output):
-        samples, j = self._sample(context)
-        output.set_value(samples.pose(j))
+    def _hold(self, state, tick_time: float, start: float) -> None:
+        X, V, A = self._samples(round(tick_time / self._period), start)
+        state.get_mutable_discrete_state(self._tick).SetAtIndex(0, tick_time)
+        state.get_mutable_abstract_state(self._X).set_value(X)
+        state.get_mutable_discrete_state(self._V).SetFromVector(V)
+        state.get_mutable_discrete_state(self._A).SetFromVector(A)
 
-    def _calc_velocity(self, context, output):
-        samples, j = self._sample(context)
-        output.SetFromVector(samples.V[j])
-
-    def _calc_acceleration(self, context, output):
-        samples, j = self._sample(context)
-        output.SetFromVector(samples.A[j])
+    def _sample(self, context, state):
+        self._hold(state, context.get_time(), context.get_numeric_parameter(self._start_time).GetAtIndex(0))
