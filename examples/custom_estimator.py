@@ -5,9 +5,10 @@
 
 import sys
 
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector
 
 from rmfc import load_scenario, metrics, simulate
+from rmfc.leaf_system import LeafSystem  # pydrake's, without a lookup at every step
 
 
 class HalfStepEstimator(LeafSystem):

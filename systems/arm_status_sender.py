@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 from drake import lcmt_panda_status
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem
+
+from rmfc.leaf_system import LeafSystem
 
 
 def sample_utime(t: float, period: float) -> int:

@@ -5,7 +5,9 @@ from __future__ import annotations
 import numpy as np
 from drake import lcmt_panda_command
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector
+
+from rmfc.leaf_system import LeafSystem
 
 
 class CommandWatchdog(LeafSystem):

@@ -4,7 +4,9 @@ the paper's eq. 17, algorithm step 9)."""
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector
+
+from rmfc.leaf_system import LeafSystem
 
 
 class ForceConvergentEstimator(LeafSystem):

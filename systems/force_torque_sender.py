@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from drake import lcmt_force_torque
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem
 
+from rmfc.leaf_system import LeafSystem
 from rmfc.systems.arm_status_sender import sample_utime
 
 

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import LeafSystem
+
+from rmfc.leaf_system import LeafSystem
 
 
 _ORIGIN = np.zeros(3)  # the point of S whose Jacobian is taken

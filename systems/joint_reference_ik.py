@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector
 
+from rmfc.leaf_system import LeafSystem
 from rmfc.ik import solve_pose_ik
 from rmfc.systems.paul_trajectory_source import DeclareDesiredMotionInputPorts
 

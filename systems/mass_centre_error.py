@@ -6,8 +6,9 @@ from __future__ import annotations
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import ValueProducer
 
+from rmfc.leaf_system import LeafSystem
 from rmfc.spatial import motion_transfer_matrix, rotation_vector
 from rmfc.systems.paul_trajectory_source import DeclareDesiredMotionInputPorts
 

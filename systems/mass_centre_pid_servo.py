@@ -4,8 +4,9 @@ the pose error (docs/algorithm.md, section 15)."""
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector
 
+from rmfc.leaf_system import LeafSystem
 from rmfc.load import LoadModel
 from rmfc.spatial import wrench_transfer_matrix
 

@@ -4,8 +4,8 @@ the paper's eqs. 8-12, 18-19)."""
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
 
+from rmfc.leaf_system import LeafSystem
 from rmfc.load import LoadModel
 from rmfc.spatial import wrench_transfer_matrix
 

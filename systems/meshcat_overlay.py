@@ -6,7 +6,8 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import Cylinder, MeshcatCone, Rgba
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.systems.framework import LeafSystem
+
+from rmfc.leaf_system import LeafSystem
 
 # Colours that no part of the arm model uses (the links are orange, the hand blue, the
 # pedestal dark grey, the cube steel grey), so that the arm's orange stays its own.

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import LeafSystem
+
+from rmfc.leaf_system import LeafSystem
 
 
 def _simple_projector(plant, context, J):

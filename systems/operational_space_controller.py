@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import LeafSystem
 
+from rmfc.leaf_system import LeafSystem
 from rmfc.spatial import rotation_vector
 from rmfc.systems.paul_trajectory_source import DeclareDesiredMotionInputPorts
 

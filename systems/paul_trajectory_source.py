@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector
 
+from rmfc.leaf_system import LeafSystem
 from rmfc.paul import PaulPath
 
 

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector
 
+from rmfc.leaf_system import LeafSystem
 from rmfc.load import LoadModel
 from rmfc.spatial import cross, gravity_holding_map
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 from drake import lcmt_panda_command
 from pydrake.common.value import AbstractValue
 from pydrake.manipulation import PandaControlMode
-from pydrake.systems.framework import LeafSystem
+
+from rmfc.leaf_system import LeafSystem
 
 
 class TorqueCommandSender(LeafSystem):

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from pydrake.systems.framework import LeafSystem
+from rmfc.leaf_system import LeafSystem
+
 
 
 class WristWrenchFeedforward(LeafSystem):

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector
 from pydrake.systems.primitives import LinearSystem
+
+from rmfc.leaf_system import LeafSystem
 
 
 def SampleAndHold(period: float, initial_value) -> LinearSystem:
