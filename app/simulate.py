@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import dataclasses
-import math
 import time
 from typing import Callable, Optional
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import Simulator, SimulatorStatus
+from pydrake.systems.framework import DiagramBuilder
 
 from rmfc.diagrams.baselines import MODEL_KNOWLEDGE
 from rmfc.diagrams.rmfc_controller import OPTIONAL_STAGE_PORTS, STAGES, BlockName
@@ -16,6 +16,7 @@ from rmfc.diagrams.rmfc_diagram import MakeRmfcDiagram
 from rmfc.diagrams.trajectory import MakePaulPath
 from rmfc.scenario import Rmfc, Scenario
 from rmfc.spatial import rotation_angles
+from rmfc.systems.divergence_monitor import DivergenceMonitor
 
 
 @dataclasses.dataclass
@@ -71,51 +72,24 @@ def _logged_from(log, start_time: float):
     return times[kept], log.data().T[kept]
 
 
-def _divergence_check(diagram, root_context, scenario: Scenario, period: float, end: float):
-    """A function that says why the run in ``root_context`` has diverged (the control
-    point too far from its path, or a joint too fast), or None. The path's positions at
-    the instants k ``period`` up to ``end`` are sampled once, for the whole run."""
-    plant = _plant(diagram)
-    context = plant.GetMyContextFromRoot(root_context)
-    path = MakePaulPath(scenario)
-    p_desired = path.sample(period * np.arange(math.ceil(end / period) + 1)).p
-    frame = plant.GetFrameByName("control_point")
-    bounds = scenario.monitor
-
-    def check() -> Optional[str]:
-        t = context.get_time()
-        k = round(t / period)
-        p_WC_d = p_desired[k] if abs(t - k * period) < 1e-9 else path.position(t)
-        error = frame.CalcPoseInWorld(context).translation() - p_WC_d
-        v = plant.GetVelocities(context)
-        speed = max(v.max(), -v.min())
-        if error @ error > bounds.max_position_error**2 or speed > bounds.max_joint_velocity:
-            return (
-                f"diverged at t = {t:.3f} s: control-point error {np.linalg.norm(error) * 1e3:.1f} mm "
-                f"(bound {bounds.max_position_error * 1e3:g} mm), joint speed {speed:.2f} "
-                f"(bound {bounds.max_joint_velocity:g} rad/s or m/s)"
-            )
-        return None
-
-    return check
+def _monitored(diagram, scenario: Scenario, end: float):
+    """A Diagram of ``diagram`` and a DivergenceMonitor of ``scenario.monitor`` on its
+    plant, checking at each sample instant k dS up to ``end`` (s)."""
+    builder = DiagramBuilder()
+    builder.AddNamedSystem("run", diagram)
+    plant, bounds = _plant(diagram), scenario.monitor
+    monitor = builder.AddNamedSystem("divergence_monitor", DivergenceMonitor(
+        plant, plant.GetFrameByName("control_point"), MakePaulPath(scenario), scenario.sensor.period,
+        bounds.max_position_error, bounds.max_joint_velocity, end,
+    ))
+    builder.Connect(diagram.GetOutputPort("plant_state"), monitor.get_input_port())
+    return builder.Build()
 
 
-def _advance_checked(simulator, until: float, period: float, check) -> Optional[str]:
-    """Advances to ``until`` (s), calling ``check()`` at each sample instant k ``period``
-    on the way and at ``until``; stops at the first verdict and returns it.
-
-    The check runs where the state log samples, not at every simulator step: a Python
-    monitor at every step cost more than the rest of the run (60 us a step).
-    """
-    k = math.floor(simulator.get_context().get_time() / period + 1e-9) + 1
-    while k * period < until - 1e-12:
-        simulator.AdvanceTo(k * period)
-        verdict = check()
-        if verdict:
-            return verdict
-        k += 1
-    simulator.AdvanceTo(until)
-    return check()
+def _verdict(status) -> Optional[str]:
+    """The monitor's reason, if it ended the simulation (a SimulatorStatus)."""
+    stopped = status.reason() == SimulatorStatus.ReturnReason.kReachedTerminationCondition
+    return status.message() if stopped else None
 
 
 def _start_recording(diagram):
@@ -149,8 +123,9 @@ def simulate(
 
     ``progress(simulated_seconds_since_last_call)`` is called every 0.1 s of sim time;
     ``duration`` overrides the length (motion + settle) for short demonstration runs.
-    The run is checked against ``scenario.monitor`` at every sample instant k dS; one
-    past a bound stops there, with ``diverged`` set and its logs up to that instant.
+    A DivergenceMonitor checks the run against ``scenario.monitor`` at every sample
+    instant k dS; one past a bound stops there, with ``diverged`` set and its logs up to
+    that instant.
 
     With ``meshcat``: ``realtime_rate`` paces the run (0: as fast as it goes);
     ``controls`` (``rmfc.app.viewer.RunControls``) pauses it, or stops it cleanly with its
@@ -162,18 +137,16 @@ def simulate(
     diagram = MakeRmfcDiagram(scenario, meshcat, blocks)
     motion_end = MakePaulPath(scenario).duration
     end = duration if duration is not None else motion_end + scenario.trajectory.settle_time
-    simulator = Simulator(diagram)
-    check = _divergence_check(diagram, simulator.get_context(), scenario, scenario.sensor.period, end)
-    verdict = None
+    simulator = Simulator(_monitored(diagram, scenario, end))
     simulator.set_target_realtime_rate(realtime_rate)
     visualizer = _start_recording(diagram) if record else None
-    simulator.Initialize()
+    verdict = _verdict(simulator.Initialize())
     t = 0.0
     while t < end - 1e-12 and not verdict:
         if controls is not None and _stop_requested(controls, simulator):
             break
         step = min(0.1, end - t)
-        verdict = _advance_checked(simulator, t + step, scenario.sensor.period, check)
+        verdict = _verdict(simulator.AdvanceTo(t + step))
         t += step
         if progress:
             progress(step)
@@ -192,7 +165,9 @@ def run_result(
 ) -> RunResult:
     """The RunResult of a run's named loggers (``state_log``, ``actuation_log``, ...) in
     ``diagram``, from ``start_time`` (s, when the path started) on, with times counted
-    from there. ``wall_start`` is the ``time.perf_counter()`` at which the run began.
+    from there. ``context`` is the simulator's root context (of ``diagram``, or of a
+    Diagram that holds it); ``wall_start`` the ``time.perf_counter()`` at which the run
+    began.
     """
     logs = {
         system.get_name()[: -len("_log")]: _logged_from(system.FindLog(context), start_time)[1].T

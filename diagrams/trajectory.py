@@ -69,11 +69,25 @@ def _segment_name(scenario: Scenario, t: float) -> str:
     return f"between {names[i]} and {names[i + 1]}"
 
 
+# What decides a path check: the arm, its control point and the path (not the load).
+# A grid's runs share them; each process follows a path once.
+_FEASIBLE_PATHS = set()
+
+
 def CheckPathFeasible(scenario: Scenario, arm: ArmPlant, q0) -> None:
     """Follows the path by IK before simulating: every pose reachable within joint limits.
 
-    Raises ScenarioError naming the segment, the time, and by how much it fails.
+    Raises ScenarioError naming the segment, the time, and by how much it fails. A path
+    found feasible is remembered (by the scenario's plant, trajectory and control point)
+    for the rest of the process.
     """
+    key = repr((scenario.plant, scenario.trajectory, scenario.controller.p_SC))
+    if key not in _FEASIBLE_PATHS:
+        _follow_path(scenario, arm, q0)
+        _FEASIBLE_PATHS.add(key)
+
+
+def _follow_path(scenario: Scenario, arm: ArmPlant, q0) -> None:
     plant, path = arm.plant, MakePaulPath(scenario)
     lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
     q = q0
