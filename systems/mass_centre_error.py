@@ -49,7 +49,7 @@ class MassCentreError(LeafSystem):
         super().__init__()
         self._plant = plant
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only
-        self._E = end_frame
+        self._E, self._W = end_frame, plant.world_frame()
         X_CE = X_EC.inverse()
         self._X_EC = X_EC
         # Constants folded into 6 x 6 maps: each RotationMatrix product, cross product or
@@ -82,17 +82,16 @@ class MassCentreError(LeafSystem):
         pc = self._plant_context
         self._plant.SetPositionsAndVelocities(pc, self._state.Eval(context))
         X_WE_a = self._E.CalcPoseInWorld(pc)
-        V_WE_W = self._E.CalcSpatialVelocityInWorld(pc).get_coeffs()
         X_WC_d = self._X_WC_d.Eval(context)
         # Pose: the differential motion inv(X_WE_d) X_WE_a of E, moved to M.
         dT = self._X_EC @ X_WC_d.InvertAndCompose(X_WE_a)
         X_me = self._T_EM @ np.concatenate([rotation_vector(dT.rotation()), dT.translation()])
-        # Twists and accelerations [w; v] as rows: a row times R_WF is that vector in F.
-        # V_a of E in E; V_C, A_C of the desired C in the desired C.
-        V_a = V_WE_W.reshape(2, 3) @ X_WE_a.GetAsMatrix4()[:3, :3]
+        # V_a of E in E; V_C, A_C of the desired C in the desired C, as rows [w; v] (a row
+        # times R_WF is that vector in F).
+        V_a = self._E.CalcSpatialVelocity(pc, self._W, self._E).get_coeffs()
         desired = np.concatenate([self._V_WC_d.Eval(context), self._A_WC_d.Eval(context)])
         V_A_C = desired.reshape(4, 3) @ X_WC_d.GetAsMatrix4()[:3, :3]  # rows w, v, alpha, a
-        rates = self._rates @ np.concatenate([V_a.ravel(), V_A_C.ravel()])
+        rates = self._rates @ np.concatenate([V_a, V_A_C.ravel()])
         # Feed-forward: the desired acceleration of M, in the desired M, with the
         # centripetal w x (w x p_CM), quadratic in w, added apart.
         w, p = V_A_C[0], self._p_CM
