@@ -1,9 +1,9 @@
 """Whole-diagram speed of the paper's scenario next to its floor (figures, not a timed test).
 
-    python benchmarks/diagram_speed.py [--repeats 3] [--quick] [--results FILE]
+    python benchmarks/diagram_speed.py [--repeats 5] [--quick] [--results FILE]
 
-Simulated seconds per wall second of ``MakeRmfcDiagram(Scenario())``, the paper's
-scenario (no load, N = 2), over its whole duration (motion + settle), against the floor
+Simulated seconds per wall second of ``MakeRmfcDiagram``, the paper's scenario (N = 2)
+with no load and with 8 kg, over its whole duration (motion + settle), against the floor
 measured in the same run: the same plant (``AddArmPlant`` of the same scenario) at the
 first set point, driven by a ``ConstantVectorSource`` of the torque that holds it still
 against gravity, with no Python systems, simulated for as long. Their ratio is what the
@@ -55,25 +55,32 @@ def sim_rate(diagram, duration: float) -> float:
     return duration / (time.perf_counter() - start)
 
 
+LOADS = (0.0, 8.0)  # kg: the paper's lightest and heaviest
+
+
 def measure(scenario: Scenario, duration: float, repeats: int) -> dict:
-    diagrams = {"rmfc": MakeRmfcDiagram(scenario), "floor": floor_diagram(scenario)}
-    return {name: float(np.median([sim_rate(d, duration) for _ in range(repeats)]))
-            for name, d in diagrams.items()}
+    """load -> {"rmfc": rate, "floor": rate}, medians; the runs of the two diagrams
+    alternate, so that a slower spell of the machine hits both."""
+    rates = {}
+    for load in LOADS:
+        loaded = scenario.with_(**{"payload.mass": load})
+        diagrams = {"rmfc": MakeRmfcDiagram(loaded), "floor": floor_diagram(loaded)}
+        runs = [{name: sim_rate(d, duration) for name, d in diagrams.items()} for _ in range(repeats)]
+        rates[load] = {name: float(np.median([run[name] for run in runs])) for name in diagrams}
+    return rates
 
 
 def table(rates: dict) -> str:
-    return "\n".join([
-        "| diagram | sim s / wall s |",
-        "|---|---|",
-        f"| rmfc (paper's scenario) | {rates['rmfc']:.3f} |",
-        f"| floor (plant + constant torque) | {rates['floor']:.3f} |",
-        f"| ratio floor / rmfc | {rates['floor'] / rates['rmfc']:.1f} |",
-    ])
+    lines = ["| load | rmfc (sim s / wall s) | floor (sim s / wall s) | floor / rmfc |", "|---|---|---|---|"]
+    for load, r in rates.items():
+        name = "no load" if load == 0 else f"{load:g} kg"
+        lines.append(f"| {name} | {r['rmfc']:.3f} | {r['floor']:.3f} | {r['floor'] / r['rmfc']:.2f} |")
+    return "\n".join(lines)
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=3, help="runs per diagram (median)")
+    ap.add_argument("--repeats", type=int, default=5, help="runs per diagram (median)")
     ap.add_argument("--quick", action="store_true", help="0.05 s once, to prove the script works")
     ap.add_argument("--results", type=Path, default=RESULTS, help="markdown file to write into")
     args = ap.parse_args(argv)
@@ -83,9 +90,10 @@ def main(argv=None) -> int:
     repeats = 1 if args.quick else args.repeats
     rates = measure(scenario, duration, repeats)
     text = (
-        f"The paper's scenario (Stanford arm, no load, N = 2), {duration:g} simulated s "
-        f"from rest, median of {repeats} runs; only "
-        "`AdvanceTo` is timed.\n\n" + table(rates)
+        f"The paper's scenario (Stanford arm, N = 2) with no load and with 8 kg, {duration:g} "
+        f"simulated s from rest, median of {repeats} runs of each diagram, the two "
+        "alternating; only `AdvanceTo` is timed. The floor is the same plant, load "
+        "included, held by a constant torque.\n\n" + table(rates)
     )
     print(text)
     write_section(args.results, "diagram_speed", text)

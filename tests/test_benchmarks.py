@@ -40,12 +40,12 @@ def test_controller_cost_prints_a_row_per_n_and_both_exponents(runs):
         assert len(re.findall(r"\| -?\d+\.\d+ ", rest + " ")) >= 7, first
 
 
-def test_diagram_speed_prints_both_rates_and_their_ratio(runs):
+def test_diagram_speed_prints_both_rates_and_their_ratio_for_each_load(runs):
     out = runs[0]["diagram_speed.py"]
-    rates = dict(re.findall(r"^\| ([^|]+?) \| (\d+\.\d+) \|$", out, flags=re.MULTILINE))
-    rmfc, floor = rates["rmfc (paper's scenario)"], rates["floor (plant + constant torque)"]
-    ratio = float(floor) / float(rmfc)
-    np.testing.assert_allclose(float(rates["ratio floor / rmfc"]), ratio, rtol=1e-3, atol=0.05)
+    rows = re.findall(r"^\| (no load|8 kg) \| (\d+\.\d+) \| (\d+\.\d+) \| (\d+\.\d+) \|$", out, flags=re.MULTILINE)
+    assert [row[0] for row in rows] == ["no load", "8 kg"]
+    for _, rmfc, floor, ratio in rows:
+        np.testing.assert_allclose(float(ratio), float(floor) / float(rmfc), rtol=1e-2, atol=0.006)
 
 
 def test_each_script_keeps_one_section_of_the_results_file_with_its_command(runs):
