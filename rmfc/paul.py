@@ -167,19 +167,6 @@ class PaulPath:
         i = np.clip(t // self._T, 0, len(self._transitions.psi) - 1).astype(int)
         return i, t - i * self._T
 
-    def position(self, t: float) -> np.ndarray:
-        """p_WC at time t (s): ``evaluate(t)[0].translation()``, for one instant, cheaply
-        (the divergence monitor asks at every simulator step)."""
-        if t <= 0.0 or t >= self.duration:
-            return self._ends[int(t > 0.0)][1]
-        i, s = self._piece(t)
-        if s < 2 * self._tau:
-            tr = self._transitions
-            q = _transition_q(tr.K[i], tr.d[i], s / (2 * self._tau))
-            return tr.p[i] + tr.R[i] @ q[:3]
-        seg = self._segments
-        return seg.p[i] + seg.R[i] @ (((s - self._tau) / self._T) * seg.d[i][:3])
-
     def sample(self, times) -> PathSamples:
         """The path at each of ``times`` (s), as ``evaluate`` gives it, in arrays."""
         t = np.asarray(times, dtype=float)

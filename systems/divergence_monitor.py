@@ -34,8 +34,9 @@ class DivergenceMonitor(LeafSystem):
         period: the check's period (s), the state log's.
         max_position_error: bound (m) on |p_WC - p_WC_desired|.
         max_joint_velocity: bound (rad/s, or m/s for a prismatic joint) on each joint speed.
-        duration: the run's length (s): the path's positions at the instants up to it are
-            sampled once, when the monitor is built.
+        duration: the run's length (s). The path's positions at the instants up to it (or
+            to the path's end, if later) are sampled once, when the monitor is built; past
+            them the path is at rest at its last set point.
     """
 
     def __init__(self, plant, control_point, path: PaulPath, period: float,
@@ -44,16 +45,15 @@ class DivergenceMonitor(LeafSystem):
         self._plant = plant
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only
         self._C = control_point
-        self._path = path
         self._period = period
-        self._p_desired = path.sample(period * np.arange(math.ceil(duration / period) + 1)).p
+        horizon = max(duration, path.duration)
+        self._p_desired = path.sample(period * np.arange(math.ceil(horizon / period) + 1)).p
         self._max_error, self._max_speed = max_position_error, max_joint_velocity
         self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
         self.DeclarePeriodicPublishEvent(period, 0.0, self._check)
 
     def _desired_position(self, t: float) -> np.ndarray:
-        k = round(t / self._period)
-        return self._p_desired[k] if k < len(self._p_desired) else self._path.position(t)
+        return self._p_desired[min(round(t / self._period), len(self._p_desired) - 1)]
 
     def _check(self, context):
         plant, n = self._plant, self._plant.num_positions()
