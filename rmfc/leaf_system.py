@@ -18,4 +18,9 @@ class LeafSystem(_DrakeLeafSystem):
     ``DoGetWitnessFunctions`` as usual.
     """
 
-    DoGetWitnessFunctions = _DrakeLeafSystem.GetWitnessFunctions
+    # Only where pydrake is built on pybind11 (drake 1.51; its methods are
+    # "instancemethod"s). nanobind, under drake 1.58, remembers a missed lookup itself (a
+    # no-op Python output there costs 3.4 us per simulated ms, as here with this line),
+    # and would take the name given here for an override that calls itself.
+    if type(_DrakeLeafSystem.GetWitnessFunctions).__name__ == "instancemethod":
+        DoGetWitnessFunctions = _DrakeLeafSystem.GetWitnessFunctions
