@@ -40,7 +40,7 @@ class JacobianTransposeMap(LeafSystem):
         super().__init__()
         self._plant = plant
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only
-        self._S = sensor_frame
+        self._S, self._W, self._n = sensor_frame, plant.world_frame(), plant.num_positions()
         # u = B^T tau: B maps actuators to generalized forces (a permutation here; None
         # when it is the identity, which saves a product per sample).
         B_T = plant.MakeActuationMatrix().T
@@ -54,10 +54,10 @@ class JacobianTransposeMap(LeafSystem):
         )
 
     def _calc(self, context, output):
-        plant, n = self._plant, self._plant.num_positions()
-        plant.SetPositions(self._plant_context, self._state.Eval(context)[:n])
+        plant = self._plant
+        plant.SetPositions(self._plant_context, self._state.Eval(context)[: self._n])
         J_S = plant.CalcJacobianSpatialVelocity(
-            self._plant_context, JacobianWrtVariable.kV, self._S, _ORIGIN, plant.world_frame(), self._S,
+            self._plant_context, JacobianWrtVariable.kV, self._S, _ORIGIN, self._W, self._S,
         )
         tau = J_S.T @ self._F.Eval(context)
         output.SetFromVector(tau if self._B_T is None else self._B_T @ tau)

@@ -38,7 +38,7 @@ class WristGravityModel(LeafSystem):
         super().__init__()
         self._plant = plant
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only
-        self._S = sensor_frame
+        self._S, self._n = sensor_frame, plant.num_positions()
         self._load = load
         self._g_W = np.asarray(gravity, dtype=float)
         self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
@@ -51,7 +51,7 @@ class WristGravityModel(LeafSystem):
         )
 
     def _calc(self, context, output):
-        self._plant.SetPositions(self._plant_context, self._state.Eval(context)[: self._plant.num_positions()])
+        self._plant.SetPositions(self._plant_context, self._state.Eval(context)[: self._n])
         g_S = self._g_W @ self._S.CalcPoseInWorld(self._plant_context).GetAsMatrix4()[:3, :3]
         if self._load_input.HasValue(context):  # an online estimate of the load
             mass_com = self._load_input.Eval(context)
