@@ -3,8 +3,10 @@
     python benchmarks/profile.py [--seconds 1.0] [--load 8.0]
 
 Simulates the paper's scenario under cProfile and charges each Python callback's own
-time to the module (the stage) it belongs to; whatever is left of the wall time is C++:
-the plant, the framework and the loggers. Prints microseconds per sensor tick.
+time, and that of the numpy and pydrake calls it makes, to the module (the stage) it
+belongs to; whatever is left of the wall time is C++: the plant, the framework (with its
+calls into Python) and the loggers. Prints microseconds per sensor tick; the profiler
+itself adds about a fifth to the Python side.
 """
 
 from __future__ import annotations
@@ -29,10 +31,8 @@ REPO = Path(__file__).resolve().parents[1]
 CPP = "C++: plant, framework, loggers"
 
 
-def _owner(filename: str, name: str) -> str:
-    """The repository module a function is in, or where else its time goes."""
-    if filename == "~":
-        return "numpy and pydrake calls"
+def _owner(filename: str) -> str:
+    """The repository module a Python function is in, or "Python libraries"."""
     path = Path(filename)
     if REPO in path.parents and ".venv" not in path.parts:
         return path.relative_to(REPO).as_posix()
@@ -51,9 +51,16 @@ def profile(load: float, seconds: float) -> tuple[dict, float, int]:
     profiler.disable()
     wall = time.perf_counter() - start
     own = collections.Counter()
-    for (filename, _, name), (_, _, tottime, _, _) in pstats.Stats(profiler).stats.items():
-        if "AdvanceTo" not in name:  # Python 3.12+ does not report this built-in's call
-            own[_owner(filename, name)] += tottime
+    for (filename, _, name), (_, _, tottime, _, callers) in pstats.Stats(profiler).stats.items():
+        if "AdvanceTo" in name:  # Python 3.12+ does not report this built-in's call
+            continue
+        if filename == "~":  # a numpy or pydrake call: its callers' cost, split by the
+            # time spent under each caller (an edge's third entry); none: the profiler's own
+            under = {caller: edge[2] for caller, edge in callers.items()}
+            for (caller_file, _, _), t in under.items():
+                own[_owner(caller_file)] += tottime * t / (sum(under.values()) or 1.0)
+        else:
+            own[_owner(filename)] += tottime
     # The simulator's own time: all of the wall time that no Python callback took.
     own[CPP] = wall - sum(own.values())
     return own, wall, round(seconds / scenario.sensor.period)
