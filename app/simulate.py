@@ -72,14 +72,14 @@ def _logged_from(log, start_time: float):
     return times[kept], log.data().T[kept]
 
 
-def _monitored(diagram, scenario: Scenario, end: float):
+def _monitored(diagram, scenario: Scenario, path, end: float):
     """A Diagram of ``diagram`` and a DivergenceMonitor of ``scenario.monitor`` on its
-    plant, checking at each sample instant k dS up to ``end`` (s)."""
+    plant and ``path``, checking at each sample instant k dS up to ``end`` (s)."""
     builder = DiagramBuilder()
     builder.AddNamedSystem("run", diagram)
     plant, bounds = _plant(diagram), scenario.monitor
     monitor = builder.AddNamedSystem("divergence_monitor", DivergenceMonitor(
-        plant, plant.GetFrameByName("control_point"), MakePaulPath(scenario), scenario.sensor.period,
+        plant, plant.GetFrameByName("control_point"), path, scenario.sensor.period,
         bounds.max_position_error, bounds.max_joint_velocity, end,
     ))
     builder.Connect(diagram.GetOutputPort("plant_state"), monitor.get_input_port())
@@ -135,9 +135,9 @@ def simulate(
     """
     start = time.perf_counter()
     diagram = MakeRmfcDiagram(scenario, meshcat, blocks)
-    motion_end = MakePaulPath(scenario).duration
-    end = duration if duration is not None else motion_end + scenario.trajectory.settle_time
-    simulator = Simulator(_monitored(diagram, scenario, end))
+    path = MakePaulPath(scenario)
+    end = duration if duration is not None else path.duration + scenario.trajectory.settle_time
+    simulator = Simulator(_monitored(diagram, scenario, path, end))
     simulator.set_target_realtime_rate(realtime_rate)
     visualizer = _start_recording(diagram) if record else None
     verdict = _verdict(simulator.Initialize())
@@ -154,7 +154,7 @@ def simulate(
         visualizer.StopRecording()
         visualizer.PublishRecording()
     return run_result(
-        scenario, diagram, simulator.get_context(), start, motion_end,
+        scenario, diagram, simulator.get_context(), start, path.duration,
         diverged=verdict, swapped=tuple(sorted(blocks or {})),
     )
 
