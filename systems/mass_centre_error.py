@@ -52,7 +52,7 @@ class MassCentreError(LeafSystem):
         self._E, self._W = end_frame, plant.world_frame()
         X_CE = X_EC.inverse()
         self._X_EC = X_EC
-        # Constants folded into 6 x 6 maps: each RotationMatrix product, cross product or
+        # Constants folded into matrices: each RotationMatrix product, cross product or
         # small array costs microseconds, and this runs every servo tick.
         self._T_EM = motion_transfer_matrix(X_EM)  # Paul's differential transform, E to M
         # The same transfer from C to M moves the desired twist of C to the desired M

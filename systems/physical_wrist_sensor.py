@@ -62,9 +62,6 @@ class PhysicalWristSensor(LeafSystem):
 
     def _sample(self, context, discrete_state):
         clean = self._reactions.Eval(context)[self._slot].get_coeffs()
-        if not self._faults.active:  # the reading is the clean wrench
-            discrete_state.set_value(self._reading, clean)
-            return
         held = context.get_discrete_state(self._reading).value()
         tick = round(context.get_time() / self._period)
         reading, dropped = self._faults.apply(clean, held, tick)

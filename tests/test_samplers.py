@@ -27,9 +27,11 @@ def _outputs(dut, context):
     return X.GetAsMatrix4(), dut.GetOutputPort("V_WC_desired").Eval(context), dut.GetOutputPort("A_WC_desired").Eval(context)
 
 
-def _path_at(path, t):
+def _assert_holds_path_at(dut, context, path, t):
+    """dut's outputs are the path's pose, twist and acceleration at t, bit for bit."""
     sample = path.sample(np.array([t]))
-    return sample.pose(0).GetAsMatrix4(), sample.V[0], sample.A[0]
+    for got, want in zip(_outputs(dut, context), (sample.pose(0).GetAsMatrix4(), sample.V[0], sample.A[0])):
+        np.testing.assert_array_equal(got, want)
 
 
 def test_trajectory_source_holds_the_path_at_each_servo_tick():
@@ -37,11 +39,9 @@ def test_trajectory_source_holds_the_path_at_each_servo_tick():
     dut = PaulTrajectorySource(path, DT)
     simulator = Simulator(dut)
     context = simulator.get_mutable_context()
-    for got, want in zip(_outputs(dut, context), _path_at(path, 0.0)):
-        np.testing.assert_array_equal(got, want)
+    _assert_holds_path_at(dut, context, path, 0.0)
     simulator.AdvanceTo(0.3 + 0.5 * DT)  # between ticks: the tick at 0.3 s is held
-    for got, want in zip(_outputs(dut, context), _path_at(path, 150 * DT)):
-        np.testing.assert_array_equal(got, want)
+    _assert_holds_path_at(dut, context, path, 150 * DT)
 
 
 def test_a_new_start_time_re_holds_the_samples_at_once():
@@ -51,6 +51,5 @@ def test_a_new_start_time_re_holds_the_samples_at_once():
     context = simulator.get_mutable_context()
     simulator.AdvanceTo(0.3 + 0.5 * DT)
     dut.SetStartTime(context, 0.1)  # the held tick (0.3 s) is now 0.2 s into the path
-    for got, want in zip(_outputs(dut, context), _path_at(path, 150 * DT - 0.1)):
-        np.testing.assert_array_equal(got, want)
+    _assert_holds_path_at(dut, context, path, 150 * DT - 0.1)
     assert np.linalg.norm(_outputs(dut, context)[1]) > 0  # moving there: not a rest pose
