@@ -13,6 +13,7 @@ from pydrake.systems.framework import DiagramBuilder
 from rmfc.diagrams.baselines import MODEL_KNOWLEDGE
 from rmfc.diagrams.rmfc_controller import OPTIONAL_STAGE_PORTS, STAGES, BlockName
 from rmfc.diagrams.rmfc_diagram import MakeRmfcDiagram
+from rmfc.diagrams.signal_log import LoggedSignals
 from rmfc.diagrams.trajectory import MakePaulPath
 from rmfc.scenario import Rmfc, Scenario
 from rmfc.spatial import rotation_angles
@@ -65,10 +66,15 @@ def control_point_errors(scenario: Scenario, diagram, context, start_time: float
     return (p - desired.p).T, rotation_angles(np.transpose(desired.R, (0, 2, 1)) @ R)
 
 
+def _since(times: np.ndarray, start_time: float) -> np.ndarray:
+    """The mask of the sample ``times`` from ``start_time`` on."""
+    return times >= start_time - 1e-9
+
+
 def _logged_from(log, start_time: float):
     """(sample times, data (k, size)) of a VectorLog from ``start_time`` on."""
     times = log.sample_times()
-    kept = times >= start_time - 1e-9
+    kept = _since(times, start_time)
     return times[kept], log.data().T[kept]
 
 
@@ -163,18 +169,16 @@ def run_result(
     scenario: Scenario, diagram, context, wall_start: float, motion_end: float,
     start_time: float = 0.0, diverged: Optional[str] = None, swapped: tuple = (),
 ) -> RunResult:
-    """The RunResult of a run's named loggers (``state_log``, ``actuation_log``, ...) in
+    """The RunResult of a run's loggers (``state_log`` and ``signals_log``) in
     ``diagram``, from ``start_time`` (s, when the path started) on, with times counted
     from there. ``context`` is the simulator's root context (of ``diagram``, or of a
     Diagram that holds it); ``wall_start`` the ``time.perf_counter()`` at which the run
     began.
     """
-    logs = {
-        system.get_name()[: -len("_log")]: _logged_from(system.FindLog(context), start_time)[1].T
-        for system in diagram.GetSystems()
-        if system.get_name().endswith("_log")
-    }
     t = _logged_from(diagram.GetSubsystemByName("state_log").FindLog(context), start_time)[0]
+    times, signals = LoggedSignals(diagram, context)
+    kept = _since(times, start_time)
+    logs = {name: data[:, kept] for name, data in signals.items()}
     p_error, angle = control_point_errors(scenario, diagram, context, start_time)
     controller = [s for s in diagram.GetSystems() if s.get_name() == "controller"]
     return RunResult(
@@ -183,11 +187,11 @@ def run_result(
         p_error=p_error,
         angle_error=angle,
         actuation=logs["actuation"],
-        applied_actuation=logs["applied_actuation"],
+        applied_actuation=logs["actuation_applied"],
         F_S_desired=logs.get("F_S_desired"),
         F_S_observed=logs.get("F_S_observed"),
         F_S_applied=logs.get("F_S_applied"),
-        dropouts=int(logs["dropouts"][0, -1]) if "dropouts" in logs else 0,
+        dropouts=int(logs["sensor_dropouts"][0, -1]),
         motion_end=motion_end,
         diverged=diverged,
         wall_s=time.perf_counter() - wall_start,

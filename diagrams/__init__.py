@@ -11,3 +11,4 @@ from rmfc.diagrams.rmfc_diagram import CheckScenario, MakeController, MakeRmfcDi
 from rmfc.diagrams.over_lcm import Channels, MakeLcmController, MakeLcmRobot  # noqa: F401
 from rmfc.diagrams.station import MakeArmStation  # noqa: F401
 from rmfc.diagrams.trajectory import MakePaulPath, MakeTrajectorySource  # noqa: F401
+from rmfc.diagrams.signal_log import LogSignals, LoggedSignals  # noqa: F401

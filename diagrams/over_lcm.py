@@ -20,7 +20,8 @@ from rmfc.systems.force_torque_sender import ForceTorqueSender
 from rmfc.systems.torque_command_sender import TorqueCommandSender
 from rmfc.diagrams.arm_plant import AddArmPlant
 from rmfc.diagrams.controller_ports import CONTROLLER_INPUTS, MakeControllerModel
-from rmfc.diagrams.rmfc_diagram import CheckScenario, MakeController
+from rmfc.diagrams.rmfc_diagram import LOGGED_STATION_OUTPUTS, CheckScenario, MakeController
+from rmfc.diagrams.signal_log import LogSignals
 from rmfc.diagrams.station import MakeArmStation, TorqueLimits
 from rmfc.diagrams.trajectory import MakeTrajectorySource
 
@@ -91,8 +92,9 @@ def MakeLcmRobot(scenario: Scenario, timeout: float = 5e-3, gains: HoldGains = H
     commands older than ``timeout`` s hold the arm with the ``gains`` PD plus
     gravity; torques clamped to the limits), ``status_sender`` and ``wrench_sender``
     (the encoders' and the wrist sensor's samples as LCM messages), and the loggers
-    ``state_log``, ``actuation_log`` (the driver's torques), ``applied_actuation_log``
-    and ``dropouts_log`` every dS, as in ``MakeRmfcDiagram``.
+    every dS, as in ``MakeRmfcDiagram``: ``state_log`` and ``signals_log`` with the
+    driver's ``actuation`` and the station's ``actuation_applied`` and
+    ``sensor_dropouts``.
     """
     q0 = CheckScenario(scenario)
     arm = AddArmPlant(DiagramBuilder(), scenario)
@@ -114,14 +116,10 @@ def MakeLcmRobot(scenario: Scenario, timeout: float = 5e-3, gains: HoldGains = H
     builder.Connect(station.GetOutputPort("state_estimated"), status.GetInputPort("state_estimated"))
     builder.Connect(station.GetOutputPort("actuation_applied"), status.GetInputPort("actuation_applied"))
     builder.Connect(station.GetOutputPort("wrist_wrench"), wrench.get_input_port())
-    logged = {
-        "state": station.GetOutputPort("state"),
-        "actuation": watchdog.GetOutputPort("actuation"),
-        "applied_actuation": station.GetOutputPort("actuation_applied"),
-        "dropouts": station.GetOutputPort("sensor_dropouts"),
-    }
-    for name, port in logged.items():
-        LogVectorOutput(port, builder, dS).set_name(f"{name}_log")
+    LogVectorOutput(station.GetOutputPort("state"), builder, dS).set_name("state_log")
+    LogSignals(builder, [watchdog.GetOutputPort("actuation")] + [
+        station.GetOutputPort(name) for name in LOGGED_STATION_OUTPUTS
+    ], dS)
     builder.ExportInput(watchdog.GetInputPort("lcmt_panda_command"), "lcmt_panda_command")
     builder.ExportOutput(status.get_output_port(), "lcmt_panda_status")
     builder.ExportOutput(wrench.get_output_port(), "lcmt_force_torque")

@@ -18,6 +18,7 @@ from rmfc.diagrams.baselines import (
 )
 from rmfc.diagrams.controller_ports import CONTROLLER_INPUTS
 from rmfc.diagrams.rmfc_controller import BlockError, MakeRmfcController
+from rmfc.diagrams.signal_log import LogSignals
 from rmfc.diagrams.station import MakeArmStation, TorqueLimits
 from rmfc.diagrams.trajectory import (
     CheckPathFeasible,
@@ -34,7 +35,8 @@ CONTROLLERS = {
     "joint_inverse_dynamics": MakeJointInverseDynamicsController,
 }
 
-# Controller outputs that are logged when a controller has them.
+# The station's outputs logged beside its state, and the controller's when it has them.
+LOGGED_STATION_OUTPUTS = ("actuation_applied", "sensor_dropouts")
 LOGGED_CONTROLLER_OUTPUTS = ("actuation", "F_S_desired", "F_S_observed", "F_S_applied", "load_mass_com")
 
 
@@ -98,11 +100,12 @@ def MakeRmfcDiagram(scenario: Scenario = None, meshcat=None, blocks: Optional[di
     Subsystems: ``station`` (``MakeArmStation``), ``trajectory``
     (``MakeTrajectorySource``), ``controller`` (``MakeRmfcController`` or a baseline's,
     by ``controller.kind``; ``blocks`` swap RMFC's stages), and loggers every dS:
-    ``state_log`` (the true plant state), ``actuation_log`` (commanded),
-    ``applied_actuation_log`` (after the torque limits), ``dropouts_log``, and each of
-    the controller's ``F_S_desired``, ``F_S_observed``, ``F_S_applied`` and
-    ``load_mass_com`` it has, as ``<name>_log``. With ``meshcat``: the arm, the
-    control point's triads, its path and the force arrows.
+    ``state_log`` (the true plant state) and ``signals_log`` (``LogSignals``), which
+    ``LoggedSignals`` reads by name: the station's ``actuation_applied`` (after the
+    torque limits) and ``sensor_dropouts``, and each of the controller's
+    ``actuation`` (commanded), ``F_S_desired``, ``F_S_observed``, ``F_S_applied`` and
+    ``load_mass_com`` it has. With ``meshcat``: the arm, the control point's triads,
+    its path and the force arrows.
 
     The default context is the paper's start: the arm at rest at the first set point,
     ``F_aw(0) = F_gw``.
@@ -120,18 +123,10 @@ def MakeRmfcDiagram(scenario: Scenario = None, meshcat=None, blocks: Optional[di
     builder.Connect(controller.GetOutputPort("actuation"), station.GetInputPort("actuation"))
 
     dS = scenario.sensor.period
-    logged = {
-        "state": station.GetOutputPort("state"),
-        "applied_actuation": station.GetOutputPort("actuation_applied"),
-        "dropouts": station.GetOutputPort("sensor_dropouts"),
-    }
-    logged |= {
-        name: controller.GetOutputPort(name)
-        for name in LOGGED_CONTROLLER_OUTPUTS
-        if controller.HasOutputPort(name)
-    }
-    for name, port in logged.items():
-        LogVectorOutput(port, builder, dS).set_name(f"{name}_log")
+    LogVectorOutput(station.GetOutputPort("state"), builder, dS).set_name("state_log")
+    LogSignals(builder, [station.GetOutputPort(name) for name in LOGGED_STATION_OUTPUTS] + [
+        controller.GetOutputPort(name) for name in LOGGED_CONTROLLER_OUTPUTS if controller.HasOutputPort(name)
+    ], dS)
     builder.ExportOutput(station.GetOutputPort("state"), "plant_state")
     builder.ExportOutput(trajectory.GetOutputPort("X_WC_desired"), "X_WC_desired")
     builder.ExportOutput(controller.GetOutputPort("actuation"), "actuation")

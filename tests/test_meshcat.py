@@ -11,7 +11,7 @@ import pytest
 from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.analysis import Simulator
 
-from rmfc.diagrams import MakeRmfcDiagram
+from rmfc.diagrams import LoggedSignals, MakeRmfcDiagram
 from rmfc.scenario import Scenario
 from rmfc.app.simulate import simulate
 from rmfc.systems.meshcat_overlay import F_MW_SLIDER, F_O_SLIDER, MeshcatOverlay
@@ -118,9 +118,9 @@ def test_overlay_draws_frames_path_and_wrenches_and_records_them():
     visualizer.PublishRecording()
     for path in ("C_desired/x", "C_actual/z", "C_path", "F_mw/shaft/cylinder", "F_o/head"):
         assert meshcat.HasPath(f"/rmfc/{path}"), path
-    context = simulator.get_context()
-    for slider, log in ((F_MW_SLIDER, "F_S_desired_log"), (F_O_SLIDER, "F_S_observed_log")):
-        F = diagram.GetSubsystemByName(log).FindLog(context).data()[:, -1]
+    _, logged = LoggedSignals(diagram, simulator.get_context())
+    for slider, name in ((F_MW_SLIDER, "F_S_desired"), (F_O_SLIDER, "F_S_observed")):
+        F = logged[name][:, -1]
         assert np.linalg.norm(F[3:]) > 1.0
         # The readout is the force's magnitude at the last publish, on a 0.01 N slider.
         assert meshcat.GetSliderValue(slider) == pytest.approx(np.linalg.norm(F[3:]), abs=0.006)
