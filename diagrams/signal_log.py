@@ -15,9 +15,9 @@ def LogSignals(builder, ports: list, period: float) -> None:
     reads each back by its port's name.
 
     One logger rather than one per signal: the simulator visits every logger's event
-    at each of its steps, 5.5 per sample here, and six loggers cost the paper's run
-    about 5 % of its instructions. The Multiplexer copies in C++ when the logger
-    samples.
+    at each of its steps (5.5 per sample in the paper's run), and five more loggers
+    cost that run 4.4 % more instructions. The Multiplexer copies in C++ when the
+    logger samples.
     """
     names = [port.get_name() for port in ports]
     if len(set(names)) < len(names):

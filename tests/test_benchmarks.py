@@ -84,3 +84,15 @@ def test_lcm_faults_prints_the_fault_free_row_and_each_fault_against_it(tmp_path
     np.testing.assert_allclose(float(ratio), float(peak) / float(peak0), atol=0.006)
     np.testing.assert_allclose(float(final_ratio), float(final) / float(final0), atol=0.006)
     assert "<!-- begin lcm_faults -->" in (tmp_path / "results.md").read_text()
+
+
+@pytest.mark.slow
+def test_diagram_instructions_prints_both_counts_and_their_ratio_for_each_load(tmp_path):
+    out = _run("diagram_instructions.py", tmp_path / "results.md")
+    rows = re.findall(r"^\| (no load|8 kg) \| ([\d,]+) \| ([\d,]+) \| (\d+\.\d+) \|$", out, flags=re.MULTILINE)
+    assert [row[0] for row in rows] == ["no load", "8 kg"]
+    for _, rmfc, floor, ratio in rows:
+        rmfc, floor = (float(count.replace(",", "")) for count in (rmfc, floor))
+        np.testing.assert_allclose(float(ratio), rmfc / floor, atol=0.006)
+        assert rmfc > floor  # the controller, samplers and loggers add to the plant's work
+    assert "<!-- begin diagram_instructions -->" in (tmp_path / "results.md").read_text()
