@@ -26,22 +26,20 @@ import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from pydrake.systems.analysis import Simulator
+
+from rmfc.diagrams import MakeRmfcDiagram
+from rmfc.scenario import Scenario
+
+from diagram_speed import LOADS, floor_diagram, load_name
 from results_md import RESULTS, write_section
 
-LOADS = (0.0, 8.0)  # kg, as diagram_speed.py
 DIAGRAMS = ("rmfc", "floor")
 TOGGLE = "drake::systems::Simulator<double>::AdvanceTo*"
 
 
 def simulate(diagram_kind: str, load: float, duration: float) -> None:
     """The child: one diagram advanced ``duration`` s from its default context."""
-    from pydrake.systems.analysis import Simulator
-
-    from rmfc.diagrams import MakeRmfcDiagram
-    from rmfc.scenario import Scenario
-
-    from diagram_speed import floor_diagram
-
     scenario = Scenario().with_(**{"payload.mass": load})
     diagram = MakeRmfcDiagram(scenario) if diagram_kind == "rmfc" else floor_diagram(scenario)
     simulator = Simulator(diagram)
@@ -76,8 +74,7 @@ def table(counts: dict, duration: float) -> str:
     ]
     for load in LOADS:
         rmfc, floor = per_ms[("rmfc", load)], per_ms[("floor", load)]
-        name = "no load" if load == 0 else f"{load:g} kg"
-        lines.append(f"| {name} | {rmfc:,.0f} | {floor:,.0f} | {rmfc / floor:.2f} |")
+        lines.append(f"| {load_name(load)} | {rmfc:,.0f} | {floor:,.0f} | {rmfc / floor:.2f} |")
     return "\n".join(lines)
 
 

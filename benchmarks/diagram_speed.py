@@ -70,11 +70,15 @@ def measure(scenario: Scenario, duration: float, repeats: int) -> dict:
     return rates
 
 
+def load_name(load: float) -> str:
+    """A table row's name for a load (kg)."""
+    return "no load" if load == 0 else f"{load:g} kg"
+
+
 def table(rates: dict) -> str:
     lines = ["| load | rmfc (sim s / wall s) | floor (sim s / wall s) | floor / rmfc |", "|---|---|---|---|"]
     for load, r in rates.items():
-        name = "no load" if load == 0 else f"{load:g} kg"
-        lines.append(f"| {name} | {r['rmfc']:.3f} | {r['floor']:.3f} | {r['floor'] / r['rmfc']:.2f} |")
+        lines.append(f"| {load_name(load)} | {r['rmfc']:.3f} | {r['floor']:.3f} | {r['floor'] / r['rmfc']:.2f} |")
     return "\n".join(lines)
 
 
