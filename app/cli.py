@@ -13,7 +13,7 @@ from pathlib import Path
 from rmfc.app.control import ControlOptions, NoRobot, run_control
 from rmfc.app.files import FolderTaken, claim_folder, write_atomically
 from rmfc.app.lcm_link import DEFAULT_URL, load_faults
-from rmfc.app.robot import NoController, RobotOptions, run_robot
+from rmfc.app.robot import exit_code, NoController, RobotOptions, run_robot
 from rmfc.app.report import (
     identification_report,
     robustness_table,
@@ -93,6 +93,8 @@ def _parser() -> argparse.ArgumentParser:
     robot.add_argument("--out", type=Path, help="default: out/<scenario name>_robot")
     robot.add_argument("--timeout", type=float, default=5.0, metavar="MS", help="oldest command followed (default 5 ms)")
     robot.add_argument("--wait", type=float, default=60.0, metavar="S", help="for the first command (default 60 s)")
+    robot.add_argument("--lockstep", action="store_true",
+                       help="each tick waits for the command answering its status: deterministic, not real time")
     control = commands.add_parser(
         "control", help="the controller against a robot's LCM channels, in real time", parents=[writes, link]
     )
@@ -218,12 +220,14 @@ def _robot(args) -> int:
     scenario = _checked(load_scenario(args.scenario), args.scenario)
     if not 0 < args.timeout <= 1000 or not 0 < args.wait:
         raise ScenarioError(f"--timeout {args.timeout:g} ms, --wait {args.wait:g} s: need 0 < timeout <= 1000, wait > 0")
-    options = RobotOptions(args.lcm, _channels(args), args.timeout * 1e-3, args.wait, load_faults(args.faults))
+    options = RobotOptions(args.lcm, _channels(args), args.timeout * 1e-3, args.wait, load_faults(args.faults),
+                           args.lockstep)
     out = args.out or _default_out(args.scenario, f"{scenario.name}_robot")
     claim_folder(out, f"rmfc robot {scenario.name}", args.force)
     print(f"rmfc: robot: {scenario.name} on {args.lcm}, holding until a command on {args.command_channel}", flush=True)
     run = run_robot(scenario, options)
-    extra = {"command": f"rmfc robot {args.scenario}", "lcm": run.lcm, "interrupted": run.interrupted}
+    extra = {"command": f"rmfc robot {args.scenario}", "lcm": run.lcm, "interrupted": run.interrupted,
+             "outcome": run.outcome}
     if run.result is None:
         write_atomically(out / "metrics.json", (json.dumps({**extra, "runs": []}, indent=2) + "\n").encode())
     else:
@@ -232,10 +236,11 @@ def _robot(args) -> int:
     print(
         f"rmfc: robot: {lcm['commands_answering_ticks_after_start']}/{lcm['ticks_after_start']} ticks answered, "
         f"latency p50 {_ms(lcm['latency_ms']['p50'])} p99 {_ms(lcm['latency_ms']['p99'])}, "
-        f"{lcm['missed_deadlines_after_start']} missed deadlines, {lcm['timeout_events']} timeouts; wrote {out}/",
+        f"{lcm['missed_deadlines_after_start']} missed deadlines, {lcm['timeout_events']} timeouts; "
+        f"{run.outcome}; wrote {out}/",
         flush=True,
     )
-    return 130 if run.interrupted else 0
+    return run.exit_code or _diverged([run.result] if run.result else [])
 
 
 def _control(args) -> int:
@@ -249,12 +254,12 @@ def _control(args) -> int:
     print(
         f"rmfc: control: {record['status_received']} statuses ({record['status_lost']} lost), "
         f"{record['commands_sent']} commands, compute p50 {_ms(record['compute_ms']['p50'])} "
-        f"p99 {_ms(record['compute_ms']['p99'])}",
+        f"p99 {_ms(record['compute_ms']['p99'])}; {record['outcome']}",
         flush=True,
     )
     if args.out:
         write_atomically(args.out / "control.json", (json.dumps(record, indent=2) + "\n").encode())
-    return 130 if record["interrupted"] else 0
+    return exit_code(record["outcome"], record["interrupted"])
 
 
 def _ms(value) -> str:

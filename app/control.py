@@ -6,13 +6,17 @@ import dataclasses
 import gc
 import time
 
+import numpy as np
 from drake import lcmt_panda_status
 from pydrake.systems.analysis import Simulator
 
 from rmfc.scenario import Scenario
-from rmfc.diagrams.over_lcm import Channels, MakeLcmController
+from rmfc.diagrams.controller_ports import MakeControllerModel
+from rmfc.diagrams.over_lcm import Channels, MakeLcmController, StartBumpless
 from rmfc.diagrams.trajectory import MakePaulPath
-from rmfc.app.lcm_link import DEFAULT_URL, Link, LinkFaults, open_bus, percentiles_ms, request_realtime
+from rmfc.app.lcm_link import (
+    DEFAULT_URL, Link, LinkFaults, check_interrupt, deferred_interrupts, open_bus, percentiles_ms, request_realtime,
+)
 
 #: s without a status, once running, after which the robot counts as gone.
 SILENCE = 1.0
@@ -34,10 +38,12 @@ class ControlOptions:
 
 
 class _Statuses:
-    """Each status's stamp (us) and arrival, as LCM hands them over."""
+    """Each status's stamp (us) and arrival, as LCM hands them over, and the first
+    stamps at which the robot reported a stop (robot_mode kReflex) or a hold (kIdle)."""
 
     def __init__(self):
         self.received = []  # (arrival, utime, num_joints)
+        self.reflex_us = self.idle_us = self.latest = None
 
     def handler(self, data: bytes) -> None:  # called from LCM: never raises
         try:
@@ -45,12 +51,17 @@ class _Statuses:
         except ValueError:
             return
         self.received.append((time.perf_counter(), status.utime, status.num_joints))
+        self.latest = status
+        if status.robot_mode == status.kReflex and self.reflex_us is None:
+            self.reflex_us = status.utime
+        self.idle_us = (self.idle_us or status.utime) if status.robot_mode == status.kIdle else None
 
 
 def _wait_for_start(bus, statuses: _Statuses, options: ControlOptions, servo_us: int, n: int) -> int:
     """The stamp s0 (us) to start at: a status whose stamp advanced, on a servo tick."""
     channel, deadline = options.channels.status, time.perf_counter() + options.startup_timeout
     while time.perf_counter() < deadline:
+        check_interrupt()
         bus.HandleSubscriptions(1)
         if statuses.received and statuses.received[-1][2] != n:
             raise NoRobot(f"{channel}: the status has {statuses.received[-1][2]} joints, the scenario's arm {n}")
@@ -73,6 +84,11 @@ def run_control(scenario: Scenario, options: ControlOptions, say=print) -> dict:
     and publishes one command that echoes it. Returns the controller's record; raises
     NoRobot when there is no robot to follow. Ctrl-C ends it with its record so far.
     """
+    with deferred_interrupts():
+        return _run_control(scenario, options, say)
+
+
+def _run_control(scenario: Scenario, options: ControlOptions, say) -> dict:
     scheduler = request_realtime()  # first: LCM's receive thread inherits it
     bus = open_bus(options.url)
     diagram = MakeLcmController(scenario, bus, options.channels)
@@ -86,18 +102,22 @@ def run_control(scenario: Scenario, options: ControlOptions, say=print) -> dict:
     record = {"url": options.url, "channels": dataclasses.asdict(options.channels),
               "faults": dataclasses.asdict(options.faults), "scheduler": scheduler}
     compute, gaps, interrupted, s0_us = [], 0, False, None
+    arm = MakeControllerModel(scenario).arm  # for the bumpless start: built before it
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
     try:
         s0_us = _wait_for_start(bus, statuses, options, servo_us, n)
-        simulator = Simulator(diagram)
-        context = simulator.get_mutable_context()
         context.SetTime(s0_us * 1e-6)
         trajectory = diagram.GetSubsystemByName("trajectory")
         trajectory.SetStartTime(trajectory.GetMyMutableContextFromRoot(context), s0_us * 1e-6)
+        start = statuses.latest
+        StartBumpless(arm, diagram, context, np.asarray(start.joint_position), np.asarray(start.joint_torque_desired))
         simulator.Initialize()
         gc.disable()  # a collection can take milliseconds: none in the loop
         say(f"rmfc: control: started at the robot's t = {s0_us * 1e-6:.3f} s", flush=True)
         last_us, arrival, seen = s0_us - dS_us, statuses.received[-1][0], len(statuses.received)
-        while last_us + dS_us < s0_us + end_us:
+        while last_us + dS_us < s0_us + end_us and statuses.reflex_us is None:
+            check_interrupt()
             newest = statuses.received[-1]
             if newest[1] > last_us:
                 arrival, stamp = newest[0], newest[1]
@@ -108,9 +128,11 @@ def run_control(scenario: Scenario, options: ControlOptions, say=print) -> dict:
                 link.send(command, now)
                 compute.append(now - arrival)
                 last_us = stamp
+            elif len(statuses.received) > seen and newest[1] == last_us:  # sent again: its answer was lost
+                link.send(link.last, time.perf_counter())
             bus.HandleSubscriptions(1)
             link.flush(time.perf_counter())
-            if len(statuses.received) == seen and time.perf_counter() - arrival > SILENCE:
+            if time.perf_counter() - statuses.received[-1][0] > SILENCE:  # nothing heard at all
                 if last_us >= s0_us + end_us - round(TAIL * 1e6):
                     break
                 raise NoRobot(
@@ -123,6 +145,7 @@ def run_control(scenario: Scenario, options: ControlOptions, say=print) -> dict:
     finally:
         gc.enable()
     record |= {
+        "outcome": _outcome(statuses, s0_us),
         "start_stamp_s": None if s0_us is None else s0_us * 1e-6,
         "status_received": 0 if s0_us is None else sum(1 for r in statuses.received if r[1] >= s0_us),
         "status_lost": int(gaps),
@@ -132,3 +155,12 @@ def run_control(scenario: Scenario, options: ControlOptions, say=print) -> dict:
         "interrupted": interrupted,
     }
     return record
+
+
+def _outcome(statuses: _Statuses, s0_us) -> str:
+    """What the robot's statuses say of the run: completed, held or stopped (path time)."""
+    if s0_us is not None and statuses.reflex_us is not None:
+        return f"stopped: the robot reported a reflex at t = {(statuses.reflex_us - s0_us) * 1e-6:.3f} s"
+    if s0_us is not None and statuses.idle_us is not None and statuses.idle_us >= s0_us:
+        return f"held: the robot reported holding since t = {(statuses.idle_us - s0_us) * 1e-6:.3f} s"
+    return "completed"

@@ -1,9 +1,12 @@
 """The LCM side of the application: the bus, and each process's sending links with their faults."""
 
 import collections
+import contextlib
 import dataclasses
 import math
 import os
+import signal
+import threading
 import time
 from pathlib import Path
 from typing import Optional
@@ -72,6 +75,27 @@ def request_realtime() -> str:
     return f"SCHED_FIFO {REALTIME_PRIORITY}"
 
 
+_interrupted = threading.Event()
+
+
+@contextlib.contextmanager
+def deferred_interrupts():
+    """Within it, Ctrl-C (SIGINT) only sets a flag, raised as KeyboardInterrupt where the
+    loop calls ``check_interrupt``: raised inside a Python callback that C++ called (an
+    LCM handler, a system's update), it can be lost on its way out."""
+    _interrupted.clear()
+    previous = signal.signal(signal.SIGINT, lambda *_: _interrupted.set())
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def check_interrupt() -> None:
+    if _interrupted.is_set():
+        raise KeyboardInterrupt
+
+
 def open_bus(url: str) -> DrakeLcm:
     """DrakeLcm on ``url``, or one line that says the URL is bad."""
     try:
@@ -96,8 +120,10 @@ class Link:
         self._rng = np.random.default_rng([seed, index])
         self._queue = collections.deque()
         self.sent = self.dropped = 0
+        self.last = None  # the last message handed over
 
     def send(self, data: bytes, now: float) -> None:
+        self.last = data
         faulty = self._handed >= self._faults.from_message
         self._handed += 1
         if faulty and self._faults.loss and self._rng.random() < self._faults.loss:

@@ -10,6 +10,8 @@ import sys
 import time
 from pathlib import Path
 
+from rmfc.app.robot import EXIT_HELD, EXIT_STOPPED
+
 #: Between starting the robot and the controller (s): the robot is up first, as on hardware.
 ROBOT_FIRST = 0.5
 
@@ -30,15 +32,22 @@ class PairRun:
     control: dict  # the controller's control.json
     robot_stderr: str
     control_stdout: str
+    codes: tuple = (0, 0)  # the exit codes of (robot, control)
 
 
 class PairFailed(RuntimeError):
     """Either process ended with a non-zero exit code."""
 
 
+#: The exit codes a run may end with and still have written its records: completed, a
+#: reflex's stop, a hold at the end.
+RECORDED = (0, EXIT_STOPPED, EXIT_HELD)
+
+
 def run_pair(scenario: Path, url: str, folder: Path, robot_args=(), control_args=(), timeout=120.0) -> PairRun:
     """Runs the robot (out ``folder``/robot) and then the controller (``folder``/control)
-    on ``url``, and waits for both."""
+    on ``url``, and waits for both. Raises PairFailed for an exit code other than
+    ``RECORDED``'s."""
     common = [scenario, "--lcm", url]
     robot = start_rmfc(["robot", *common, "--out", folder / "robot", "--force", "--wait", 30, *robot_args], folder)
     time.sleep(ROBOT_FIRST)
@@ -48,10 +57,10 @@ def run_pair(scenario: Path, url: str, folder: Path, robot_args=(), control_args
     c_out, c_err = control.communicate(timeout=timeout)
     r_out, r_err = robot.communicate(timeout=timeout)
     for name, process, err in (("control", control, c_err), ("robot", robot, r_err)):
-        if process.returncode != 0:
+        if process.returncode not in RECORDED:
             raise PairFailed(f"rmfc {name} exited with {process.returncode}: {err.strip()}")
     return PairRun(
         json.loads((folder / "robot" / "metrics.json").read_text()),
         json.loads((folder / "control" / "control.json").read_text()),
-        r_err, c_out,
+        r_err, c_out, (robot.returncode, control.returncode),
     )

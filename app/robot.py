@@ -8,6 +8,7 @@ import sys
 import time
 from typing import Callable, Optional
 
+import numpy as np
 from drake import lcmt_panda_command
 from pydrake.common.value import AbstractValue
 from pydrake.manipulation import PandaControlMode
@@ -16,11 +17,22 @@ from pydrake.systems.analysis import Simulator
 from rmfc.scenario import Scenario
 from rmfc.diagrams.over_lcm import Channels, MakeLcmRobot, TickOffsets
 from rmfc.diagrams.trajectory import MakePaulPath
-from rmfc.app.lcm_link import DEFAULT_URL, Link, LinkFaults, open_bus, percentiles_ms, request_realtime
-from rmfc.app.simulate import RunResult, run_result
+from rmfc.app.lcm_link import (
+    DEFAULT_URL, Link, LinkFaults, check_interrupt, deferred_interrupts, open_bus, percentiles_ms, request_realtime,
+)
+from rmfc.app.simulate import RunResult, checked_divergence, run_result, tracked_until
+from rmfc.systems.command_watchdog import REFLEXES
 
 #: Sleep (s) between polls of the bus while a tick waits for its deadline.
 POLL = 50e-6
+#: Lock-step: how long (s) a tick waits for the command answering its status before the
+#: robot takes the controller for gone and runs on without waiting; how long each tick
+#: waits before the first command, so that the controller starts on the robot's tick
+#: whatever its start-up costs; and how often (s) it sends the status again meanwhile.
+LOCKSTEP_WAIT, LOCKSTEP_START, RESEND = 2.0, 0.1, 0.02
+
+#: Exit codes of ``rmfc robot`` (and ``rmfc control``) for a run that did not complete.
+EXIT_STOPPED, EXIT_HELD = 4, 5
 
 
 class NoController(RuntimeError):
@@ -34,6 +46,7 @@ class RobotOptions:
     timeout: float = 5e-3  # s, oldest command the driver follows
     wait: float = 60.0  # s, for the first command
     faults: LinkFaults = dataclasses.field(default_factory=LinkFaults)
+    lockstep: bool = False  # each tick waits for the command that answers its status
 
 
 @dataclasses.dataclass
@@ -43,6 +56,18 @@ class RobotRun:
     result: Optional[RunResult]
     lcm: dict
     interrupted: bool
+    outcome: str = "completed"  # completed | held: <why, when> | stopped: <reflex, when>
+
+    @property
+    def exit_code(self) -> int:
+        return exit_code(self.outcome, self.interrupted)
+
+
+def exit_code(outcome: str, interrupted: bool) -> int:
+    """0 completed, EXIT_STOPPED, EXIT_HELD (held at the end), 130 interrupted."""
+    if interrupted:
+        return 130
+    return {"stopped": EXIT_STOPPED, "held": EXIT_HELD}.get(outcome.split(":")[0], 0)
 
 
 class _Commands:
@@ -85,7 +110,11 @@ def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -
     and wrench, take the commands until the next deadline. Ends after the path and the
     settle, counted from the first command's stamp s0; or on Ctrl-C, with what ran.
     """
-    say = say or (lambda line: print(line, file=sys.stderr, flush=True))
+    with deferred_interrupts():
+        return _run_robot(scenario, options, say or (lambda line: print(line, file=sys.stderr, flush=True)))
+
+
+def _run_robot(scenario: Scenario, options: RobotOptions, say: Callable) -> RobotRun:
     wall_start = time.perf_counter()
     scheduler = request_realtime()  # first: LCM's receive thread inherits it
     bus = open_bus(options.url)
@@ -100,7 +129,8 @@ def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -
     context = simulator.get_mutable_context()
     command_input = robot.GetInputPort("lcmt_panda_command")
     command_input.FixValue(context, AbstractValue.Make(lcmt_panda_command().encode()))
-    ports = {name: robot.GetOutputPort(name) for name in ("lcmt_panda_status", "lcmt_force_torque", "timeouts", "clamped_ticks")}
+    ports = {name: robot.GetOutputPort(name)
+             for name in ("lcmt_panda_status", "lcmt_force_torque", "timeouts", "clamped_ticks", "stop")}
     simulator.Initialize()
     gc.disable()  # a collection can take milliseconds: none in the loop
 
@@ -109,11 +139,18 @@ def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -
     read = TickOffsets(scenario)[0]
     duration_us = round((MakePaulPath(scenario).duration + scenario.trajectory.settle_time) * 1e6)
     sent_at, slot_ends, missed, timeouts, s0_us = {}, {}, [], 0, None
-    interrupted = False
+    interrupted = controller_gone = False
     slot_end = time.perf_counter() + dS
     k = 0
+
+    def take():  # a newer command: the driver follows it from its next tick
+        nonlocal s0_us
+        command_input.FixValue(context, AbstractValue.Make(commands.latest_data))
+        s0_us = commands.latest.utime if s0_us is None else s0_us
+
     try:
         while s0_us is None or k * dS_us < s0_us + duration_us:
+            check_interrupt()
             k += 1
             simulator.AdvanceTo(k * dS + read)
             now = time.perf_counter()
@@ -129,19 +166,17 @@ def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -
             if time.perf_counter() > slot_end:  # the work overran its slot: slip, never burst
                 missed.append(k * dS_us)
                 slot_end = time.perf_counter()
-            while True:  # take the commands until the slot ends
-                bus.HandleSubscriptions(0)
-                now = time.perf_counter()
-                status_link.flush(now)
-                wrench_link.flush(now)
-                if now >= slot_end:
-                    break
-                time.sleep(min(POLL, slot_end - now))
-            slot_end += dS
-            if commands.take(say):
-                command_input.FixValue(context, AbstractValue.Make(commands.latest_data))
-                if s0_us is None:
-                    s0_us = commands.latest.utime
+            # The controller answers no status past the end, nor after the robot stopped.
+            lockstep = options.lockstep and not controller_gone and (
+                s0_us is None or k * dS_us < s0_us + duration_us and not ports["stop"].Eval(context)[0]
+            )
+            patience = LOCKSTEP_WAIT if s0_us is not None else LOCKSTEP_START
+            answered = _collect(bus, (status_link, wrench_link), commands, take, slot_end, say,
+                                (k * dS_us, patience) if lockstep else None)
+            if not answered and s0_us is not None:
+                controller_gone = True
+                say(f"rmfc: robot: t = {k * dS:.3f} s: no answer for {LOCKSTEP_WAIT:g} s; running on")
+            slot_end = max(slot_end + dS, time.perf_counter()) if options.lockstep else slot_end + dS
             if s0_us is None and time.perf_counter() - wall_start > options.wait:
                 raise NoController(
                     f"no command on {channels.command} within {options.wait:g} s "
@@ -163,7 +198,63 @@ def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -
         return RobotRun(None, lcm, interrupted)
     s0 = s0_us * 1e-6
     result = run_result(scenario, robot, context, wall_start, MakePaulPath(scenario).duration, start_time=s0)
-    return RobotRun(result, lcm, interrupted)
+    outcome, ended = _outcome(robot, context, s0, options.timeout)
+    lcm["outcome"] = outcome
+    if ended is not None:  # what follows the stop or the hold is not tracking
+        lcm["drift_after_mm"] = _drift_after(result, ended)
+        result = tracked_until(result, ended)
+    return RobotRun(checked_divergence(result), lcm, interrupted, outcome)
+
+
+def _outcome(robot, context, s0: float, timeout: float):
+    """(the run's outcome, the path time it stopped or began the hold it ended in, or None)."""
+    code, when, value, bound = robot.GetOutputPort("stop").Eval(context)
+    if code:
+        return f"stopped: {REFLEXES[int(code) - 1]} at t = {when - s0:.3f} s ({value:.4g} > {bound:.4g})", when - s0
+    if robot.GetOutputPort("holding").Eval(context)[0]:
+        since = robot.GetOutputPort("hold_since").Eval(context)[0] - s0
+        return f"held: no command newer than {timeout * 1e3:g} ms since t = {since:.3f} s", since
+    return "completed", None
+
+
+def _drift_after(result: RunResult, t_end: float) -> float:
+    """How far (mm) the control point moved from where it was at ``t_end`` (path time)."""
+    path = MakePaulPath(result.scenario).sample(result.t).p.T  # (3, k)
+    p = path + result.p_error
+    after = result.t >= t_end - 1e-9
+    return float(np.max(np.linalg.norm(p[:, after] - p[:, after][:, :1], axis=0)) * 1e3)
+
+
+def _collect(bus, links, commands: _Commands, take, slot_end: float, say, lockstep=None) -> bool:
+    """Takes the commands (``take()`` on each newer one) until the slot ends; in
+    lock-step, ``(stamp_us, patience)``, until one answers the status of ``stamp_us``,
+    sending each link's last message again every RESEND s meanwhile (a status or its
+    answer can be lost), for ``patience`` s after the slot at most. False if lock-step
+    got no answer."""
+    last_sent = time.perf_counter()
+    while True:
+        check_interrupt()
+        bus.HandleSubscriptions(0)
+        now = time.perf_counter()
+        for link in links:
+            link.flush(now)
+        if commands.take(say):
+            take()
+        if lockstep is None:
+            if now >= slot_end:
+                return True
+            time.sleep(min(POLL, max(0.0, slot_end - now)))
+            continue
+        stamp_us, patience = lockstep
+        if commands.latest is not None and commands.latest.utime >= stamp_us:
+            return True
+        if now >= slot_end + patience:
+            return False
+        if now - last_sent > RESEND:
+            for link in links:
+                link.send(link.last, now)
+            last_sent = now
+        time.sleep(POLL)
 
 
 def _lcm_record(options, status_link, wrench_link, commands, sent_at, slot_ends, missed, s0_us, end_us, dS_us) -> dict:

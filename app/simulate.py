@@ -200,6 +200,30 @@ def run_result(
     )
 
 
+def tracked_until(result: RunResult, t_end: float) -> RunResult:
+    """``result`` up to ``t_end`` (s, path time): the part of a run the robot tracked
+    before it stopped or held for good."""
+    kept = result.t <= t_end + 1e-9
+    logs = {
+        f.name: getattr(result, f.name)[..., kept] for f in dataclasses.fields(result)
+        if isinstance(getattr(result, f.name), np.ndarray)
+    }
+    return dataclasses.replace(result, **logs)
+
+
+def checked_divergence(result: RunResult) -> RunResult:
+    """``result`` with ``diverged`` set when its control point passed the monitor's bound
+    (the runs no DivergenceMonitor watched: the robot's, over LCM)."""
+    norm = np.linalg.norm(result.p_error, axis=0)
+    bound = result.scenario.monitor.max_position_error
+    if result.diverged or not np.any(norm > bound):
+        return result
+    k = int(np.argmax(norm > bound))
+    return dataclasses.replace(
+        result, diverged=f"control point {norm[k] * 1e3:.1f} mm from its path at t = {result.t[k]:.3f} s"
+    )
+
+
 def block_names(controller) -> dict:
     """slot -> ``module.Class`` of each stage of an RMFC controller Diagram, or of the
     subsystems of a baseline's."""

@@ -43,6 +43,14 @@ class ArmPlant:
         R_WS = self.sensor_frame.CalcPoseInWorld(context).rotation()
         return gravity_holding_wrench(R_WS, load.X_SM.translation(), load.mass, self.gravity())
 
+    def holding_torque(self, q) -> np.ndarray:
+        """The actuator torques that hold the arm and what it carries still at ``q``:
+        what a robot applies before its first command arrives (N m, N)."""
+        context = self.plant.CreateDefaultContext()
+        self.plant.SetPositions(context, q)
+        tau = -self.plant.CalcGravityGeneralizedForces(context)
+        return self.plant.MakeActuationMatrix().T @ tau
+
     def effort_limits(self) -> np.ndarray:
         """Each actuator's effort limit from the model (N m or N)."""
         plant = self.plant

@@ -15,8 +15,13 @@ from rmfc.systems.zero_order_sampler import ZeroOrderSampler
 from rmfc.diagrams.arm_plant import ArmPlant, ControlArm
 from rmfc.diagrams.trajectory import InitialPositions
 
+#: The set points of every controller Diagram, from its trajectory source.
+TRAJECTORY_INPUTS = ("X_WC_desired", "V_WC_desired", "A_WC_desired")
+#: What a robot reports beside its samples: the torques it applied (with the state)
+#: and each channel's stamp. Read only by blocks that need them (the delay-tolerant loop).
+REPORT_INPUTS = ("actuation_reported", "state_time", "wrench_time")
 #: The inputs of every controller Diagram, in this order.
-CONTROLLER_INPUTS = ("state_estimated", "wrist_wrench", "X_WC_desired", "V_WC_desired", "A_WC_desired")
+CONTROLLER_INPUTS = ("state_estimated", "wrist_wrench", *TRAJECTORY_INPUTS, *REPORT_INPUTS)
 
 
 @dataclasses.dataclass
@@ -64,7 +69,8 @@ def AddServoSampler(builder: DiagramBuilder, model: ControllerModel) -> ZeroOrde
 def _unused_input(builder: DiagramBuilder, name: str, n: int):
     """A sink for an input this controller does not read, so that every controller has
     the same ports."""
-    sizes = {"state_estimated": 2 * n, "wrist_wrench": 6, "V_WC_desired": 6, "A_WC_desired": 6}
+    sizes = {"state_estimated": 2 * n, "wrist_wrench": 6, "V_WC_desired": 6, "A_WC_desired": 6,
+             "actuation_reported": n, "state_time": 1, "wrench_time": 1}
     model = sizes.get(name)
     sink = PassThrough(model) if model else PassThrough(AbstractValue.Make(RigidTransform()))
     return builder.AddNamedSystem(f"unused_{name}", sink).get_input_port()

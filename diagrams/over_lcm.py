@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 from drake import lcmt_force_torque, lcmt_panda_status
@@ -14,16 +15,18 @@ from pydrake.systems.primitives import LogVectorOutput
 from rmfc.scenario import Scenario
 from rmfc.systems.arm_status_receiver import ArmStatusReceiver
 from rmfc.systems.arm_status_sender import ArmStatusSender
-from rmfc.systems.command_watchdog import CommandWatchdog
+from rmfc.systems.applied_wrench_model import wrench_of_forces
+from rmfc.systems.command_watchdog import CommandWatchdog, ReflexBounds
+from rmfc.systems.force_convergent_estimator import ForceConvergentEstimator
 from rmfc.systems.force_torque_receiver import ForceTorqueReceiver
 from rmfc.systems.force_torque_sender import ForceTorqueSender
 from rmfc.systems.torque_command_sender import TorqueCommandSender
 from rmfc.diagrams.arm_plant import AddArmPlant
-from rmfc.diagrams.controller_ports import CONTROLLER_INPUTS, MakeControllerModel
+from rmfc.diagrams.controller_ports import TRAJECTORY_INPUTS, MakeControllerModel
 from rmfc.diagrams.rmfc_diagram import LOGGED_STATION_OUTPUTS, CheckScenario, MakeController
 from rmfc.diagrams.signal_log import LogSignals
 from rmfc.diagrams.station import MakeArmStation, TorqueLimits
-from rmfc.diagrams.trajectory import MakeTrajectorySource
+from rmfc.diagrams.trajectory import MakePaulPath, MakeTrajectorySource
 
 
 @dataclasses.dataclass
@@ -87,10 +90,13 @@ def MakeLcmRobot(scenario: Scenario, timeout: float = 5e-3, gains: HoldGains = H
         - timeouts
         - clamped_ticks
         - holding
+        - hold_since
+        - stop
 
     Subsystems: ``station`` (``MakeArmStation``), ``watchdog`` (``CommandWatchdog``:
     commands older than ``timeout`` s hold the arm with the ``gains`` PD plus
-    gravity; torques clamped to the limits), ``status_sender`` and ``wrench_sender``
+    gravity; the scenario's ``reflexes`` stop it; torques clamped to the limits),
+    ``status_sender`` and ``wrench_sender``
     (the encoders' and the wrist sensor's samples as LCM messages), and the loggers
     every dS, as in ``MakeRmfcDiagram``: ``state_log`` and ``signals_log`` with the
     driver's ``actuation`` and the station's ``actuation_applied`` and
@@ -104,17 +110,23 @@ def MakeLcmRobot(scenario: Scenario, timeout: float = 5e-3, gains: HoldGains = H
     dS = scenario.sensor.period
     builder = DiagramBuilder()
     station = builder.AddNamedSystem("station", MakeArmStation(scenario))
+    plant = station.GetSubsystemByName("plant")
+    path = MakePaulPath(scenario)
+    horizon = path.duration + scenario.trajectory.settle_time
     watchdog = builder.AddNamedSystem("watchdog", CommandWatchdog(
-        station.GetSubsystemByName("plant"), dS, TickOffsets(scenario)[1], timeout,
-        gains.wn**2 * M, 2 * gains.zeta * gains.wn * M, TorqueLimits(scenario, arm), q0,
+        plant, plant.GetFrameByName("control_point"), path.sample(dS * np.arange(math.ceil(horizon / dS) + 1)).p,
+        dS, TickOffsets(scenario)[1], timeout, gains.wn**2 * M, 2 * gains.zeta * gains.wn * M,
+        TorqueLimits(scenario, arm), q0, ReflexBounds(**dataclasses.asdict(scenario.reflexes)),
     ))
     n = len(q0)
     status = builder.AddNamedSystem("status_sender", ArmStatusSender(n, dS))
     wrench = builder.AddNamedSystem("wrench_sender", ForceTorqueSender(dS))
     builder.Connect(station.GetOutputPort("state_estimated"), watchdog.GetInputPort("state_estimated"))
+    builder.Connect(station.GetOutputPort("wrist_wrench"), watchdog.GetInputPort("wrist_wrench"))
     builder.Connect(watchdog.GetOutputPort("actuation"), station.GetInputPort("actuation"))
     builder.Connect(station.GetOutputPort("state_estimated"), status.GetInputPort("state_estimated"))
     builder.Connect(station.GetOutputPort("actuation_applied"), status.GetInputPort("actuation_applied"))
+    builder.Connect(watchdog.GetOutputPort("robot_mode"), status.GetInputPort("robot_mode"))
     builder.Connect(station.GetOutputPort("wrist_wrench"), wrench.get_input_port())
     LogVectorOutput(station.GetOutputPort("state"), builder, dS).set_name("state_log")
     LogSignals(builder, [watchdog.GetOutputPort("actuation")] + [
@@ -123,11 +135,32 @@ def MakeLcmRobot(scenario: Scenario, timeout: float = 5e-3, gains: HoldGains = H
     builder.ExportInput(watchdog.GetInputPort("lcmt_panda_command"), "lcmt_panda_command")
     builder.ExportOutput(status.get_output_port(), "lcmt_panda_status")
     builder.ExportOutput(wrench.get_output_port(), "lcmt_force_torque")
-    for name in ("timeouts", "clamped_ticks", "holding"):
+    for name in ("timeouts", "clamped_ticks", "holding", "hold_since", "stop"):
         builder.ExportOutput(watchdog.GetOutputPort(name), name)
     robot = builder.Build()
     robot.set_name("robot")
     return robot
+
+
+def StartBumpless(arm, diagram: Diagram, context, q, tau) -> bool:
+    """Sets the force-convergent estimator's F_aw in ``context`` (of ``MakeLcmController``'s
+    ``diagram``) to the wrench at S that the robot's applied torques ``tau`` amount to
+    at ``q`` (``wrench_of_forces`` on ``arm``, the controller's model), so that the
+    first command continues what the robot was applying (it held the arm against
+    gravity) instead of jumping to the seed's F_gw. Returns False, changing nothing,
+    for a controller without an estimator state.
+    """
+    controller = diagram.GetSubsystemByName("controller")
+    if not controller.HasSubsystemNamed("estimator"):
+        return False
+    estimator = controller.GetSubsystemByName("estimator")
+    if not isinstance(estimator, ForceConvergentEstimator):
+        return False
+    plant_context = arm.plant.CreateDefaultContext()
+    arm.plant.SetPositions(plant_context, q)
+    F = wrench_of_forces(arm.plant, plant_context, arm.sensor_frame, arm.plant.MakeActuationMatrix() @ tau)
+    estimator.GetMyMutableContextFromRoot(context).SetDiscreteState(0, F)
+    return True
 
 
 def MakeLcmController(scenario: Scenario, lcm, channels: Channels = Channels()) -> Diagram:
@@ -158,7 +191,7 @@ def MakeLcmController(scenario: Scenario, lcm, channels: Channels = Channels()) 
     wrench_sub = builder.AddNamedSystem(
         "wrench_subscriber", LcmSubscriberSystem(channels.wrench, EncodedMessage(lcmt_force_torque), lcm)
     )
-    status = builder.AddNamedSystem("status_receiver", ArmStatusReceiver(model.x0))
+    status = builder.AddNamedSystem("status_receiver", ArmStatusReceiver(model.x0, model.arm.holding_torque(model.q0)))
     F0 = model.arm.gravity_wrench(model.arm.load, model.q0)
     wrench = builder.AddNamedSystem("wrench_receiver", ForceTorqueReceiver(F0))
     trajectory = builder.AddNamedSystem("trajectory", MakeTrajectorySource(scenario))
@@ -167,8 +200,11 @@ def MakeLcmController(scenario: Scenario, lcm, channels: Channels = Channels()) 
     builder.Connect(status_sub.get_output_port(), status.get_input_port())
     builder.Connect(wrench_sub.get_output_port(), wrench.get_input_port())
     builder.Connect(status.GetOutputPort("state_estimated"), controller.GetInputPort("state_estimated"))
-    builder.Connect(wrench.get_output_port(), controller.GetInputPort("wrist_wrench"))
-    for name in CONTROLLER_INPUTS[2:]:
+    builder.Connect(wrench.GetOutputPort("wrist_wrench"), controller.GetInputPort("wrist_wrench"))
+    builder.Connect(wrench.GetOutputPort("wrench_time"), controller.GetInputPort("wrench_time"))
+    builder.Connect(status.GetOutputPort("actuation_reported"), controller.GetInputPort("actuation_reported"))
+    builder.Connect(status.GetOutputPort("status_time"), controller.GetInputPort("state_time"))
+    for name in TRAJECTORY_INPUTS:
         builder.Connect(trajectory.GetOutputPort(name), controller.GetInputPort(name))
     builder.Connect(controller.GetOutputPort("actuation"), sender.GetInputPort("actuation"))
     builder.Connect(status.GetOutputPort("status_time"), sender.GetInputPort("status_time"))

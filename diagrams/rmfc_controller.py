@@ -12,6 +12,7 @@ from pydrake.systems.primitives import Adder
 
 from rmfc.load import LoadModel
 from rmfc.scenario import Scenario
+from rmfc.systems.delay_tolerant_estimator import DelayTolerantEstimator
 from rmfc.systems.force_convergent_estimator import ForceConvergentEstimator
 from rmfc.systems.jacobian_transpose_map import JacobianTransposeMap
 from rmfc.systems.load_matched_estimator import LoadMatchedEstimator
@@ -20,10 +21,13 @@ from rmfc.systems.mass_centre_pid_servo import MassCentrePidServo
 from rmfc.systems.mass_centre_servo import MassCentreServo, paper_zeta
 from rmfc.systems.null_space_posture import NullSpacePosture
 from rmfc.systems.online_payload_estimator import OnlinePayloadEstimator
+from rmfc.systems.applied_wrench_model import AppliedWrenchModel
+from rmfc.systems.sample_aligner import SampleAligner
 from rmfc.systems.sensor_tare import SensorTare
 from rmfc.systems.wrist_gravity_model import WristGravityModel
 from rmfc.systems.wrist_wrench_feedforward import WristWrenchFeedforward
 from rmfc.diagrams.controller_ports import (
+    REPORT_INPUTS,
     AddServoSampler,
     BuildController,
     ControllerModel,
@@ -173,9 +177,18 @@ def _force_convergent(a: StageArgs):
     return LOOP_GAINS[a.scenario.controller.loop_gain](a)
 
 
+def _delay_tolerant(a: StageArgs):
+    ctrl = a.scenario.controller
+    return DelayTolerantEstimator(
+        ctrl.servo_period, a.scenario.sensor.period, ctrl.N, a.initial_F_S_gravity,
+        ctrl.add_gain, compute_offset=a.compute_offset,
+    )
+
+
 # controller.estimator -> its block (the ablations of stage 4).
 ESTIMATORS = {
     "force_convergent": _force_convergent,
+    "delay_tolerant": _delay_tolerant,
     "feedforward": lambda a: WristWrenchFeedforward(gravity_gain=1.0),
     "none": lambda a: WristWrenchFeedforward(gravity_gain=0.0),
 }
@@ -335,6 +348,38 @@ def _add_online_estimator(builder, model: ControllerModel, gravity, readers) -> 
     return {"load_mass_com": online.GetOutputPort("load_mass_com")}
 
 
+#: Ticks of history the delay-tolerant loop keeps to pair its two channels.
+ALIGNER_DEPTH = 32
+
+
+def _add_in_flight_model(builder, model: ControllerModel, stage: dict, readers: dict) -> None:
+    """The delay-tolerant loop's inputs: the wrench and status of one instant
+    (``aligner``), and what was applied then and what the sensor reads of it
+    (``applied_wrench``). Whatever read the newest wrench reads the aligned one, and
+    the gravity model the aligned state, so that F_o is the reading of one instant."""
+    arm, dS, h = model.arm, model.scenario.sensor.period, model.scenario.plant.time_step
+    F0 = arm.gravity_wrench(arm.load, model.q0)
+    aligner = builder.AddNamedSystem("aligner", SampleAligner(
+        dS, 1.5 * model.read_offset, ALIGNER_DEPTH, model.x0, arm.holding_torque(model.q0), F0,
+    ))
+    applied = builder.AddNamedSystem("applied_wrench", AppliedWrenchModel(
+        arm.plant, arm.sensor_frame, arm.load.spatial_inertia_matrix()
+    ))
+    for port in readers["wrist_wrench"]:
+        builder.Connect(aligner.GetOutputPort("F_S_measured"), port)
+    gravity_state = stage["wrist_gravity"].GetInputPort("estimated_state")
+    readers["state_estimated"] = [p for p in readers["state_estimated"] if p is not gravity_state]
+    for sink in (gravity_state, applied.GetInputPort("estimated_state")):
+        builder.Connect(aligner.GetOutputPort("estimated_state"), sink)
+    builder.Connect(aligner.GetOutputPort("actuation_reported_aligned"), applied.GetInputPort("actuation_reported"))
+    for name in ("F_S_reported", "sensor_share"):
+        builder.Connect(applied.GetOutputPort(name), stage["estimator"].GetInputPort(name))
+    readers["wrist_wrench"] = [aligner.GetInputPort("wrist_wrench")]
+    readers["state_estimated"].append(aligner.GetInputPort("state_estimated"))
+    for name in REPORT_INPUTS:
+        readers[name] = [aligner.GetInputPort(name)]
+
+
 def _connect_tare(builder, model: ControllerModel, stage: dict, readers: dict) -> None:
     tare = stage["sensor_tare"]
     readers["wrist_wrench"] = [tare.GetInputPort("F_S_raw")]
@@ -409,6 +454,8 @@ def MakeRmfcController(scenario: Scenario = None, blocks: Optional[dict] = None)
     }
     if "sensor_tare" in stage:  # the raw reading is tared before the force loop reads it
         _connect_tare(builder, model, stage, readers)
+    if stage["estimator"].HasInputPort("F_S_reported"):  # it compares against the wrench in flight
+        _add_in_flight_model(builder, model, stage, readers)
     actuation = _add_null_space(builder, model, stage["jacobian_transpose"].GetOutputPort("actuation"), readers)
     outputs = {
         "actuation": actuation,

@@ -16,7 +16,7 @@ from rmfc.diagrams.baselines import (
     MakeJtGravityController,
     MakeOscController,
 )
-from rmfc.diagrams.controller_ports import CONTROLLER_INPUTS
+from rmfc.diagrams.controller_ports import REPORT_INPUTS, TRAJECTORY_INPUTS
 from rmfc.diagrams.rmfc_controller import BlockError, MakeRmfcController
 from rmfc.diagrams.signal_log import LogSignals
 from rmfc.diagrams.station import MakeArmStation, TorqueLimits
@@ -116,9 +116,9 @@ def MakeRmfcDiagram(scenario: Scenario = None, meshcat=None, blocks: Optional[di
     station = builder.AddNamedSystem("station", MakeArmStation(scenario, meshcat))
     trajectory = builder.AddNamedSystem("trajectory", MakeTrajectorySource(scenario))
     controller = builder.AddNamedSystem("controller", MakeController(scenario, blocks))
-    for name in ("state_estimated", "wrist_wrench"):
+    for name in ("state_estimated", "wrist_wrench", *REPORT_INPUTS):
         builder.Connect(station.GetOutputPort(name), controller.GetInputPort(name))
-    for name in CONTROLLER_INPUTS[2:]:
+    for name in TRAJECTORY_INPUTS:
         builder.Connect(trajectory.GetOutputPort(name), controller.GetInputPort(name))
     builder.Connect(controller.GetOutputPort("actuation"), station.GetInputPort("actuation"))
 

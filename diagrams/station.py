@@ -11,6 +11,8 @@ from rmfc.scenario import Scenario, ScenarioError, validate
 from rmfc.sensor_faults import SensorFaults
 from rmfc.systems.paper_wrist_sensor import PaperWristSensor
 from rmfc.systems.physical_wrist_sensor import PhysicalWristSensor
+from rmfc.systems.sample_stamps import SampleStamps
+from rmfc.systems.tick_delay import TickDelay
 from rmfc.systems.zero_order_sampler import SampleAndHold
 from rmfc.diagrams.arm_plant import AddArmPlant, ArmPlant
 from rmfc.diagrams.trajectory import InitialPositions
@@ -53,6 +55,15 @@ def TorqueLimits(scenario: Scenario, arm: ArmPlant) -> np.ndarray:
     return limits
 
 
+def _delayed(builder, name: str, source, ticks: int, period: float, offset: float, initial):
+    """``source`` handed on ``ticks`` sensor ticks later (``source`` itself for none)."""
+    if ticks == 0:
+        return source
+    delay = builder.AddNamedSystem(f"{name}_delay", TickDelay(name, source.size(), period, offset, ticks, initial))
+    builder.Connect(source, delay.get_input_port())
+    return delay.get_output_port()
+
+
 def MakeArmStation(scenario: Scenario = None, meshcat=None) -> Diagram:
     """The plant side of ``scenario`` (default: the paper's), as a Diagram named ``station``.
 
@@ -66,13 +77,20 @@ def MakeArmStation(scenario: Scenario = None, meshcat=None) -> Diagram:
         - wrist_wrench
         - state
         - actuation_applied
+        - actuation_reported
+        - state_time
+        - wrench_time
         - sensor_dropouts
         - query_object
 
     Subsystems: ``plant`` and ``scene_graph`` (the arm with hand and payload, the
     frames ``control_point`` and the hand's S), ``encoders`` (the plant state sampled
     every dS), ``wrist_sensor`` (the ``sensor.model``, with the scenario's faults,
-    sampled every dS) and ``torque_limits`` (a saturation before the plant).
+    sampled every dS), ``torque_limits`` (a saturation before the plant) and
+    ``actuation_sampler`` (the applied torques sampled with the encoders). With
+    ``delays`` in the scenario, ``actuation_delay``, ``state_delay``,
+    ``actuation_reported_delay`` and ``wrench_delay`` (``TickDelay``) hand the
+    torques to the plant, and the samples to the controller, that many ticks late.
 
     Ports:
         actuation: commanded joint torques (n; N m, N for prismatic joints).
@@ -80,7 +98,13 @@ def MakeArmStation(scenario: Scenario = None, meshcat=None) -> Diagram:
         wrist_wrench: [moment; force] the arm applies to the hand and load, about S, in
             S (N m, N), as sampled, faults included.
         state: the plant's true [q; v], continuous in time (2n).
-        actuation_applied: the actuation after the torque limits (n).
+        actuation_applied: the actuation after the torque limits, as the plant gets
+            it (n).
+        actuation_reported: ``actuation_applied`` as sampled at each encoder sample,
+            the torques that acted up to it, as a robot reports them with its status
+            (``joint_torque_desired``); delayed as ``state_estimated`` is (n).
+        state_time, wrench_time: the sample instant (s) of ``state_estimated`` and of
+            ``wrist_wrench``, as their messages' stamps say (``SampleStamps``, 1 each).
         sensor_dropouts: the count of wrist-sensor samples lost (1).
         query_object: SceneGraph's, for a visualizer outside the station.
 
@@ -100,21 +124,46 @@ def MakeArmStation(scenario: Scenario = None, meshcat=None) -> Diagram:
 
     encoders = builder.AddNamedSystem("encoders", SampleAndHold(dS, x0))
     builder.Connect(plant.get_state_output_port(), encoders.get_input_port())
+    F0 = arm.gravity_wrench(arm.load, q0)
     faults = SensorFaults.from_config(scenario.sensor)
-    sensor, source = SENSOR_MODELS[scenario.sensor.model](
-        scenario, arm, arm.gravity_wrench(arm.load, q0), faults
-    )
+    sensor, source = SENSOR_MODELS[scenario.sensor.model](scenario, arm, F0, faults)
     sensor = builder.AddNamedSystem("wrist_sensor", sensor)
     builder.Connect(source, sensor.get_input_port())
     limits = TorqueLimits(scenario, arm)
     saturation = builder.AddNamedSystem("torque_limits", Saturation(-limits, limits))
     builder.Connect(saturation.get_output_port(), plant.get_actuation_input_port())
+    tau0 = arm.holding_torque(q0)
+    reported = builder.AddNamedSystem("actuation_sampler", SampleAndHold(dS, tau0))
+    builder.Connect(saturation.get_output_port(), reported.get_input_port())
 
-    builder.ExportInput(saturation.get_input_port(), "actuation")
-    builder.ExportOutput(encoders.get_output_port(), "state_estimated")
-    builder.ExportOutput(sensor.GetOutputPort("F_S_measured"), "wrist_wrench")
+    # The delays sample after the station's own samples of each instant (an eighth of a
+    # plant step) and, for the torques, after the compare-add (three quarters of a
+    # step), so that whole ticks are added to the one-process timing and nothing else.
+    h, delays = scenario.plant.time_step, scenario.delays
+    if delays.actuation_ticks:
+        delay = builder.AddNamedSystem("actuation_delay", TickDelay(
+            "actuation", plant.num_actuators(), dS, 0.75 * h, delays.actuation_ticks, tau0
+        ))
+        builder.Connect(delay.get_output_port(), saturation.get_input_port())
+        builder.ExportInput(delay.get_input_port(), "actuation")
+    else:
+        builder.ExportInput(saturation.get_input_port(), "actuation")
+    sent = {  # station output -> (the delay's name, the sample, its delay, its initial value)
+        "state_estimated": ("state", encoders.get_output_port(), delays.state_ticks, x0),
+        "wrist_wrench": ("wrench", sensor.GetOutputPort("F_S_measured"), delays.wrench_ticks, F0),
+    }
+    for name, (delay, port, ticks, initial) in sent.items():
+        builder.ExportOutput(_delayed(builder, delay, port, ticks, dS, 0.125 * h, initial), name)
     builder.ExportOutput(plant.get_state_output_port(), "state")
     builder.ExportOutput(saturation.get_output_port(), "actuation_applied")
+    builder.ExportOutput(_delayed(
+        builder, "actuation_reported", reported.get_output_port(), delays.state_ticks, dS, 0.125 * h, tau0
+    ), "actuation_reported")
+    stamps = builder.AddNamedSystem(
+        "sample_stamps", SampleStamps(dS, delays.state_ticks, delays.wrench_ticks, 0.125 * h)
+    )
+    for name in ("state_time", "wrench_time"):
+        builder.ExportOutput(stamps.GetOutputPort(name), name)
     builder.ExportOutput(sensor.GetOutputPort("dropouts"), "sensor_dropouts")
     builder.ExportOutput(arm.scene_graph.get_query_output_port(), "query_object")
     if meshcat is not None:

@@ -6,7 +6,7 @@ import dataclasses
 
 import numpy as np
 from pydrake.math import RigidTransform
-from pydrake.multibody.tree import SpatialInertia
+from pydrake.multibody.tree import RotationalInertia, SpatialInertia
 
 
 @dataclasses.dataclass(frozen=True)
@@ -27,6 +27,14 @@ class LoadModel:
     def mass_matrix(self) -> np.ndarray:
         """The seed's M, in Drake's [rotational; translational] order."""
         return np.diag(np.concatenate([self.I_M, np.full(3, self.mass)]))
+
+    def spatial_inertia_matrix(self) -> np.ndarray:
+        """M_e about S's origin, in S: the 6 x 6 matrix that maps the spatial
+        acceleration of S ([angular; linear]) to the wrench the load needs there."""
+        R_SM = self.X_SM.rotation()
+        I_central = RotationalInertia(*self.I_M).ReExpress(R_SM)
+        M = SpatialInertia.MakeFromCentralInertia(self.mass, self.X_SM.translation(), I_central)
+        return M.CopyToFullMatrix6()
 
     @staticmethod
     def from_spatial_inertia(M_SSo_S: SpatialInertia) -> LoadModel:

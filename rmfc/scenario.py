@@ -20,6 +20,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from rmfc.scenarios import shipped, shipped_names
 
 INCH = 0.0254
+MAX_DELAY_TICKS = 1000  # delays.*: a second at the paper's dS
 
 
 class ScenarioError(ValueError):
@@ -115,7 +116,7 @@ class Rmfc(ControllerCommon):
     m_g: float = 0.0  # kg, drives' reflected mass in zeta = (m_a + m_e)/m_e (open)
     add_gain: float = 1.0  # gain on the compare-add step (not in the seed)
     # Ablations of single stages:
-    estimator: str = "force_convergent"  # force_convergent | feedforward (F_mw + F_gw) | none (F_mw)
+    estimator: str = "force_convergent"  # force_convergent | delay_tolerant (against the wrench in flight) | feedforward (F_mw + F_gw) | none (F_mw)
     damping: str = "paper_zeta"  # paper_zeta: zeta = (m_a + m_e)/m_e | unit: zeta = 1 | capped_zeta
     # Robustness (docs/algorithm.md, sections 14-17); all off by default (the paper's scheme):
     zeta_max: float = 20.0  # capped_zeta: zeta = min((m_a + m_e)/m_e, zeta_max)
@@ -215,6 +216,29 @@ class MonitorConfig:
 
 
 @dataclasses.dataclass
+class ReflexConfig:
+    """What the robot's driver (``rmfc robot``) stops the arm at, as real drivers do:
+    a stop holds the arm where it was and stays until the robot is restarted."""
+
+    max_path_error: float = 0.02  # m, control point from its path (the stop then keeps it within 25 mm)
+    max_joint_velocity: float = 3.0  # rad/s (m/s for prismatic joints)
+    max_torque_rate: float = 1e4  # N m/s (N/s): a fresh command's jump from the torque applied, per tick
+    max_force: float = 400.0  # N, |force| the wrist sensor reads (its range)
+    max_moment: float = 60.0  # N m, |moment| the wrist sensor reads (its range)
+    hold_time: float = 0.05  # s without a fresh command: the hold becomes a stop
+
+
+@dataclasses.dataclass
+class DelayConfig:
+    """A link's delays in one process, in whole sensor ticks (dS), all 0 (none) by
+    default: what a network between the station and the controller adds."""
+
+    actuation_ticks: int = 0  # the controller's torques reach the plant this late
+    state_ticks: int = 0  # the encoders' samples (and the torques reported with them) reach the controller this late
+    wrench_ticks: int = 0  # the wrist sensor's samples reach the controller this late
+
+
+@dataclasses.dataclass
 class Scenario:
     name: str = "paper"
     plant: PlantConfig = dataclasses.field(default_factory=PlantConfig)
@@ -223,6 +247,8 @@ class Scenario:
     controller: ControllerConfig = dataclasses.field(default_factory=Rmfc)
     sensor: SensorConfig = dataclasses.field(default_factory=SensorConfig)
     monitor: MonitorConfig = dataclasses.field(default_factory=MonitorConfig)
+    delays: DelayConfig = dataclasses.field(default_factory=DelayConfig)
+    reflexes: ReflexConfig = dataclasses.field(default_factory=ReflexConfig)
 
     def with_(self, **overrides) -> "Scenario":
         """A deep copy with dotted-path overrides, e.g. ``{"controller.N": 1}``.
@@ -440,7 +466,7 @@ def set_point_poses(scenario: Scenario) -> list[RigidTransform]:
 # The blocks a scenario can choose; diagrams/ has one constructor each.
 CHOICES = {
     "controller.kind": tuple(CONTROLLER_KINDS),
-    "controller.estimator": ("force_convergent", "feedforward", "none"),
+    "controller.estimator": ("force_convergent", "delay_tolerant", "feedforward", "none"),
     "controller.damping": ("paper_zeta", "unit", "capped_zeta"),
     "controller.loop_gain": ("fixed", "load_matched"),
     "controller.tare": ("none", "at_rest", "weigh"),
@@ -657,3 +683,7 @@ def validate(scenario: Scenario, where: str = "scenario") -> None:
     monitor = scenario.monitor
     check(monitor.max_position_error > 0, "monitor.max_position_error", "must be > 0")
     check(monitor.max_joint_velocity > 0, "monitor.max_joint_velocity", "must be > 0")
+    for f in dataclasses.fields(ReflexConfig):
+        check(getattr(scenario.reflexes, f.name) > 0, f"reflexes.{f.name}", "must be > 0")
+    for f in dataclasses.fields(DelayConfig):
+        check.within(getattr(scenario.delays, f.name), 0, MAX_DELAY_TICKS, f"delays.{f.name}", " ticks")

@@ -23,14 +23,19 @@ class ArmStatusSender(LeafSystem):
         input_ports:
         - state_estimated
         - actuation_applied
+        - robot_mode (optional)
         output_ports:
         - lcmt_panda_status
 
     ``utime`` is the last sample instant k ``period`` at or before the context's time
     (us): the encoders sampled the state there. ``joint_position`` and ``joint_velocity``
     come from ``state_estimated`` = [q; v] (2n; rad, m, rad/s, m/s), ``joint_torque``
-    from ``actuation_applied`` (n; N m, N). The fields a torque-controlled stand-in
-    has no value for (desired motion, external torque) are zeros. The output is the
+    and ``joint_torque_desired`` from ``actuation_applied`` (n; N m, N): the torques
+    that acted up to the sample, whether the command's, a hold's or clamped, which the
+    delay-tolerant estimator integrates on. The fields a torque-controlled stand-in
+    has no value for (desired motion, external torque) are zeros. ``robot_mode`` is the
+    driver's (kMove, kIdle while holding, kReflex once stopped; 1), kMove when not
+    connected. The output is the
     message as it goes on the wire (bytes): cheap to copy between systems, unlike the
     message object.
 
@@ -45,6 +50,7 @@ class ArmStatusSender(LeafSystem):
         self._period = period
         self._state = self.DeclareVectorInputPort("state_estimated", 2 * num_joints)
         self._torque = self.DeclareVectorInputPort("actuation_applied", num_joints)
+        self._mode = self.DeclareVectorInputPort("robot_mode", 1)
         self.DeclareAbstractOutputPort(
             "lcmt_panda_status", lambda: AbstractValue.Make(lcmt_panda_status().encode()), self._calc
         )
@@ -56,9 +62,10 @@ class ArmStatusSender(LeafSystem):
         status.utime = sample_utime(context.get_time(), self._period)
         status.num_joints = self._n
         status.joint_position, status.joint_velocity = q.tolist(), v.tolist()
-        status.joint_torque = self._torque.Eval(context).tolist()
+        status.joint_torque = status.joint_torque_desired = self._torque.Eval(context).tolist()
         for name in ("joint_position_desired", "joint_velocity_desired", "joint_acceleration_desired",
-                     "joint_torque_desired", "joint_torque_external"):
+                     "joint_torque_external"):
             setattr(status, name, zeros)
         status.robot_utime = status.utime
+        status.robot_mode = int(self._mode.Eval(context)[0]) if self._mode.HasValue(context) else status.kMove
         output.set_value(status.encode())

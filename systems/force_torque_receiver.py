@@ -20,9 +20,11 @@ class ForceTorqueReceiver(LeafSystem):
         - lcmt_force_torque
         output_ports:
         - wrist_wrench
+        - wrench_time
 
     ``wrist_wrench`` = [tx, ty, tz, fx, fy, fz]: [moment; force] about S, in S (6;
     N m, N). Before the first message (timestamp 0 and all zeros), ``initial_value``.
+    ``wrench_time`` = timestamp (s, the robot's clock): the instant the sample was taken.
 
     Args:
         initial_value: the wrench until the first message (6; N m, N), e.g. the
@@ -36,6 +38,10 @@ class ForceTorqueReceiver(LeafSystem):
             "lcmt_force_torque", AbstractValue.Make(lcmt_force_torque().encode())
         )
         self.DeclareVectorOutputPort("wrist_wrench", 6, self._calc)
+        self.DeclareVectorOutputPort("wrench_time", 1, self._calc_time)
+
+    def _calc_time(self, context, output):
+        output.SetAtIndex(0, lcmt_force_torque.decode(self._message.Eval(context)).timestamp * 1e-6)
 
     def _calc(self, context, output):
         m = lcmt_force_torque.decode(self._message.Eval(context))

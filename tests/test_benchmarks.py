@@ -78,9 +78,14 @@ def test_profile_charges_every_microsecond_of_a_tick_to_one_place():
 @pytest.mark.slow
 def test_lcm_faults_prints_the_fault_free_row_and_each_fault_against_it(tmp_path):
     out = _run("lcm_faults.py", tmp_path / "results.md")
-    rows = re.findall(r"^\| (none \(LCM\)|command loss) \| [^|]* \| (\S+) \| (\S+) \| (\S+) \| (\S+) \|", out, flags=re.MULTILINE)
-    (_, peak0, final0, one, one_final), (_, peak, final, ratio, final_ratio) = rows[:2]
-    assert (one, one_final) == ("1.00", "1.00")
+    rows = re.findall(
+        r"^\| (none \(LCM\)|command loss) \| [^|]* \| ([^|]+) \| (\S+) \| (\S+) \| (\S+) \| (\S+) \|.*\| (\S+): (.+) \|$",
+        out, flags=re.MULTILINE,
+    )
+    (_, outcome0, peak0, final0, one, one_final, kind0, met0), (_, outcome, peak, final, ratio, final_ratio, kind, met) = rows[:2]
+    assert (outcome0, one, one_final, kind0, met0) == ("completed", "1.00", "1.00", "tracked", "yes")
+    within = float(ratio) <= 2.0 and (float(final_ratio) <= 2.0 or float(final) <= 0.1)
+    assert kind == "tracked" and (met == "yes") == (outcome == "completed" and within)
     np.testing.assert_allclose(float(ratio), float(peak) / float(peak0), atol=0.006)
     np.testing.assert_allclose(float(final_ratio), float(final) / float(final0), atol=0.006)
     assert "<!-- begin lcm_faults -->" in (tmp_path / "results.md").read_text()

@@ -22,7 +22,14 @@ def _ports(system):
     return inputs, outputs
 
 
+#: The inputs only the delay-tolerant estimator has: the controller wires them from the
+#: applied-wrench model when the block has them.
+IN_FLIGHT_INPUTS = {"F_S_reported", "sensor_share"}
+
+
 def test_estimator_swaps_have_the_same_ports():
     args = MakeStageArgs(Scenario())
     ports = {name: _ports(make(args)) for name, make in ESTIMATORS.items()}
+    assert ports["delay_tolerant"][0] - ports["force_convergent"][0] == IN_FLIGHT_INPUTS
+    ports["delay_tolerant"] = (ports["delay_tolerant"][0] - IN_FLIGHT_INPUTS, ports["delay_tolerant"][1])
     assert len({(frozenset(i), frozenset(o)) for i, o in ports.values()}) == 1, ports

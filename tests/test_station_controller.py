@@ -73,7 +73,8 @@ def test_trajectory_source_gives_the_three_desired_motion_outputs():
 @pytest.mark.parametrize("kind", sorted(CONTROLLER_KINDS))
 def test_every_controller_has_the_same_ports(kind):
     dut = MakeController(Scenario().with_(**{"controller.kind": kind}))
-    expected = {"state_estimated": 12, "wrist_wrench": 6, "X_WC_desired": "abstract", "V_WC_desired": 6, "A_WC_desired": 6}
+    expected = {"state_estimated": 12, "wrist_wrench": 6, "X_WC_desired": "abstract", "V_WC_desired": 6, "A_WC_desired": 6,
+                "actuation_reported": 6, "state_time": 1, "wrench_time": 1}
     assert _ports(dut, "input") == expected
     assert list(_ports(dut, "input")) == list(CONTROLLER_INPUTS)
     assert _ports(dut, "output")["actuation"] == 6

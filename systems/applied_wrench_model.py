@@ -1,0 +1,87 @@
+"""The force loop's model of the link: the wrench the robot applied, and what the sensor reads of a wrench."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.multibody.tree import JacobianWrtVariable
+
+from rmfc.leaf_system import LeafSystem
+
+_ORIGIN = np.zeros(3)  # the point of S whose Jacobian is taken, as in JacobianTransposeMap
+
+
+def sensor_jacobian(plant, plant_context, sensor_frame) -> np.ndarray:
+    """J_S (6 x n): the spatial velocity of S's origin, in S, per generalized velocity."""
+    return plant.CalcJacobianSpatialVelocity(
+        plant_context, JacobianWrtVariable.kV, sensor_frame, _ORIGIN, plant.world_frame(), sensor_frame,
+    )
+
+
+def wrench_of_forces(plant, plant_context, sensor_frame, generalized_forces) -> np.ndarray:
+    """The wrench at S ([moment; force] in S) that ``generalized_forces`` (n, B tau for
+    actuator torques tau) amount to at the plant context's q: the least-squares solve
+    of ``J_S^T F = B tau``."""
+    J_S = sensor_jacobian(plant, plant_context, sensor_frame)
+    return np.linalg.lstsq(J_S.T, generalized_forces, rcond=None)[0]
+
+
+class AppliedWrenchModel(LeafSystem):
+    """What the delay-tolerant estimator needs to know of the wrench in flight
+    (docs/algorithm.md, section 19).
+
+    .. pydrake_system::
+
+        name: AppliedWrenchModel
+        input_ports:
+        - estimated_state
+        - actuation_reported
+        output_ports:
+        - F_S_reported
+        - sensor_share
+
+    ``F_S_reported = argmin_F |J_S(q)^T F - B tau|``, the wrench at S that the torques
+    the robot reports it applied amount to: the inverse of ``JacobianTransposeMap``
+    (a least-squares solve; exact for ``J_S^T F`` plus any null-space term of
+    ``I - J^+ J``). A hold, a clamp or gravity the robot adds are in it.
+
+    ``sensor_share = M_e J_S M(q)^-1 J_S^T`` (6 x 6, row-major): how much of a wrench
+    added at S the sensor reads at once, the load's spatial inertia M_e against the
+    whole arm's, from the controller's own model of the arm and load. It is what the
+    scalar ``m_e / (m_a + m_e)`` of the paper's zeta approximates, axis by axis.
+
+    Args:
+        plant: the controller's MultibodyPlant model (kinematics and inertias, the load
+            as the controller believes it; never simulated).
+        sensor_frame: S in ``plant``.
+        M_e: the load's spatial inertia about S in S (6 x 6, [angular; linear]).
+
+    ``estimated_state`` is [q; v] of the sample the torques were reported with (2n);
+    ``actuation_reported`` one torque per actuator (n; N m, N); ``F_S_reported`` is
+    [moment; force] about S in S (N m, N).
+    """
+
+    def __init__(self, plant, sensor_frame, M_e):
+        super().__init__()
+        self._plant = plant
+        self._plant_context = plant.CreateDefaultContext()  # scratch cache only
+        self._S, self._n, self._B = sensor_frame, plant.num_positions(), plant.MakeActuationMatrix()
+        self._M_e = np.asarray(M_e, dtype=float)
+        self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
+        self._tau = self.DeclareVectorInputPort("actuation_reported", plant.num_actuators())
+        self.DeclareVectorOutputPort("F_S_reported", 6, self._calc_reported, {self.all_input_ports_ticket()})
+        self.DeclareVectorOutputPort(
+            "sensor_share", 36, self._calc_share, {self.input_port_ticket(self._state.get_index())}
+        )
+
+    def _at_state(self, context):
+        self._plant.SetPositions(self._plant_context, self._state.Eval(context)[: self._n])
+        return self._plant_context
+
+    def _calc_reported(self, context, output):
+        forces = self._B @ self._tau.Eval(context)
+        output.SetFromVector(wrench_of_forces(self._plant, self._at_state(context), self._S, forces))
+
+    def _calc_share(self, context, output):
+        J_S = sensor_jacobian(self._plant, self._at_state(context), self._S)
+        M = self._plant.CalcMassMatrix(self._plant_context)
+        output.SetFromVector((self._M_e @ J_S @ np.linalg.solve(M, J_S.T)).ravel())
