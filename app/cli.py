@@ -8,11 +8,12 @@ import json
 import os
 import sys
 import time
+from contextlib import nullcontext
 from pathlib import Path
 
 from rmfc.app.control import ControlOptions, NoRobot, run_control
-from rmfc.app.files import FolderTaken, claim_folder, write_atomically
-from rmfc.app.lcm_link import DEFAULT_URL, load_faults
+from rmfc.app.files import FolderTaken, claim_folder, claimed_folder, write_atomically
+from rmfc.app.lcm_link import DEFAULT_URL, check_url, load_faults
 from rmfc.app.robot import exit_code, NoController, RobotOptions, run_robot
 from rmfc.app.report import (
     identification_report,
@@ -24,7 +25,7 @@ from rmfc.app.report import (
 from rmfc.app.simulate import simulate
 from rmfc.app.sweep import SweepBroken, check_scheduler, execute, load_result, load_sweep, result_path
 from rmfc.app.viewer import RunControls, SimulateRecording, hold, replay_name, start_meshcat, write_replay
-from rmfc.diagrams.over_lcm import Channels
+from rmfc.diagrams.over_lcm import COMMAND_TIMEOUT, Channels
 from rmfc.diagrams.payload_experiment import identify_payload
 from rmfc.diagrams.rmfc_diagram import CheckScenario, MakeRmfcDiagram
 from rmfc.scenario import Scenario, ScenarioError, load_scenario
@@ -91,8 +92,12 @@ def _parser() -> argparse.ArgumentParser:
         parents=[writes, link],
     )
     robot.add_argument("--out", type=Path, help="default: out/<scenario name>_robot")
-    robot.add_argument("--timeout", type=float, default=5.0, metavar="MS", help="oldest command followed (default 5 ms)")
+    robot.add_argument("--timeout", type=float, default=COMMAND_TIMEOUT * 1e3, metavar="MS",
+                       help=f"oldest command followed; older ones make the arm hold (default {COMMAND_TIMEOUT * 1e3:g} ms)")
     robot.add_argument("--wait", type=float, default=60.0, metavar="S", help="for the first command (default 60 s)")
+    robot.add_argument("--rate", type=float, default=1.0, metavar="FACTOR",
+                       help="wall-clock pace: 1 real time (default); 0.5 a 1 ms tick every 2 ms, for a machine "
+                            "too slow for real time (the faults' delays stay in wall ms)")
     robot.add_argument("--lockstep", action="store_true",
                        help="each tick waits for the command answering its status: deterministic, not real time")
     control = commands.add_parser(
@@ -220,12 +225,16 @@ def _robot(args) -> int:
     scenario = _checked(load_scenario(args.scenario), args.scenario)
     if not 0 < args.timeout <= 1000 or not 0 < args.wait:
         raise ScenarioError(f"--timeout {args.timeout:g} ms, --wait {args.wait:g} s: need 0 < timeout <= 1000, wait > 0")
+    if not 0.01 <= args.rate <= 1.0:
+        raise ScenarioError(f"--rate {args.rate:g}: must be in [0.01, 1]")
+    check_url(args.lcm)
     options = RobotOptions(args.lcm, _channels(args), args.timeout * 1e-3, args.wait, load_faults(args.faults),
-                           args.lockstep)
+                           args.lockstep, args.rate)
     out = args.out or _default_out(args.scenario, f"{scenario.name}_robot")
-    claim_folder(out, f"rmfc robot {scenario.name}", args.force)
-    print(f"rmfc: robot: {scenario.name} on {args.lcm}, holding until a command on {args.command_channel}", flush=True)
-    run = run_robot(scenario, options)
+    with claimed_folder(out, f"rmfc robot {scenario.name}", args.force):
+        print(f"rmfc: robot: {scenario.name} on {args.lcm}, holding until a command on {args.command_channel}",
+              flush=True)
+        run = run_robot(scenario, options)
     extra = {"command": f"rmfc robot {args.scenario}", "lcm": run.lcm, "interrupted": run.interrupted,
              "outcome": run.outcome}
     if run.result is None:
@@ -247,10 +256,11 @@ def _control(args) -> int:
     scenario = _checked(load_scenario(args.scenario), args.scenario)
     if not args.startup_timeout > 0:
         raise ScenarioError(f"--startup-timeout: must be > 0 s, got {args.startup_timeout:g}")
+    check_url(args.lcm)
     options = ControlOptions(args.lcm, _channels(args), args.startup_timeout, load_faults(args.faults))
-    if args.out:
-        claim_folder(args.out, f"rmfc control {scenario.name}", args.force)
-    record = run_control(scenario, options)
+    claim = claimed_folder(args.out, f"rmfc control {scenario.name}", args.force) if args.out else nullcontext()
+    with claim:
+        record = run_control(scenario, options)
     print(
         f"rmfc: control: {record['status_received']} statuses ({record['status_lost']} lost), "
         f"{record['commands_sent']} commands, compute p50 {_ms(record['compute_ms']['p50'])} "

@@ -103,6 +103,7 @@ def _run_control(scenario: Scenario, options: ControlOptions, say) -> dict:
               "faults": dataclasses.asdict(options.faults), "scheduler": scheduler}
     compute, gaps, interrupted, s0_us = [], 0, False, None
     arm = MakeControllerModel(scenario).arm  # for the bumpless start: built before it
+    _warm_up(diagram)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     try:
@@ -155,6 +156,14 @@ def _run_control(scenario: Scenario, options: ControlOptions, say) -> dict:
         "interrupted": interrupted,
     }
     return record
+
+
+def _warm_up(diagram) -> None:
+    """A few ticks of a throwaway run: the first ticks pay once for what Python and Drake
+    set up (about 10 ms here), and a first command that late makes the robot hold."""
+    scratch = Simulator(diagram)
+    scratch.AdvanceTo(0.01)
+    diagram.GetOutputPort("lcmt_panda_command").Eval(scratch.get_context())
 
 
 def _outcome(statuses: _Statuses, s0_us) -> str:

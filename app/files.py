@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import tempfile
 from pathlib import Path
@@ -29,6 +30,21 @@ OWNER_FILE = ".rmfc-owner"
 
 class FolderTaken(ValueError):
     """An output folder that another command made."""
+
+
+@contextlib.contextmanager
+def claimed_folder(out: Path, owner: str, force: bool = False):
+    """``claim_folder``, undone if what runs inside fails before writing anything: a
+    command that fails to start leaves no empty folder behind."""
+    existed = out.exists()
+    claim_folder(out, owner, force)
+    try:
+        yield out
+    except BaseException:
+        if not existed and [p.name for p in out.iterdir()] == [OWNER_FILE]:
+            (out / OWNER_FILE).unlink()
+            out.rmdir()
+        raise
 
 
 def claim_folder(out: Path, owner: str, force: bool = False) -> None:

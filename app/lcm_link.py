@@ -3,11 +3,13 @@
 import collections
 import contextlib
 import dataclasses
+import ipaddress
 import math
 import os
 import signal
 import threading
 import time
+import urllib.parse
 from pathlib import Path
 from typing import Optional
 
@@ -96,8 +98,32 @@ def check_interrupt() -> None:
         raise KeyboardInterrupt
 
 
+def check_url(url: str) -> None:
+    """Refuses, in one line, an LCM URL that LCM itself would only complain about on
+    stderr and then run deaf on: ``udpm://`` needs an IPv4 multicast group, a port and a
+    whole ttl; ``memq://`` (one process) is taken as it is."""
+    parsed = urllib.parse.urlsplit(url)
+    if parsed.scheme == "memq":
+        return
+    if parsed.scheme != "udpm":
+        raise ScenarioError(f"--lcm {url}: not an LCM URL (udpm://GROUP:PORT?ttl=N, or memq://)")
+    try:
+        group, port = ipaddress.IPv4Address(parsed.hostname or ""), parsed.port
+        options = urllib.parse.parse_qs(parsed.query, strict_parsing=bool(parsed.query))
+    except ValueError as e:
+        raise ScenarioError(f"--lcm {url}: {e}") from None
+    if not group.is_multicast:
+        raise ScenarioError(f"--lcm {url}: {group} is not a multicast group (224.0.0.0/4)")
+    if not port:
+        raise ScenarioError(f"--lcm {url}: no port (udpm://{group}:PORT)")
+    ttl = options.get("ttl", ["0"])
+    if set(options) - {"ttl", "recv_buf_size"} or len(ttl) != 1 or not ttl[0].isdigit():
+        raise ScenarioError(f"--lcm {url}: options must be ttl=N (and recv_buf_size=BYTES)")
+
+
 def open_bus(url: str) -> DrakeLcm:
     """DrakeLcm on ``url``, or one line that says the URL is bad."""
+    check_url(url)
     try:
         return DrakeLcm(url)
     except RuntimeError as e:

@@ -15,7 +15,7 @@ from pydrake.manipulation import PandaControlMode
 from pydrake.systems.analysis import Simulator
 
 from rmfc.scenario import Scenario
-from rmfc.diagrams.over_lcm import Channels, MakeLcmRobot, TickOffsets
+from rmfc.diagrams.over_lcm import COMMAND_TIMEOUT, Channels, MakeLcmRobot, TickOffsets
 from rmfc.diagrams.trajectory import MakePaulPath
 from rmfc.app.lcm_link import (
     DEFAULT_URL, Link, LinkFaults, check_interrupt, deferred_interrupts, open_bus, percentiles_ms, request_realtime,
@@ -43,10 +43,11 @@ class NoController(RuntimeError):
 class RobotOptions:
     url: str = DEFAULT_URL
     channels: Channels = dataclasses.field(default_factory=Channels)
-    timeout: float = 5e-3  # s, oldest command the driver follows
+    timeout: float = COMMAND_TIMEOUT  # s, oldest command the driver follows
     wait: float = 60.0  # s, for the first command
     faults: LinkFaults = dataclasses.field(default_factory=LinkFaults)
     lockstep: bool = False  # each tick waits for the command that answers its status
+    rate: float = 1.0  # wall-clock pace: a tick of dS every dS / rate s (1: real time)
 
 
 @dataclasses.dataclass
@@ -106,8 +107,9 @@ class _Commands:
 
 
 def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -> RobotRun:
-    """Runs the station in real time, a tick every dS: advance dS, publish the status
-    and wrench, take the commands until the next deadline. Ends after the path and the
+    """Runs the station in real time, a tick every dS (every dS / ``options.rate`` of
+    wall time): advance dS, publish the status and wrench, take the commands until the
+    next deadline. Ends after the path and the
     settle, counted from the first command's stamp s0; or on Ctrl-C, with what ran.
     """
     with deferred_interrupts():
@@ -140,7 +142,8 @@ def _run_robot(scenario: Scenario, options: RobotOptions, say: Callable) -> Robo
     duration_us = round((MakePaulPath(scenario).duration + scenario.trajectory.settle_time) * 1e6)
     sent_at, slot_ends, missed, timeouts, s0_us = {}, {}, [], 0, None
     interrupted = controller_gone = False
-    slot_end = time.perf_counter() + dS
+    slot = dS / options.rate  # wall s per tick
+    slot_end = time.perf_counter() + slot
     k = 0
 
     def take():  # a newer command: the driver follows it from its next tick
@@ -176,7 +179,7 @@ def _run_robot(scenario: Scenario, options: RobotOptions, say: Callable) -> Robo
             if not answered and s0_us is not None:
                 controller_gone = True
                 say(f"rmfc: robot: t = {k * dS:.3f} s: no answer for {LOCKSTEP_WAIT:g} s; running on")
-            slot_end = max(slot_end + dS, time.perf_counter()) if options.lockstep else slot_end + dS
+            slot_end = max(slot_end + slot, time.perf_counter()) if options.lockstep else slot_end + slot
             if s0_us is None and time.perf_counter() - wall_start > options.wait:
                 raise NoController(
                     f"no command on {channels.command} within {options.wait:g} s "
@@ -277,6 +280,8 @@ def _lcm_record(options, status_link, wrench_link, commands, sent_at, slot_ends,
         "commands_received": len(commands.arrivals),
         "commands_answering_ticks_after_start": len(answered),
         "commands_lost": len(after) - len(answered),
+        # the longest run of ticks after s0 whose statuses got no command
+        "longest_gap_ticks": max((b - a) // dS_us - 1 for a, b in zip(answered, answered[1:])) if len(answered) > 1 else None,
         # arrived within their status's slot: they act half a plant step after it, as in
         # one process; the others act a tick later
         "commands_in_time": sum(1 for s in answered if commands.arrivals[s] <= slot_ends.get(s, -1.0)),

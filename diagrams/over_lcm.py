@@ -15,7 +15,7 @@ from pydrake.systems.primitives import LogVectorOutput
 from rmfc.scenario import Scenario
 from rmfc.systems.arm_status_receiver import ArmStatusReceiver
 from rmfc.systems.arm_status_sender import ArmStatusSender
-from rmfc.systems.applied_wrench_model import wrench_of_forces
+from rmfc.systems.applied_wrench_model import sensor_jacobian, wrench_of_forces
 from rmfc.systems.command_watchdog import CommandWatchdog, ReflexBounds
 from rmfc.systems.force_convergent_estimator import ForceConvergentEstimator
 from rmfc.systems.force_torque_receiver import ForceTorqueReceiver
@@ -66,6 +66,12 @@ class EncodedMessage(SerializerInterface):
         return abstract_value.get_value()
 
 
+#: s, the oldest command the robot's driver follows; an older one makes it hold. Drake's
+#: Franka driver lets a command live 50 to 100 ms (``--expire_sec``); 20 ms rides out the
+#: stalls of a loaded machine, which the delay-tolerant force loop takes as delay.
+COMMAND_TIMEOUT = 0.02
+
+
 def TickOffsets(scenario: Scenario) -> tuple:
     """(read, driver) offsets (s) after each robot tick k dS: the robot publishes its
     samples of k dS once it reached k dS + read (a quarter plant step, as a controller
@@ -76,7 +82,7 @@ def TickOffsets(scenario: Scenario) -> tuple:
     return 0.25 * h, 0.5 * h
 
 
-def MakeLcmRobot(scenario: Scenario, timeout: float = 5e-3, gains: HoldGains = HoldGains()) -> Diagram:
+def MakeLcmRobot(scenario: Scenario, timeout: float = COMMAND_TIMEOUT, gains: HoldGains = HoldGains()) -> Diagram:
     """The robot side: the station behind a driver, named ``robot``.
 
     .. pydrake_system::
@@ -158,7 +164,8 @@ def StartBumpless(arm, diagram: Diagram, context, q, tau) -> bool:
         return False
     plant_context = arm.plant.CreateDefaultContext()
     arm.plant.SetPositions(plant_context, q)
-    F = wrench_of_forces(arm.plant, plant_context, arm.sensor_frame, arm.plant.MakeActuationMatrix() @ tau)
+    J_S = sensor_jacobian(arm.plant, plant_context, arm.sensor_frame)
+    F = wrench_of_forces(J_S, arm.plant.MakeActuationMatrix() @ tau)
     estimator.GetMyMutableContextFromRoot(context).SetDiscreteState(0, F)
     return True
 

@@ -17,12 +17,11 @@ def sensor_jacobian(plant, plant_context, sensor_frame) -> np.ndarray:
     )
 
 
-def wrench_of_forces(plant, plant_context, sensor_frame, generalized_forces) -> np.ndarray:
+def wrench_of_forces(J_S: np.ndarray, generalized_forces) -> np.ndarray:
     """The wrench at S ([moment; force] in S) that ``generalized_forces`` (n, B tau for
-    actuator torques tau) amount to at the plant context's q: the least-squares solve
-    of ``J_S^T F = B tau``."""
-    J_S = sensor_jacobian(plant, plant_context, sensor_frame)
-    return np.linalg.lstsq(J_S.T, generalized_forces, rcond=None)[0]
+    actuator torques tau) amount to: the least-squares solve of ``J_S^T F = B tau``,
+    ``F = (J_S J_S^T)^-1 J_S B tau`` for J_S (6 x n) of full rank."""
+    return np.linalg.solve(J_S @ J_S.T, J_S @ generalized_forces)
 
 
 class AppliedWrenchModel(LeafSystem):
@@ -41,7 +40,7 @@ class AppliedWrenchModel(LeafSystem):
 
     ``F_S_reported = argmin_F |J_S(q)^T F - B tau|``, the wrench at S that the torques
     the robot reports it applied amount to: the inverse of ``JacobianTransposeMap``
-    (a least-squares solve; exact for ``J_S^T F`` plus any null-space term of
+    (``wrench_of_forces``; exact for ``J_S^T F`` plus any null-space term of
     ``I - J^+ J``). A hold, a clamp or gravity the robot adds are in it.
 
     ``sensor_share = M_e J_S M(q)^-1 J_S^T`` (6 x 6, row-major): how much of a wrench
@@ -66,6 +65,7 @@ class AppliedWrenchModel(LeafSystem):
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only
         self._S, self._n, self._B = sensor_frame, plant.num_positions(), plant.MakeActuationMatrix()
         self._M_e = np.asarray(M_e, dtype=float)
+        self._memo = (None, None)  # (q, J_S at q): a cache, never state
         self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
         self._tau = self.DeclareVectorInputPort("actuation_reported", plant.num_actuators())
         self.DeclareVectorOutputPort("F_S_reported", 6, self._calc_reported, {self.all_input_ports_ticket()})
@@ -73,15 +73,19 @@ class AppliedWrenchModel(LeafSystem):
             "sensor_share", 36, self._calc_share, {self.input_port_ticket(self._state.get_index())}
         )
 
-    def _at_state(self, context):
-        self._plant.SetPositions(self._plant_context, self._state.Eval(context)[: self._n])
-        return self._plant_context
+    def _jacobian(self, context) -> np.ndarray:
+        """J_S at the input state, from a memo of the last q (a cache: both outputs need
+        it at each sample)."""
+        q = self._state.Eval(context)[: self._n]
+        if self._memo[0] is None or not np.array_equal(self._memo[0], q):
+            self._plant.SetPositions(self._plant_context, q)
+            self._memo = (q.copy(), sensor_jacobian(self._plant, self._plant_context, self._S))
+        return self._memo[1]
 
     def _calc_reported(self, context, output):
-        forces = self._B @ self._tau.Eval(context)
-        output.SetFromVector(wrench_of_forces(self._plant, self._at_state(context), self._S, forces))
+        output.SetFromVector(wrench_of_forces(self._jacobian(context), self._B @ self._tau.Eval(context)))
 
     def _calc_share(self, context, output):
-        J_S = sensor_jacobian(self._plant, self._at_state(context), self._S)
+        J_S = self._jacobian(context)  # and the plant context at its q
         M = self._plant.CalcMassMatrix(self._plant_context)
         output.SetFromVector((self._M_e @ J_S @ np.linalg.solve(M, J_S.T)).ravel())

@@ -111,6 +111,7 @@ class CommandWatchdog(LeafSystem):
         self._period, self._timeout, self._bounds = period, timeout, bounds
         self._kp, self._kd = np.asarray(kp, dtype=float), np.asarray(kd, dtype=float)
         self._limits = np.asarray(limits, dtype=float)
+        self._memo = (None, None)  # (bytes, decoded command): a cache, never state
         self._command = self.DeclareAbstractInputPort(
             "lcmt_panda_command", AbstractValue.Make(lcmt_panda_command().encode())
         )
@@ -164,9 +165,16 @@ class CommandWatchdog(LeafSystem):
             values = values[:3] + ((np.linalg.norm(wrench[:3]), b.max_moment),) + values[4:]
         return next(((i + 1, value, bound) for i, (value, bound) in enumerate(values) if value > bound), None)
 
+    def _decoded(self, context) -> lcmt_panda_command:
+        data = self._command.Eval(context)
+        if self._memo[0] != data:
+            self._memo = (data, lcmt_panda_command.decode(data))
+        return self._memo[1]
+
     def _tick(self, context, discrete_state):
-        command = lcmt_panda_command.decode(self._command.Eval(context))
-        q, v = np.split(self._state.Eval(context), 2)
+        command = self._decoded(context)
+        x = self._state.Eval(context)
+        q, v = x[: len(x) // 2], x[len(x) // 2:]
         t = context.get_time()
         was_holding = context.get_discrete_state(self._holding).GetAtIndex(0) > 0.5
         q_hold = context.get_discrete_state(self._q_hold).get_value().copy()

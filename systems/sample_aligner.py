@@ -79,7 +79,9 @@ class SampleAligner(LeafSystem):
         rows = history.reshape(-1, width)
         if stamp <= rows[-1, 0]:
             return rows
-        return np.vstack([rows[1:], np.r_[stamp, sample]])
+        filed = np.empty_like(rows)
+        filed[:-1], filed[-1, 0], filed[-1, 1:] = rows[1:], stamp, sample
+        return filed
 
     @staticmethod
     def _at(rows: np.ndarray, stamp: float) -> np.ndarray:
@@ -93,11 +95,11 @@ class SampleAligner(LeafSystem):
                                self._wrench_time.Eval(context)[0], self._wrench.Eval(context))
         statuses = self._filed(context.get_discrete_state(self._statuses).value(), width_s,
                                self._state_time.Eval(context)[0],
-                               np.r_[self._state.Eval(context), self._tau.Eval(context)])
+                               np.concatenate([self._state.Eval(context), self._tau.Eval(context)]))
         stamp = min(wrenches[-1, 0], statuses[-1, 0])
         discrete_state.get_mutable_vector(self._wrenches).set_value(wrenches.ravel())
         discrete_state.get_mutable_vector(self._statuses).set_value(statuses.ravel())
         age = max(0.0, context.get_time() - self._offset - stamp)
         discrete_state.get_mutable_vector(self._paired).set_value(
-            np.r_[self._at(wrenches, stamp), self._at(statuses, stamp), age]
+            np.concatenate([self._at(wrenches, stamp), self._at(statuses, stamp), [age]])
         )

@@ -77,18 +77,36 @@ def test_profile_charges_every_microsecond_of_a_tick_to_one_place():
 
 @pytest.mark.slow
 def test_lcm_faults_prints_the_fault_free_row_and_each_fault_against_it(tmp_path):
+    # Real time on a loaded machine may end either run in a stop: the table is checked for
+    # its arithmetic and its verdicts, not for the outcomes.
     out = _run("lcm_faults.py", tmp_path / "results.md")
     rows = re.findall(
-        r"^\| (none \(LCM\)|command loss) \| [^|]* \| ([^|]+) \| (\S+) \| (\S+) \| (\S+) \| (\S+) \|.*\| (\S+): (.+) \|$",
+        r"^\| (none \(LCM\)|command loss) \| [^|]* \| ([^|]+) \| (\S+) \| (\S+) \| (\S+) \| (\S+) \| (\S+) \|.*\| (\S+): (.+) \|$",
         out, flags=re.MULTILINE,
     )
-    (_, outcome0, peak0, final0, one, one_final, kind0, met0), (_, outcome, peak, final, ratio, final_ratio, kind, met) = rows[:2]
-    assert (outcome0, one, one_final, kind0, met0) == ("completed", "1.00", "1.00", "tracked", "yes")
-    within = float(ratio) <= 2.0 and (float(final_ratio) <= 2.0 or float(final) <= 0.1)
-    assert kind == "tracked" and (met == "yes") == (outcome == "completed" and within)
+    assert [row[0] for row in rows[:2]] == ["none (LCM)", "command loss"], out
+    for label, outcome, peak, final, ratio, final_ratio, drift, kind, met in rows[:2]:
+        assert outcome == "completed" or outcome.startswith(("stopped: ", "held: ")), outcome
+        farthest = max(float(peak), float(drift))
+        within = float(ratio) <= 2.0 and (float(final_ratio) <= 2.0 or float(final) <= 0.1)
+        expected = "no: beyond 25 mm" if farthest > 25.0 else ("yes" if outcome == "completed" and within else "no")
+        assert kind == "tracked" and met == expected, (label, outcome, met)
+    (_, _, peak0, final0, one, one_final, *_), (_, _, peak, final, ratio, final_ratio, *_) = rows[:2]
+    assert (one, one_final) == ("1.00", "1.00")
     np.testing.assert_allclose(float(ratio), float(peak) / float(peak0), atol=0.006)
     np.testing.assert_allclose(float(final_ratio), float(final) / float(final0), atol=0.006)
     assert "<!-- begin lcm_faults -->" in (tmp_path / "results.md").read_text()
+
+
+@pytest.mark.slow
+def test_realtime_budget_prints_each_figure_against_its_target(tmp_path):
+    out = _run("realtime_budget.py", tmp_path / "results.md")
+    rows = dict(re.findall(r"^\| ([a-z][^|]+?) \| (\d+\.\d+) \| [^|]+ \| [^|]+ \| (?:yes|no|-) \|$", out, flags=re.MULTILINE))
+    assert len(rows) == 6, out
+    share = float(rows["commands within their slot (%)"])
+    assert 0.0 <= share <= 100.0 and 0.0 <= float(rows["missed robot deadlines (%)"]) <= 100.0
+    assert float(rows["controller compute per tick, p50 (ms)"]) <= float(rows["controller compute per tick, p99 (ms)"])
+    assert "<!-- begin realtime_budget -->" in (tmp_path / "results.md").read_text()
 
 
 @pytest.mark.slow

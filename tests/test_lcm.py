@@ -16,7 +16,7 @@ from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
 
 from rmfc.app.lcm_pair import ROBOT_FIRST, run_pair, start_rmfc
-from rmfc.app.robot import EXIT_STOPPED
+from rmfc.app.robot import EXIT_HELD, EXIT_STOPPED
 from rmfc.app.simulate import metrics, run_result
 from rmfc.diagrams.controller_ports import MakeControllerModel
 from rmfc.diagrams.over_lcm import StartBumpless
@@ -128,6 +128,28 @@ def test_a_bad_faults_file_is_refused_in_one_line_with_nothing_written(tmp_path,
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.parametrize("command", ["robot", "control"])
+@pytest.mark.parametrize("url, message", [
+    ("udpm://bogus", "Expected 4 octets in 'bogus'"),
+    ("udpm://10.0.0.1:2000?ttl=0", "10.0.0.1 is not a multicast group (224.0.0.0/4)"),
+    ("udpm://239.241.129.92?ttl=0", "no port (udpm://239.241.129.92:PORT)"),
+    ("tcp://localhost:7000", "not an LCM URL (udpm://GROUP:PORT?ttl=N, or memq://)"),
+])
+def test_a_bad_lcm_url_is_refused_in_one_line_before_anything_starts(tmp_path, command, url, message):
+    done = subprocess.run(_rmfc(command, "paper", "--lcm", url, "--out", "out"), cwd=tmp_path,
+                          capture_output=True, text=True, timeout=60)
+    assert (done.returncode, done.stdout) == (2, "")
+    assert done.stderr.strip() == f"rmfc: error: --lcm {url}: {message}"
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_robot_that_gets_no_command_leaves_no_folder(tmp_path):
+    done = subprocess.run(_rmfc("robot", "paper", "--lcm", _url(7), "--out", "out", "--wait", "0.5"),
+                          cwd=tmp_path, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 1 and "no command on RMFC_COMMAND within 0.5 s" in done.stderr
+    assert not (tmp_path / "out").exists()
+
+
 def test_the_controller_refuses_a_stale_status(tmp_path):
     bus, stop = DrakeLcm(_url(1)), threading.Event()
     status = lcmt_panda_status()
@@ -214,15 +236,32 @@ def test_lost_commands_make_the_robot_hold_then_stop_where_it_was(tmp_path):
     assert pair.control["outcome"].startswith("stopped: the robot reported a reflex")
     assert lcm["commands_received"] == 100
     holds = [line for line in pair.robot_stderr.splitlines() if "holding" in line]
-    assert len(holds) == 1 and "no command newer than 5 ms" in holds[0]
-    # The 100th command answers the status of path time 0.099 s: stale 5 ms later, a hold;
-    # 50 ms (reflexes.hold_time) after the last fresh one, a stop where the hold was.
+    assert len(holds) == 1 and "no command newer than 20 ms" in holds[0]
+    # The 100th command answers the status of path time 0.099 s. The driver's ticks fall
+    # an eighth of a millisecond after each sample: it is fresh (20 ms old at most) up to
+    # the tick of 0.118 s and stale from 0.119 s on, a hold; 50 ms (reflexes.hold_time)
+    # after its last fresh tick, at 0.169 s, a stop where the hold was.
     outcome = pair.robot["outcome"]
-    assert outcome.startswith("stopped: command_silence at t = 0.15"), outcome
+    assert outcome.startswith("stopped: command_silence at t = 0.169 s"), outcome
     assert f"; {pair.control['outcome']}" in pair.control_stdout  # each summary line says it
     assert lcm["drift_after_mm"] < 25.0
     record = pair.robot["runs"][0]
-    assert record["sim_s"] == pytest.approx(0.150, abs=2e-3) and not record["diverged"]
+    assert record["sim_s"] == pytest.approx(0.169, abs=1e-9) and not record["diverged"]
+
+
+@pytest.mark.slow
+def test_a_run_that_ends_holding_says_so_and_exits_5(tmp_path):
+    (tmp_path / "faults.yaml").write_text("command:\n  loss: 1.0\n  from_message: 100\n")
+    # a hold never becomes a stop, however long, nor however far the path moves on
+    text = SHORT + "reflexes:\n  max_joint_velocity: 10.0\n  hold_time: 10.0\n  max_path_error: 1.0\n"
+    pair = _run_pair(tmp_path, 8, text, control_args=("--faults", "faults.yaml"))
+    assert pair.codes == (EXIT_HELD, EXIT_HELD), pair.robot_stderr
+    # fresh (20 ms old at most) up to the tick of 0.118 s, held from 0.119 s on
+    assert pair.robot["outcome"] == "held: no command newer than 20 ms since t = 0.119 s"
+    # the first status to report the hold is the next sample
+    assert pair.control["outcome"] == "held: the robot reported holding since t = 0.120 s"
+    assert pair.robot["runs"][0]["sim_s"] == pytest.approx(0.119, abs=1e-9)
+    assert pair.robot["lcm"]["drift_after_mm"] < 25.0
 
 
 @pytest.mark.slow
@@ -262,7 +301,8 @@ def test_a_diverging_force_loop_is_stopped_by_the_path_reflex_within_25_mm(tmp_p
 def test_ctrl_c_ends_both_with_their_records(tmp_path):
     (tmp_path / "short8.yaml").write_text(SHORT + FAST)
     url = _url(4)
-    robot = start_rmfc(["robot", "short8.yaml", "--lcm", url, "--out", "robot", "--wait", "30"], tmp_path)
+    robot = start_rmfc(["robot", "short8.yaml", "--lcm", url, "--out", "robot", "--wait", "30", "--lockstep"],
+                       tmp_path)  # lock-step: no reflex trips on a loaded machine before the Ctrl-C
     time.sleep(ROBOT_FIRST)
     control = start_rmfc(["control", "short8.yaml", "--lcm", url, "--out", "control", "--startup-timeout", "20"],
                          tmp_path)

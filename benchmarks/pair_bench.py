@@ -1,0 +1,21 @@
+"""What the two-process benchmarks share: their scenario file and their section's name."""
+
+from pathlib import Path
+
+from rmfc.scenario import resolve_file
+
+#: ``--quick``: the same scenario on a 0.7 s path, whose joints move at up to 3.5 rad/s.
+QUICK = ("\ntrajectory:\n  segment_time: 0.2\n  transition_time: 0.05\n  settle_time: 0.1\n"
+         "reflexes:\n  max_joint_velocity: 10.0\n")
+
+
+def scenario_file(folder: Path, scenario: str, quick: bool) -> Path:
+    """The scenario (a file or a shipped name) written into ``folder``, shortened if ``quick``."""
+    path = folder / "scenario.yaml"
+    path.write_text(resolve_file(scenario).read_text() + (QUICK if quick else ""))
+    return path
+
+
+def section(name: str, rate: float) -> str:
+    """The results section of a benchmark run with the robot at ``rate`` of real time."""
+    return name if rate == 1.0 else f"{name}_rate_{rate:g}"

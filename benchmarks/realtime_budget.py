@@ -1,0 +1,79 @@
+"""The real-time budget of a run over LCM: the controller's compute, the round trip, the slots.
+
+    python benchmarks/realtime_budget.py [--scenario link_8kg] [--runs 3] [--rate 1.0] [--quick] [--results FILE]
+
+Each run is `rmfc robot` + `rmfc control`, fault-free, as two real-time processes on this
+machine. Each figure is printed with its median and its range over the runs, beside the
+target of the issue "Safe on a real link": controller compute per tick (status received
+to command published) <= 0.25 ms at p99, status-to-command round trip <= 0.6 ms at p99,
+>= 95 % of commands within their slot, <= 1 % missed robot deadlines. Run it on a quiet
+machine: the figures are the machine's as much as the code's.
+"""
+
+import argparse
+import os
+import statistics
+import tempfile
+from pathlib import Path
+
+from pair_bench import scenario_file, section
+from results_md import RESULTS, write_section
+
+from rmfc.app.lcm_pair import run_pair
+
+# (row, target, how it reads a run's (robot metrics, control record), better when lower)
+FIGURES = [
+    ("controller compute per tick, p99 (ms)", 0.25, lambda r, c: c["compute_ms"]["p99"], True),
+    ("controller compute per tick, p50 (ms)", None, lambda r, c: c["compute_ms"]["p50"], True),
+    ("status-to-command round trip, p99 (ms)", 0.6, lambda r, c: r["lcm"]["latency_ms"]["p99"], True),
+    ("status-to-command round trip, p50 (ms)", None, lambda r, c: r["lcm"]["latency_ms"]["p50"], True),
+    ("commands within their slot (%)", 95.0,
+     lambda r, c: 100.0 * r["lcm"]["commands_in_time"] / r["lcm"]["ticks_after_start"], False),
+    ("missed robot deadlines (%)", 1.0,
+     lambda r, c: 100.0 * r["lcm"]["missed_deadlines_after_start"] / r["lcm"]["ticks_after_start"], True),
+]
+
+
+def _url(index: int) -> str:
+    return f"udpm://239.241.129.92:{24000 + (os.getpid() % 500) * 20 + index}?ttl=0"
+
+
+def _row(name, target, values, lower) -> str:
+    median = statistics.median(values)
+    met = "-" if target is None else ("yes" if (median <= target if lower else median >= target) else "no")
+    limit = "-" if target is None else f"{'<=' if lower else '>='} {target:g}"
+    return f"| {name} | {median:.3f} | {min(values):.3f} to {max(values):.3f} | {limit} | {met} |"
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", default="link_8kg", help="a scenario file or shipped name")
+    parser.add_argument("--runs", type=int, default=3, help="fault-free runs")
+    parser.add_argument("--rate", type=float, default=1.0, help="the robot's wall-clock pace (rmfc robot --rate)")
+    parser.add_argument("--results", type=Path, default=RESULTS, help="markdown file to write into")
+    parser.add_argument("--quick", action="store_true", help="one run of a 0.7 s path, to prove it works")
+    args = parser.parse_args(argv)
+    runs = 1 if args.quick else args.runs
+    records = []
+    with tempfile.TemporaryDirectory() as folder:
+        folder = Path(folder)
+        scenario = scenario_file(folder, args.scenario, args.quick)
+        for index in range(runs):
+            run = run_pair(scenario, _url(index), folder, ("--rate", args.rate))
+            records.append((run.robot, run.control))
+            print(f"run {index + 1}: {run.robot['outcome']}", flush=True)
+    rows = [_row(name, target, [read(r, c) for r, c in records], lower) for name, target, read, lower in FIGURES]
+    outcomes = ", ".join(r["outcome"] for r, _ in records)
+    pace = "real time" if args.rate == 1.0 else f"{args.rate:g} of real time"
+    body = (
+        f"`{args.scenario}`{' (quick: a 0.7 s path)' if args.quick else ''}, fault-free, the robot at {pace}, "
+        f"{runs} run{'s' if runs > 1 else ''} ({outcomes}).\n\n"
+        "| figure | median | range | target | met |\n|---|---|---|---|---|\n" + "\n".join(rows) + "\n"
+    )
+    print(body)
+    write_section(args.results, section("realtime_budget", args.rate), body)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
