@@ -76,6 +76,12 @@ def _unused_input(builder: DiagramBuilder, name: str, n: int):
     return builder.AddNamedSystem(f"unused_{name}", sink).get_input_port()
 
 
+def ReadsReports(controller: Diagram) -> bool:
+    """Whether a controller Diagram (``BuildController``'s) reads ``REPORT_INPUTS``: a
+    controller that does not sinks them unread."""
+    return not controller.HasSubsystemNamed(f"unused_{REPORT_INPUTS[0]}")
+
+
 def BuildController(builder: DiagramBuilder, model: ControllerModel, readers: dict, outputs: dict, name: str) -> Diagram:
     """Exports ``readers[input name]`` (lists of input ports) as the controller inputs and
     ``outputs`` (name -> output port, ``actuation`` first) and builds the Diagram ``name``."""

@@ -115,7 +115,8 @@ def MakeLcmRobot(scenario: Scenario, timeout: float = COMMAND_TIMEOUT, gains: Ho
     M = np.diag(arm.plant.CalcMassMatrix(context))
     dS = scenario.sensor.period
     builder = DiagramBuilder()
-    station = builder.AddNamedSystem("station", MakeArmStation(scenario))
+    delayed = any(dataclasses.astuple(scenario.delays))  # the senders then stamp the samples' own instants
+    station = builder.AddNamedSystem("station", MakeArmStation(scenario, reports=delayed))
     plant = station.GetSubsystemByName("plant")
     path = MakePaulPath(scenario)
     horizon = path.duration + scenario.trajectory.settle_time
@@ -133,7 +134,9 @@ def MakeLcmRobot(scenario: Scenario, timeout: float = COMMAND_TIMEOUT, gains: Ho
     builder.Connect(station.GetOutputPort("state_estimated"), status.GetInputPort("state_estimated"))
     builder.Connect(station.GetOutputPort("actuation_applied"), status.GetInputPort("actuation_applied"))
     builder.Connect(watchdog.GetOutputPort("robot_mode"), status.GetInputPort("robot_mode"))
-    builder.Connect(station.GetOutputPort("wrist_wrench"), wrench.get_input_port())
+    builder.Connect(station.GetOutputPort("wrist_wrench"), wrench.GetInputPort("wrist_wrench"))
+    for sender, name in ((status, "state_time"), (wrench, "wrench_time")) if delayed else ():
+        builder.Connect(station.GetOutputPort(name), sender.GetInputPort(name))
     LogVectorOutput(station.GetOutputPort("state"), builder, dS).set_name("state_log")
     LogSignals(builder, [watchdog.GetOutputPort("actuation")] + [
         station.GetOutputPort(name) for name in LOGGED_STATION_OUTPUTS

@@ -16,7 +16,7 @@ from rmfc.diagrams.baselines import (
     MakeJtGravityController,
     MakeOscController,
 )
-from rmfc.diagrams.controller_ports import REPORT_INPUTS, TRAJECTORY_INPUTS
+from rmfc.diagrams.controller_ports import REPORT_INPUTS, TRAJECTORY_INPUTS, ReadsReports
 from rmfc.diagrams.rmfc_controller import BlockError, MakeRmfcController
 from rmfc.diagrams.signal_log import LogSignals
 from rmfc.diagrams.station import MakeArmStation, TorqueLimits
@@ -113,10 +113,11 @@ def MakeRmfcDiagram(scenario: Scenario = None, meshcat=None, blocks: Optional[di
     scenario = scenario or Scenario()
     CheckScenario(scenario)
     builder = DiagramBuilder()
-    station = builder.AddNamedSystem("station", MakeArmStation(scenario, meshcat))
-    trajectory = builder.AddNamedSystem("trajectory", MakeTrajectorySource(scenario))
     controller = builder.AddNamedSystem("controller", MakeController(scenario, blocks))
-    for name in ("state_estimated", "wrist_wrench", *REPORT_INPUTS):
+    reports = ReadsReports(controller)
+    station = builder.AddNamedSystem("station", MakeArmStation(scenario, meshcat, reports))
+    trajectory = builder.AddNamedSystem("trajectory", MakeTrajectorySource(scenario))
+    for name in ("state_estimated", "wrist_wrench", *(REPORT_INPUTS if reports else ())):
         builder.Connect(station.GetOutputPort(name), controller.GetInputPort(name))
     for name in TRAJECTORY_INPUTS:
         builder.Connect(trajectory.GetOutputPort(name), controller.GetInputPort(name))

@@ -64,7 +64,21 @@ def _delayed(builder, name: str, source, ticks: int, period: float, offset: floa
     return delay.get_output_port()
 
 
-def MakeArmStation(scenario: Scenario = None, meshcat=None) -> Diagram:
+def _export_reports(builder, scenario: Scenario, applied, tau0) -> None:
+    """``actuation_reported`` (the applied torques sampled with the encoders, delayed as
+    the state) and the stamps ``state_time`` and ``wrench_time``."""
+    dS, h, delays = scenario.sensor.period, scenario.plant.time_step, scenario.delays
+    sampler = builder.AddNamedSystem("actuation_sampler", SampleAndHold(dS, tau0))
+    builder.Connect(applied, sampler.get_input_port())
+    builder.ExportOutput(_delayed(
+        builder, "actuation_reported", sampler.get_output_port(), delays.state_ticks, dS, 0.125 * h, tau0
+    ), "actuation_reported")
+    stamps = builder.AddNamedSystem("sample_stamps", SampleStamps(dS, delays.state_ticks, delays.wrench_ticks, 0.125 * h))
+    for name in ("state_time", "wrench_time"):
+        builder.ExportOutput(stamps.GetOutputPort(name), name)
+
+
+def MakeArmStation(scenario: Scenario = None, meshcat=None, reports: bool = False) -> Diagram:
     """The plant side of ``scenario`` (default: the paper's), as a Diagram named ``station``.
 
     .. pydrake_system::
@@ -77,17 +91,19 @@ def MakeArmStation(scenario: Scenario = None, meshcat=None) -> Diagram:
         - wrist_wrench
         - state
         - actuation_applied
-        - actuation_reported
-        - state_time
-        - wrench_time
+        - actuation_reported (with reports)
+        - state_time (with reports)
+        - wrench_time (with reports)
         - sensor_dropouts
         - query_object
 
     Subsystems: ``plant`` and ``scene_graph`` (the arm with hand and payload, the
     frames ``control_point`` and the hand's S), ``encoders`` (the plant state sampled
     every dS), ``wrist_sensor`` (the ``sensor.model``, with the scenario's faults,
-    sampled every dS), ``torque_limits`` (a saturation before the plant) and
-    ``actuation_sampler`` (the applied torques sampled with the encoders). With
+    sampled every dS) and ``torque_limits`` (a saturation before the plant); with
+    ``reports`` (for a controller that reads them: each costs the whole run a little),
+    ``actuation_sampler`` (the applied torques sampled with the encoders) and
+    ``sample_stamps``. With
     ``delays`` in the scenario, ``actuation_delay``, ``state_delay``,
     ``actuation_reported_delay`` and ``wrench_delay`` (``TickDelay``) hand the
     torques to the plant, and the samples to the controller, that many ticks late.
@@ -133,8 +149,6 @@ def MakeArmStation(scenario: Scenario = None, meshcat=None) -> Diagram:
     saturation = builder.AddNamedSystem("torque_limits", Saturation(-limits, limits))
     builder.Connect(saturation.get_output_port(), plant.get_actuation_input_port())
     tau0 = arm.holding_torque(q0)
-    reported = builder.AddNamedSystem("actuation_sampler", SampleAndHold(dS, tau0))
-    builder.Connect(saturation.get_output_port(), reported.get_input_port())
 
     # The delays sample after the station's own samples of each instant (an eighth of a
     # plant step) and, for the torques, after the compare-add (three quarters of a
@@ -156,14 +170,8 @@ def MakeArmStation(scenario: Scenario = None, meshcat=None) -> Diagram:
         builder.ExportOutput(_delayed(builder, delay, port, ticks, dS, 0.125 * h, initial), name)
     builder.ExportOutput(plant.get_state_output_port(), "state")
     builder.ExportOutput(saturation.get_output_port(), "actuation_applied")
-    builder.ExportOutput(_delayed(
-        builder, "actuation_reported", reported.get_output_port(), delays.state_ticks, dS, 0.125 * h, tau0
-    ), "actuation_reported")
-    stamps = builder.AddNamedSystem(
-        "sample_stamps", SampleStamps(dS, delays.state_ticks, delays.wrench_ticks, 0.125 * h)
-    )
-    for name in ("state_time", "wrench_time"):
-        builder.ExportOutput(stamps.GetOutputPort(name), name)
+    if reports:
+        _export_reports(builder, scenario, saturation.get_output_port(), tau0)
     builder.ExportOutput(sensor.GetOutputPort("dropouts"), "sensor_dropouts")
     builder.ExportOutput(arm.scene_graph.get_query_output_port(), "query_object")
     if meshcat is not None:

@@ -14,6 +14,14 @@ def sample_utime(t: float, period: float) -> int:
     return round(np.floor(t / period + 1e-6) * period * 1e6)
 
 
+def sample_stamp(context, stamp_port, period: float) -> int:
+    """A message's stamp (us): the sample instant on ``stamp_port`` (s) if it is
+    connected, else the last sample instant at or before the context's time."""
+    if stamp_port.HasValue(context):
+        return round(stamp_port.Eval(context)[0] * 1e6)
+    return sample_utime(context.get_time(), period)
+
+
 class ArmStatusSender(LeafSystem):
     """Packs the arm's status into an encoded ``drake.lcmt_panda_status``, for any n joints.
 
@@ -24,11 +32,13 @@ class ArmStatusSender(LeafSystem):
         - state_estimated
         - actuation_applied
         - robot_mode (optional)
+        - state_time (optional)
         output_ports:
         - lcmt_panda_status
 
-    ``utime`` is the last sample instant k ``period`` at or before the context's time
-    (us): the encoders sampled the state there. ``joint_position`` and ``joint_velocity``
+    ``utime`` is ``state_time`` (s, sent as us) when it is connected, the instant the
+    encoders sampled the state (a station that delays its samples says which), else the
+    last sample instant k ``period`` at or before the context's time. ``joint_position`` and ``joint_velocity``
     come from ``state_estimated`` = [q; v] (2n; rad, m, rad/s, m/s), ``joint_torque``
     and ``joint_torque_desired`` from ``actuation_applied`` (n; N m, N): the torques
     that acted up to the sample, whether the command's, a hold's or clamped, which the
@@ -51,6 +61,7 @@ class ArmStatusSender(LeafSystem):
         self._state = self.DeclareVectorInputPort("state_estimated", 2 * num_joints)
         self._torque = self.DeclareVectorInputPort("actuation_applied", num_joints)
         self._mode = self.DeclareVectorInputPort("robot_mode", 1)
+        self._stamp = self.DeclareVectorInputPort("state_time", 1)
         self.DeclareAbstractOutputPort(
             "lcmt_panda_status", lambda: AbstractValue.Make(lcmt_panda_status().encode()), self._calc
         )
@@ -59,7 +70,7 @@ class ArmStatusSender(LeafSystem):
         q, v = np.split(self._state.Eval(context), 2)
         zeros = [0.0] * self._n
         status = lcmt_panda_status()
-        status.utime = sample_utime(context.get_time(), self._period)
+        status.utime = sample_stamp(context, self._stamp, self._period)
         status.num_joints = self._n
         status.joint_position, status.joint_velocity = q.tolist(), v.tolist()
         status.joint_torque = status.joint_torque_desired = self._torque.Eval(context).tolist()

@@ -6,7 +6,7 @@ from drake import lcmt_force_torque
 from pydrake.common.value import AbstractValue
 
 from rmfc.leaf_system import LeafSystem
-from rmfc.systems.arm_status_sender import sample_utime
+from rmfc.systems.arm_status_sender import sample_stamp
 
 
 class ForceTorqueSender(LeafSystem):
@@ -17,13 +17,15 @@ class ForceTorqueSender(LeafSystem):
         name: ForceTorqueSender
         input_ports:
         - wrist_wrench
+        - wrench_time (optional)
         output_ports:
         - lcmt_force_torque
 
     ``wrist_wrench`` is [moment; force] about the sensor frame S, in S (6; N m, N);
     the message's ``tx, ty, tz`` carry the moment and ``fx, fy, fz`` the force, and
-    ``timestamp`` is the last sample instant k ``period`` at or before the context's
-    time (us): the sensor sampled the wrench there.
+    ``timestamp`` is ``wrench_time`` (s, sent as us) when it is connected, the instant the
+    sample was taken (a station that delays its samples says which), else the last
+    sample instant k ``period`` at or before the context's time.
 
     Args:
         period: the sensor's sample period (s).
@@ -33,13 +35,14 @@ class ForceTorqueSender(LeafSystem):
         super().__init__()
         self._period = period
         self._wrench = self.DeclareVectorInputPort("wrist_wrench", 6)
+        self._stamp = self.DeclareVectorInputPort("wrench_time", 1)
         self.DeclareAbstractOutputPort(
             "lcmt_force_torque", lambda: AbstractValue.Make(lcmt_force_torque().encode()), self._calc
         )
 
     def _calc(self, context, output):
         message = lcmt_force_torque()
-        message.timestamp = sample_utime(context.get_time(), self._period)
+        message.timestamp = sample_stamp(context, self._stamp, self._period)
         message.tx, message.ty, message.tz, message.fx, message.fy, message.fz = (
             self._wrench.Eval(context).tolist()
         )

@@ -10,7 +10,7 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from rmfc.app.simulate import control_point_errors
 from rmfc.diagrams import MakeArmStation, MakeOscController, MakeTrajectorySource
-from rmfc.diagrams.controller_ports import CONTROLLER_INPUTS, TRAJECTORY_INPUTS
+from rmfc.diagrams.controller_ports import TRAJECTORY_INPUTS
 from rmfc.diagrams.trajectory import InitialPositions, MakePaulPath
 from rmfc.scenario import Scenario, set_point_poses
 from rmfc.spatial import rotation_vector
@@ -205,7 +205,7 @@ def test_osc_tracks_the_paper_path_with_3kg_to_under_a_millimetre():
     station = builder.AddNamedSystem("station", MakeArmStation(scenario))
     trajectory = builder.AddSystem(MakeTrajectorySource(scenario))
     dut = builder.AddSystem(MakeOscController(scenario))
-    for name in CONTROLLER_INPUTS:
+    for name in ("state_estimated", "wrist_wrench", *TRAJECTORY_INPUTS):  # OSC reads no reports
         source = trajectory if name in TRAJECTORY_INPUTS else station
         builder.Connect(source.GetOutputPort(name), dut.GetInputPort(name))
     builder.Connect(dut.GetOutputPort("actuation"), station.GetInputPort("actuation"))

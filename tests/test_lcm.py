@@ -60,6 +60,8 @@ def test_the_messages_carry_state_wrench_and_the_echoed_stamp():
     status = lcmt_panda_status.decode(wire)
     assert status.utime == 42_000 and status.num_joints == n
     assert status.robot_mode == status.kMove  # the mode input not connected
+    sender.GetInputPort("state_time").FixValue(context, [0.041])  # a station a tick late says so
+    assert lcmt_panda_status.decode(sender.get_output_port().Eval(context)).utime == 41_000
     receiver = ArmStatusReceiver(np.zeros(2 * n), np.full(n, 7.0))
     rcontext = receiver.CreateDefaultContext()
     receiver.get_input_port().FixValue(rcontext, lcmt_panda_status().encode())  # none yet
@@ -82,10 +84,12 @@ def test_the_messages_carry_state_wrench_and_the_echoed_stamp():
     wrench = ForceTorqueSender(dS)
     wcontext = wrench.CreateDefaultContext()
     wcontext.SetTime(0.0420625)
-    wrench.get_input_port().FixValue(wcontext, F)
+    wrench.GetInputPort("wrist_wrench").FixValue(wcontext, F)
     encoded = wrench.get_output_port().Eval(wcontext)
     message = lcmt_force_torque.decode(encoded)
     assert message.timestamp == 42_000 and (message.tx, message.fz) == (0.1, 78.5)
+    wrench.GetInputPort("wrench_time").FixValue(wcontext, [0.040])  # a station 2 ticks late says so
+    assert lcmt_force_torque.decode(wrench.get_output_port().Eval(wcontext)).timestamp == 40_000
     unpack = ForceTorqueReceiver(np.ones(6))
     ucontext = unpack.CreateDefaultContext()
     unpack.get_input_port().FixValue(ucontext, lcmt_force_torque().encode())

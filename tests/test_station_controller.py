@@ -13,7 +13,7 @@ from pydrake.systems.framework import LeafSystem, PortDataType
 
 from rmfc import MakeArmStation, MakeRmfcController, MakeRmfcDiagram, MakeTrajectorySource, Scenario, metrics, simulate
 from rmfc.diagrams import BlockError, MakeController, StagePorts
-from rmfc.diagrams.controller_ports import CONTROLLER_INPUTS
+from rmfc.diagrams.controller_ports import CONTROLLER_INPUTS, REPORT_INPUTS, ReadsReports
 from rmfc.diagrams.rmfc_controller import ESTIMATORS
 from rmfc.scenario import CONTROLLER_KINDS
 
@@ -174,3 +174,11 @@ def test_custom_estimator_example_prints_both_runs(tmp_path):
     ]
     # References: this script at 0.5 s on the committed code (8 kg, peak norms in mm).
     np.testing.assert_allclose([float(r[1]) for r in runs], [0.5228, 1.1214], rtol=0.10)
+
+
+@pytest.mark.parametrize("estimator, reads", [("force_convergent", False), ("delay_tolerant", True)])
+def test_the_station_reports_applied_torques_and_stamps_only_to_a_controller_that_reads_them(estimator, reads):
+    scenario = Scenario().with_(**{"controller.estimator": estimator})
+    assert ReadsReports(MakeController(scenario)) == reads
+    station = MakeRmfcDiagram(scenario).GetSubsystemByName("station")
+    assert all(station.HasOutputPort(name) == reads for name in REPORT_INPUTS)
