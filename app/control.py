@@ -54,7 +54,8 @@ class _Statuses:
         self.latest = status
         if status.robot_mode == status.kReflex and self.reflex_us is None:
             self.reflex_us = status.utime
-        self.idle_us = (self.idle_us or status.utime) if status.robot_mode == status.kIdle else None
+        idle = status.robot_mode == status.kIdle
+        self.idle_us = (status.utime if self.idle_us is None else self.idle_us) if idle else None
 
 
 def _wait_for_start(bus, statuses: _Statuses, options: ControlOptions, servo_us: int, n: int) -> int:
@@ -170,6 +171,7 @@ def _outcome(statuses: _Statuses, s0_us) -> str:
     """What the robot's statuses say of the run: completed, held or stopped (path time)."""
     if s0_us is not None and statuses.reflex_us is not None:
         return f"stopped: the robot reported a reflex at t = {(statuses.reflex_us - s0_us) * 1e-6:.3f} s"
-    if s0_us is not None and statuses.idle_us is not None and statuses.idle_us >= s0_us:
-        return f"held: the robot reported holding since t = {(statuses.idle_us - s0_us) * 1e-6:.3f} s"
+    if s0_us is not None and statuses.idle_us is not None:  # holding at the end
+        since = max(statuses.idle_us, s0_us) - s0_us
+        return f"held: the robot reported holding since t = {since * 1e-6:.3f} s"
     return "completed"

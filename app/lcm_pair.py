@@ -39,9 +39,9 @@ class PairFailed(RuntimeError):
     """Either process ended with a non-zero exit code."""
 
 
-#: The exit codes a run may end with and still have written its records: completed, a
-#: reflex's stop, a hold at the end.
-RECORDED = (0, EXIT_STOPPED, EXIT_HELD)
+#: The exit codes a run may end with and still have written its records: completed,
+#: diverged (the robot's record says so), a reflex's stop, a hold at the end.
+RECORDED = (0, 3, EXIT_STOPPED, EXIT_HELD)
 
 
 def run_pair(scenario: Path, url: str, folder: Path, robot_args=(), control_args=(), timeout=120.0) -> PairRun:

@@ -173,11 +173,11 @@ def _run_robot(scenario: Scenario, options: RobotOptions, say: Callable) -> Robo
             lockstep = options.lockstep and not controller_gone and (
                 s0_us is None or k * dS_us < s0_us + duration_us and not ports["stop"].Eval(context)[0]
             )
-            patience = LOCKSTEP_WAIT if s0_us is not None else LOCKSTEP_START
-            stamp_us = max(0, k - scenario.delays.state_ticks) * dS_us  # the status's own sample
+            started = s0_us is not None  # before the first command, a tick waits only briefly
+            stamp_us = (k - scenario.delays.state_ticks) * dS_us  # the status's own sample
             answered = _collect(bus, (status_link, wrench_link), commands, take, slot_end, say,
-                                (stamp_us, patience) if lockstep else None)
-            if not answered and s0_us is not None:
+                                (stamp_us, LOCKSTEP_WAIT if started else LOCKSTEP_START) if lockstep else None)
+            if not answered and started:
                 controller_gone = True
                 say(f"rmfc: robot: t = {k * dS:.3f} s: no answer for {LOCKSTEP_WAIT:g} s; running on")
             slot_end = max(slot_end + slot, time.perf_counter()) if options.lockstep else slot_end + slot

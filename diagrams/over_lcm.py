@@ -132,7 +132,9 @@ def MakeLcmRobot(scenario: Scenario, timeout: float = COMMAND_TIMEOUT, gains: Ho
     builder.Connect(station.GetOutputPort("wrist_wrench"), watchdog.GetInputPort("wrist_wrench"))
     builder.Connect(watchdog.GetOutputPort("actuation"), station.GetInputPort("actuation"))
     builder.Connect(station.GetOutputPort("state_estimated"), status.GetInputPort("state_estimated"))
-    builder.Connect(station.GetOutputPort("actuation_applied"), status.GetInputPort("actuation_applied"))
+    # The torques reported with a delayed state are those of its instant.
+    applied = station.GetOutputPort("actuation_reported" if delayed else "actuation_applied")
+    builder.Connect(applied, status.GetInputPort("actuation_applied"))
     builder.Connect(watchdog.GetOutputPort("robot_mode"), status.GetInputPort("robot_mode"))
     builder.Connect(station.GetOutputPort("wrist_wrench"), wrench.GetInputPort("wrist_wrench"))
     for sender, name in ((status, "state_time"), (wrench, "wrench_time")) if delayed else ():

@@ -357,7 +357,7 @@ def _add_in_flight_model(builder, model: ControllerModel, stage: dict, readers: 
     (``aligner``), and what was applied then and what the sensor reads of it
     (``applied_wrench``). Whatever read the newest wrench reads the aligned one, and
     the gravity model the aligned state, so that F_o is the reading of one instant."""
-    arm, dS, h = model.arm, model.scenario.sensor.period, model.scenario.plant.time_step
+    arm, dS = model.arm, model.scenario.sensor.period
     F0 = arm.gravity_wrench(arm.load, model.q0)
     aligner = builder.AddNamedSystem("aligner", SampleAligner(
         dS, 1.5 * model.read_offset, ALIGNER_DEPTH, model.x0, arm.holding_torque(model.q0), F0,

@@ -26,7 +26,7 @@ def wrench_of_forces(J_S: np.ndarray, generalized_forces) -> np.ndarray:
 
 class AppliedWrenchModel(LeafSystem):
     """What the delay-tolerant estimator needs to know of the wrench in flight
-    (docs/algorithm.md, section 19).
+    (docs/algorithm.md, section 20).
 
     .. pydrake_system::
 
@@ -40,8 +40,9 @@ class AppliedWrenchModel(LeafSystem):
 
     ``F_S_reported = argmin_F |J_S(q)^T F - B tau|``, the wrench at S that the torques
     the robot reports it applied amount to: the inverse of ``JacobianTransposeMap``
-    (``wrench_of_forces``; exact for ``J_S^T F`` plus any null-space term of
-    ``I - J^+ J``). A hold, a clamp or gravity the robot adds are in it.
+    (``wrench_of_forces``; exact for ``J_S^T F`` plus any null-space term of the simple
+    projector ``I - J^+ J``, whose transpose J annuls; the dynamically consistent one's
+    leaks a little into it). A hold, a clamp or gravity the robot adds are in it.
 
     ``sensor_share = M_e J_S M(q)^-1 J_S^T`` (6 x 6, row-major): how much of a wrench
     added at S the sensor reads at once, the load's spatial inertia M_e against the

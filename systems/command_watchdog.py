@@ -58,8 +58,8 @@ class CommandWatchdog(LeafSystem):
     - **Stop.** Once the first command has come, a reflex past its bound (``bounds``)
       stops the arm: the control point's distance from the path (sampled from the first
       command's stamp on), a joint's speed, the wrench the sensor reads, a fresh
-      command whose torque jumps faster than ``max_torque_rate`` from the torque applied
-      (that command is not applied), or no fresh command for ``hold_time``. A stop
+      command whose torque, clamped to the limits, jumps faster than ``max_torque_rate``
+      from the torque applied (that command is not applied), or no fresh command for ``hold_time``. A stop
       holds where the arm was (where the hold was, if it was holding) and is latched:
       no command is followed again until the driver is restarted (a new context), so
       the arm never resumes into a command that wound up meanwhile.
@@ -157,7 +157,8 @@ class CommandWatchdog(LeafSystem):
         values = (
             (self._path_error(t, start), b.max_path_error),
             (np.max(np.abs(v)), b.max_joint_velocity),
-            (np.max(np.abs(tau - applied)) / self._period if fresh else 0.0, b.max_torque_rate),
+            (np.max(np.abs(np.clip(tau, -self._limits, self._limits) - applied)) / self._period if fresh else 0.0,
+             b.max_torque_rate),
             (np.linalg.norm(wrench[3:]), b.max_force),
             (t - last_fresh, b.hold_time + 1e-9),
         )

@@ -8,7 +8,7 @@ from rmfc.systems.force_convergent_estimator import ForceConvergentEstimator
 class DelayTolerantEstimator(ForceConvergentEstimator):
     """The force-convergent estimator, comparing against what the sensor will read once
     the wrench it sent has all acted: a Smith predictor on the compare-add
-    (docs/algorithm.md, section 19).
+    (docs/algorithm.md, section 20).
 
     .. pydrake_system::
 

@@ -21,8 +21,9 @@ class SampleStamps(LeafSystem):
         - wrench_time
 
     A pure function of time, no state: the newest instant k ``period`` whose sample has
-    been handed on by t, ``max(0, (floor((t - offset) / period) - ticks) period)``, with
-    ``offset`` the delay's own sampling offset (0 without a delay).
+    been handed on by t, ``(floor((t - offset) / period) - ticks) period``, with ``offset``
+    the delay's own sampling offset (0 without a delay). It is negative while a delay
+    still holds its initial value, so that the real sample of instant 0 is newer.
 
     Args:
         period: dS (s).
@@ -40,5 +41,5 @@ class SampleStamps(LeafSystem):
     def _stamp(self, ticks: int, offset: float):
         def calc(context, output):
             k = math.floor((context.get_time() - offset) / self._period + 1e-9)
-            output.SetAtIndex(0, max(0.0, (k - ticks) * self._period))
+            output.SetAtIndex(0, (k - ticks) * self._period)
         return calc

@@ -90,7 +90,9 @@ def test_lcm_faults_prints_the_fault_free_row_and_each_fault_against_it(tmp_path
         farthest = max(float(peak), float(drift))
         within = float(ratio) <= 2.0 and (float(final_ratio) <= 2.0 or float(final) <= 0.1)
         expected = "no: beyond 25 mm" if farthest > 25.0 else ("yes" if outcome == "completed" and within else "no")
-        assert kind == "tracked" and met == expected, (label, outcome, met)
+        # the verdict is of the exact figures; the printed ones are rounded
+        near = min(abs(float(ratio) - 2.0), abs(float(final_ratio) - 2.0), abs(farthest - 25.0)) < 0.01
+        assert kind == "tracked" and (near or met == expected), (label, outcome, met)
     (_, _, peak0, final0, one, one_final, *_), (_, _, peak, final, ratio, final_ratio, *_) = rows[:2]
     assert (one, one_final) == ("1.00", "1.00")
     np.testing.assert_allclose(float(ratio), float(peak) / float(peak0), atol=0.006)

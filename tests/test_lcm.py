@@ -282,14 +282,15 @@ def test_a_killed_controller_leaves_the_arm_stopped_within_25_mm(tmp_path):
     control.kill()
     assert robot.wait(timeout=60) == EXIT_STOPPED
     run = json.loads((tmp_path / "robot" / "metrics.json").read_text())
-    assert run["outcome"].startswith("stopped: command_silence"), run["outcome"]
+    # silence stops it after 50 ms, unless the path, moving on from the hold, is 20 mm away first
+    assert run["outcome"].startswith(("stopped: command_silence", "stopped: path_error")), run["outcome"]
     assert run["lcm"]["drift_after_mm"] < 25.0 and not run["runs"][0]["diverged"]
 
 
 @pytest.mark.slow
 def test_a_diverging_force_loop_is_stopped_by_the_path_reflex_within_25_mm(tmp_path):
     # The paper's compare-add diverges with 2 ticks of actuation delay (docs/algorithm.md,
-    # section 19): here the robot's own station adds them, so lock-step keeps them exact.
+    # section 20): here the robot's own station adds them, so lock-step keeps them exact.
     text = SHORT + FAST + "delays:\n  actuation_ticks: 2\n"
     pair = _run_pair(tmp_path, 6, text)
     assert pair.codes == (EXIT_STOPPED, EXIT_STOPPED)

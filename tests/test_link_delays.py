@@ -33,7 +33,9 @@ def test_tick_delay_hands_each_sample_on_whole_ticks_later():
         TickDelay("actuation", 2, 1e-3, 1e-4, 0, [0.0, 0.0])
 
 
-@pytest.mark.parametrize("t, state, wrench", [(5.3e-3, 5e-3, 3e-3), (5.05e-3, 5e-3, 2e-3), (0.5e-3, 0.0, 0.0)])
+# Before a delayed channel's first real sample its stamp is negative: the real one of
+# instant 0 is then newer.
+@pytest.mark.parametrize("t, state, wrench", [(5.3e-3, 5e-3, 3e-3), (5.05e-3, 5e-3, 2e-3), (0.5e-3, 0.0, -2e-3)])
 def test_sample_stamps_say_which_instant_each_delayed_output_holds(t, state, wrench):
     dut = SampleStamps(1e-3, 0, 2, 1e-4)
     context = dut.CreateDefaultContext()

@@ -26,11 +26,12 @@ class Driver:
     """A watchdog at 1 ms ticks (offset 1.25e-4 s, timeout 5 ms) whose path is the
     control point held at ``q_start``."""
 
-    def __init__(self, bounds=LOOSE):
+    def __init__(self, bounds=LOOSE, limits=None):
         arm, _ = make_arm(payload_mass=3.0, time_step=2.5e-4)
         self.plant = arm.plant
         n = self.plant.num_velocities()
-        self.kp, self.kd, limits = np.full(n, 400.0), np.full(n, 30.0), np.full(n, 150.0)
+        self.kp, self.kd = np.full(n, 400.0), np.full(n, 30.0)
+        limits = np.full(n, 150.0) if limits is None else limits
         self.q_start = np.linspace(-0.3, 0.4, n)
         context = self.plant.CreateDefaultContext()
         self.plant.SetPositions(context, self.q_start)
@@ -152,6 +153,17 @@ def test_a_torque_jump_is_refused_and_stops_the_arm():
     jump[2] += 1.2  # 1.2 N m in a tick: 1200 N m/s
     out = driver.tick(0.001125, command(1000, jump), driver.q_start)
     _stopped(driver, out, "torque_rate", 0.001125, driver.q_start, driver.q_start, np.zeros(n))
+
+
+def test_a_command_held_past_the_limits_is_no_torque_jump():
+    g = Driver().gravity(np.linspace(-0.3, 0.4, 6))  # the start's holding torques
+    limits = np.abs(g) + 0.5  # the start holds 0.5 N m inside each limit
+    driver = Driver(dataclasses.replace(LOOSE, max_torque_rate=1000.0), limits)  # 1 N m per 1 ms tick
+    for k in range(4):  # 100 N m past the limit, more each tick: clamped alike, no jump
+        out = driver.tick(k * 1e-3 + 1.25e-4, command(k * 1000, g + np.sign(g) * (100.0 + 10.0 * k)), driver.q_start)
+        assert out["stop"][0] == 0, k
+    np.testing.assert_allclose(out["actuation"], np.sign(g) * limits, rtol=0, atol=0)
+    assert out["clamped_ticks"][0] == 4
 
 
 def test_a_wrench_beyond_the_sensors_range_stops_the_arm():

@@ -1,6 +1,6 @@
 # A link's delays in one process, in whole sensor ticks (delays.*), on the paper's 8 kg
 # scenario: the paper's compare-add against the delay-tolerant estimator
-# (docs/algorithm.md, section 19). `rmfc sweep link_delays`. Each run's name is
+# (docs/algorithm.md, section 20). `rmfc sweep link_delays`. Each run's name is
 # estimator|channel|ticks.
 name: link_delays
 base: paper_8kg
