@@ -38,8 +38,9 @@ class ControlOptions:
 
 
 class _Statuses:
-    """Each status's stamp (us) and arrival, as LCM hands them over, and the first
-    stamps at which the robot reported a stop (robot_mode kReflex) or a hold (kIdle)."""
+    """Each status's stamp (us) and arrival, as LCM hands them over; the first stamp at
+    which the robot reported a stop (robot_mode kReflex), and the stamp at which the hold
+    it reports now (kIdle) began, or None while it follows."""
 
     def __init__(self):
         self.received = []  # (arrival, utime, num_joints)

@@ -109,8 +109,8 @@ class _Commands:
 def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -> RobotRun:
     """Runs the station in real time, a tick every dS (every dS / ``options.rate`` of
     wall time): advance dS, publish the status and wrench, take the commands until the
-    next deadline. Ends after the path and the
-    settle, counted from the first command's stamp s0; or on Ctrl-C, with what ran.
+    next deadline. Ends after the path and the settle, counted from the first command's
+    stamp s0; or on Ctrl-C, with what ran.
     """
     with deferred_interrupts():
         return _run_robot(scenario, options, say or (lambda line: print(line, file=sys.stderr, flush=True)))

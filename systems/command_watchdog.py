@@ -154,16 +154,16 @@ class CommandWatchdog(LeafSystem):
         bound), or None."""
         b = self._bounds
         self._plant.SetPositions(self._plant_context, q)
+        force, moment = np.linalg.norm(wrench[3:]), np.linalg.norm(wrench[:3])
         values = (
             (self._path_error(t, start), b.max_path_error),
             (np.max(np.abs(v)), b.max_joint_velocity),
             (np.max(np.abs(np.clip(tau, -self._limits, self._limits) - applied)) / self._period if fresh else 0.0,
              b.max_torque_rate),
-            (np.linalg.norm(wrench[3:]), b.max_force),
+            # the sensor's two ranges: the one passed, else the force's
+            (moment, b.max_moment) if moment > b.max_moment else (force, b.max_force),
             (t - last_fresh, b.hold_time + 1e-9),
         )
-        if np.linalg.norm(wrench[:3]) > b.max_moment:  # the sensor's other range
-            values = values[:3] + ((np.linalg.norm(wrench[:3]), b.max_moment),) + values[4:]
         return next(((i + 1, value, bound) for i, (value, bound) in enumerate(values) if value > bound), None)
 
     def _decoded(self, context) -> lcmt_panda_command:
