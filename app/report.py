@@ -17,7 +17,7 @@ from rmfc.app.files import write_atomically  # noqa: E402
 from rmfc.app.simulate import RunResult, metrics  # noqa: E402
 
 AXES = "XYZ"
-# The seed's figures 2-4 are the no-load X, Y, Z errors.
+# The paper's figures 2-4 are the no-load X, Y, Z errors.
 PAPER_FIGURE = {"X": "fig2", "Y": "fig3", "Z": "fig4"}
 
 

@@ -21,7 +21,7 @@ from rmfc.app.lcm_link import (
     DEFAULT_URL, Link, LinkFaults, check_interrupt, deferred_interrupts, open_bus, percentiles_ms, request_realtime,
 )
 from rmfc.app.simulate import RunResult, checked_divergence, run_result, tracked_until
-from rmfc.systems.command_watchdog import REFLEXES
+from rmfc.systems.lcm.command_watchdog import REFLEXES
 
 #: Sleep (s) between polls of the bus while a tick waits for its deadline.
 POLL = 50e-6

@@ -11,13 +11,14 @@ from pydrake.systems.analysis import Simulator, SimulatorStatus
 from pydrake.systems.framework import DiagramBuilder
 
 from rmfc.diagrams.baselines import MODEL_KNOWLEDGE
-from rmfc.diagrams.rmfc_controller import OPTIONAL_STAGE_PORTS, STAGES, BlockName
+from rmfc.diagrams.slots import SLOTS, BlockName
 from rmfc.diagrams.rmfc_diagram import MakeRmfcDiagram
 from rmfc.diagrams.signal_log import LoggedSignals
 from rmfc.diagrams.trajectory import MakePaulPath
+from rmfc.controller_config import SLOT_CONFIGS
 from rmfc.scenario import Rmfc, Scenario
 from rmfc.spatial import rotation_angles
-from rmfc.systems.divergence_monitor import DivergenceMonitor
+from rmfc.systems.monitoring.divergence_monitor import DivergenceMonitor
 
 
 @dataclasses.dataclass
@@ -228,7 +229,7 @@ def block_names(controller) -> dict:
     """slot -> ``module.Class`` of each stage of an RMFC controller Diagram, or of the
     subsystems of a baseline's."""
     systems = {system.get_name(): system for system in controller.GetSystems()}
-    slots = [slot for slot in (*STAGES, *OPTIONAL_STAGE_PORTS) if slot in systems] or [
+    slots = [slot for slot in SLOTS if slot in systems] or [
         name for name in systems if name != "servo_encoders" and not name.startswith("unused_")
     ]
     return {slot: BlockName(systems[slot]) for slot in slots}
@@ -239,14 +240,15 @@ def _rms(x: np.ndarray) -> float:
 
 
 def controller_label(scenario: Scenario, blocks: Optional[dict] = None, swapped=()) -> str:
-    """``rmfc``, a baseline's kind, or the RMFC ablation, e.g. ``rmfc[estimator=none]``
+    """``rmfc``, a baseline's kind, or the RMFC ablation, e.g. ``rmfc[estimator=NoEstimator]``
     or, for a block a script swapped in, ``rmfc[estimator=mypkg.Leaky]``."""
     ctrl = scenario.controller
     if ctrl.kind != "rmfc":
         return ctrl.kind
     default = Rmfc()
-    choices = ("estimator", "damping", "servo", "loop_gain", "tare")  # the scenario's block choices
-    swaps = {k: getattr(ctrl, k) for k in choices if getattr(ctrl, k) != getattr(default, k)}
+    configs = {**{k: (getattr(ctrl, k), getattr(default, k)) for k in SLOT_CONFIGS},
+               "damping": (ctrl.servo.damping, default.servo.damping)}
+    swaps = {k: type(mine).__name__ for k, (mine, paper) in configs.items() if type(mine) is not type(paper)}
     swaps |= {slot: (blocks or {})[slot] for slot in swapped}
     return f"rmfc[{','.join(f'{k}={v}' for k, v in swaps.items())}]" if swaps else "rmfc"
 

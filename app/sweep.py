@@ -40,6 +40,7 @@ import numpy as np
 from tqdm import tqdm
 
 from rmfc.app.files import write_atomically
+from rmfc.schema import Tagged, yaml_text
 from rmfc.scenario import (
     Scenario,
     ScenarioError,
@@ -116,6 +117,18 @@ def _sweep_config(data) -> SweepConfig:
     return SweepConfig(**{**data, "grid": grid, "variants": variants})
 
 
+def _tags_as_text(data):
+    """A sweep file's data with each tagged value (``!LoadMatched {...}``) as its YAML
+    text, which ``Scenario.with_`` reads and a run's JSON record keeps."""
+    if isinstance(data, Tagged):
+        return yaml_text(data)
+    if isinstance(data, dict):
+        return {k: _tags_as_text(v) for k, v in data.items()}
+    if isinstance(data, list):
+        return [_tags_as_text(v) for v in data]
+    return data
+
+
 def _named(base: Scenario, runs: List[dict], run_name: str) -> List[dict]:
     if not run_name:
         return runs
@@ -131,7 +144,7 @@ def load_sweep(filename, base=None) -> Sweep:
     replaces the one the file names."""
     filename = resolve_file(filename, sweep=True)
     try:
-        config = _sweep_config(read_yaml(filename) or {})
+        config = _sweep_config(_tags_as_text(read_yaml(filename.read_text()) or {}))
     except ScenarioError as e:
         raise ScenarioError(f"{filename}: {e}") from None
     if base is None and config.base:

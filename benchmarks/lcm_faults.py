@@ -23,7 +23,7 @@ from pathlib import Path
 from pair_bench import scenario_file, section
 from results_md import RESULTS, write_section
 
-from rmfc.app.lcm_pair import run_pair
+from lcm_pair import run_pair
 from rmfc.app.simulate import metrics, simulate
 from rmfc.scenario import load_scenario
 

@@ -19,7 +19,7 @@ from pathlib import Path
 from pair_bench import scenario_file, section
 from results_md import RESULTS, write_section
 
-from rmfc.app.lcm_pair import run_pair
+from lcm_pair import run_pair
 
 # (row, target, how it reads a run's (robot metrics, control record), better when lower)
 FIGURES = [

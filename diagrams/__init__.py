@@ -6,7 +6,10 @@ from rmfc.diagrams.baselines import (  # noqa: F401
     MakeJtGravityController,
     MakeOscController,
 )
-from rmfc.diagrams.rmfc_controller import BlockError, MakeRmfcController, StageArgs, StagePorts  # noqa: F401
+from rmfc.diagrams.blocks import MakeStageArgs, StageArgs  # noqa: F401
+from rmfc.diagrams.payload_experiment import IdentifiedLoad  # noqa: F401
+from rmfc.diagrams.rmfc_controller import MakeRmfcController  # noqa: F401
+from rmfc.diagrams.slots import SLOTS, BlockError, StagePorts  # noqa: F401
 from rmfc.diagrams.rmfc_diagram import CheckScenario, MakeController, MakeRmfcDiagram  # noqa: F401
 from rmfc.diagrams.over_lcm import Channels, MakeLcmController, MakeLcmRobot  # noqa: F401
 from rmfc.diagrams.station import MakeArmStation  # noqa: F401

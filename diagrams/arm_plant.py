@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+from typing import Optional
 
 import numpy as np
 from pydrake.math import RigidTransform
@@ -29,7 +30,8 @@ class ArmPlant:
     control_point: object  # C, fixed to the hand
     weld: object  # the joint that the physical wrist sensor reads
     load: LoadModel  # mass properties beyond S (hand + payload) in this plant
-    arm_mass: float  # sum of the moving links' masses (kg), the seed's sum m_i
+    hand: Optional[LoadModel]  # the hand's alone (None for a massless hand)
+    arm_mass: float  # sum of the moving links' masses (kg), the paper's sum m_i
     owner: object = None  # the DiagramBuilder that owns a plant built for a controller
 
     def gravity(self) -> np.ndarray:
@@ -133,7 +135,8 @@ def AddArmPlant(builder, scenario: Scenario) -> ArmPlant:
     MountHand(plant, hand, config, instance)
     DriveJoints(plant, instance, config, efforts)
     payload = scenario.payload
-    beyond_sensor = _beyond(plant, hand)
+    hand_bodies = _beyond(plant, hand)
+    beyond_sensor = list(hand_bodies)
     if payload.mass > 0:
         beyond_sensor.append(AddCubePayload(plant, hand.body_frame(), payload, instance))
     X_SC = RigidTransform(np.asarray(scenario.controller.p_SC, dtype=float))
@@ -143,9 +146,13 @@ def AddArmPlant(builder, scenario: Scenario) -> ArmPlant:
     _require_actuated(plant, instance, config.model)
 
     context = plant.CreateDefaultContext()
-    load = LoadModel.from_spatial_inertia(
-        plant.CalcSpatialInertia(context, hand.body_frame(), [b.index() for b in beyond_sensor])
-    )
+
+    def mass_properties(bodies) -> LoadModel:
+        return LoadModel.from_spatial_inertia(
+            plant.CalcSpatialInertia(context, hand.body_frame(), [b.index() for b in bodies])
+        )
+
+    load = mass_properties(beyond_sensor)
     if not load.mass > 0:
         raise ScenarioError(
             f"plant.hand_body: nothing beyond the sensor has mass ({hand.name()!r} and the "
@@ -163,6 +170,7 @@ def AddArmPlant(builder, scenario: Scenario) -> ArmPlant:
         control_point=control_point,
         weld=_sensor_weld(plant, hand),
         load=load,
+        hand=mass_properties(hand_bodies) if sum(b.default_mass() for b in hand_bodies) > 0 else None,
         arm_mass=arm_mass,
     )
 

@@ -6,9 +6,9 @@ from pydrake.systems.controllers import InverseDynamicsController
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from rmfc.scenario import Scenario
-from rmfc.systems.jacobian_transpose_pd import JacobianTransposePD
-from rmfc.systems.joint_reference_ik import JointReferenceIK
-from rmfc.systems.operational_space_controller import (
+from rmfc.systems.baselines.jacobian_transpose_pd import JacobianTransposePD
+from rmfc.systems.baselines.joint_reference_ik import JointReferenceIK
+from rmfc.systems.baselines.operational_space_controller import (
     OperationalSpaceController,
     task_space_inertia,
 )
@@ -28,7 +28,7 @@ def _task_space(model: ControllerModel, name: str, system) -> Diagram:
     sampler = AddServoSampler(builder, model)
     controller = builder.AddNamedSystem(name, system)
     builder.Connect(sampler.get_output_port(), controller.GetInputPort("estimated_state"))
-    readers = {"state_estimated": [sampler.get_input_port()]}
+    readers = {"estimated_state": [sampler.get_input_port()]}
     for port in TRAJECTORY_PORTS:
         if controller.HasInputPort(port):
             readers[port] = [controller.GetInputPort(port)]
@@ -79,7 +79,7 @@ def MakeJointInverseDynamicsController(scenario: Scenario = None) -> Diagram:
     builder.Connect(
         references.GetOutputPort("desired_acceleration"), controller.get_input_port_desired_acceleration()
     )
-    readers = {"state_estimated": [sampler.get_input_port()]}
+    readers = {"estimated_state": [sampler.get_input_port()]}
     readers |= {port: [references.GetInputPort(port)] for port in TRAJECTORY_PORTS}
     outputs = {"actuation": controller.get_output_port_control()}
     return BuildController(builder, model, readers, outputs, "joint_inverse_dynamics_controller")

@@ -11,7 +11,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import PassThrough
 
 from rmfc.scenario import Scenario
-from rmfc.systems.zero_order_sampler import ZeroOrderSampler
+from rmfc.systems.sensors.zero_order_sampler import ZeroOrderSampler
 from rmfc.diagrams.arm_plant import ArmPlant, ControlArm
 from rmfc.diagrams.trajectory import InitialPositions
 
@@ -21,7 +21,7 @@ TRAJECTORY_INPUTS = ("X_WC_desired", "V_WC_desired", "A_WC_desired")
 #: and each channel's stamp. Read only by blocks that need them (the delay-tolerant loop).
 REPORT_INPUTS = ("actuation_reported", "state_time", "wrench_time")
 #: The inputs of every controller Diagram, in this order.
-CONTROLLER_INPUTS = ("state_estimated", "wrist_wrench", *TRAJECTORY_INPUTS, *REPORT_INPUTS)
+CONTROLLER_INPUTS = ("estimated_state", "wrist_wrench", *TRAJECTORY_INPUTS, *REPORT_INPUTS)
 
 
 @dataclasses.dataclass
@@ -60,7 +60,7 @@ def MakeControllerModel(scenario: Scenario) -> ControllerModel:
 def AddServoSampler(builder: DiagramBuilder, model: ControllerModel) -> ZeroOrderSampler:
     """``servo_encoders``: the estimated state sampled every servo period, at the read offset."""
     sampler = ZeroOrderSampler(
-        model.scenario.controller.servo_period, model.x0, "state_estimated", "estimated_state",
+        model.scenario.controller.servo_period, model.x0, "estimated_state", "estimated_state",
         offset=model.read_offset,
     )
     return builder.AddNamedSystem("servo_encoders", sampler)
@@ -69,7 +69,7 @@ def AddServoSampler(builder: DiagramBuilder, model: ControllerModel) -> ZeroOrde
 def _unused_input(builder: DiagramBuilder, name: str, n: int):
     """A sink for an input this controller does not read, so that every controller has
     the same ports."""
-    sizes = {"state_estimated": 2 * n, "wrist_wrench": 6, "V_WC_desired": 6, "A_WC_desired": 6,
+    sizes = {"estimated_state": 2 * n, "wrist_wrench": 6, "V_WC_desired": 6, "A_WC_desired": 6,
              "actuation_reported": n, "state_time": 1, "wrench_time": 1}
     model = sizes.get(name)
     sink = PassThrough(model) if model else PassThrough(AbstractValue.Make(RigidTransform()))

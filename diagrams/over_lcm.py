@@ -12,15 +12,15 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.lcm import LcmSubscriberSystem, SerializerInterface
 from pydrake.systems.primitives import LogVectorOutput
 
-from rmfc.scenario import Scenario
-from rmfc.systems.arm_status_receiver import ArmStatusReceiver
-from rmfc.systems.arm_status_sender import ArmStatusSender
-from rmfc.systems.applied_wrench_model import sensor_jacobian, wrench_of_forces
-from rmfc.systems.command_watchdog import CommandWatchdog, ReflexBounds
-from rmfc.systems.force_convergent_estimator import ForceConvergentEstimator
-from rmfc.systems.force_torque_receiver import ForceTorqueReceiver
-from rmfc.systems.force_torque_sender import ForceTorqueSender
-from rmfc.systems.torque_command_sender import TorqueCommandSender
+from rmfc.scenario import Scenario, ScenarioError
+from rmfc.systems.lcm.arm_status_receiver import ArmStatusReceiver
+from rmfc.systems.lcm.arm_status_sender import ArmStatusSender
+from rmfc.systems.robust.applied_wrench_model import sensor_jacobian, wrench_of_forces
+from rmfc.systems.lcm.command_watchdog import CommandWatchdog, ReflexBounds
+from rmfc.systems.stages.force_convergent_estimator import ForceConvergentEstimator
+from rmfc.systems.lcm.force_torque_receiver import ForceTorqueReceiver
+from rmfc.systems.lcm.force_torque_sender import ForceTorqueSender
+from rmfc.systems.lcm.torque_command_sender import TorqueCommandSender
 from rmfc.diagrams.arm_plant import AddArmPlant
 from rmfc.diagrams.controller_ports import TRAJECTORY_INPUTS, MakeControllerModel
 from rmfc.diagrams.rmfc_diagram import LOGGED_STATION_OUTPUTS, CheckScenario, MakeController
@@ -128,10 +128,10 @@ def MakeLcmRobot(scenario: Scenario, timeout: float = COMMAND_TIMEOUT, gains: Ho
     n = len(q0)
     status = builder.AddNamedSystem("status_sender", ArmStatusSender(n, dS))
     wrench = builder.AddNamedSystem("wrench_sender", ForceTorqueSender(dS))
-    builder.Connect(station.GetOutputPort("state_estimated"), watchdog.GetInputPort("state_estimated"))
+    builder.Connect(station.GetOutputPort("estimated_state"), watchdog.GetInputPort("estimated_state"))
     builder.Connect(station.GetOutputPort("wrist_wrench"), watchdog.GetInputPort("wrist_wrench"))
     builder.Connect(watchdog.GetOutputPort("actuation"), station.GetInputPort("actuation"))
-    builder.Connect(station.GetOutputPort("state_estimated"), status.GetInputPort("state_estimated"))
+    builder.Connect(station.GetOutputPort("estimated_state"), status.GetInputPort("estimated_state"))
     # The torques reported with a delayed state are those of its instant.
     applied = station.GetOutputPort("actuation_reported" if delayed else "actuation_applied")
     builder.Connect(applied, status.GetInputPort("actuation_applied"))
@@ -158,7 +158,7 @@ def StartBumpless(arm, diagram: Diagram, context, q, tau) -> bool:
     ``diagram``) to the wrench at S that the robot's applied torques ``tau`` amount to
     at ``q`` (``wrench_of_forces`` on ``arm``, the controller's model), so that the
     first command continues what the robot was applying (it held the arm against
-    gravity) instead of jumping to the seed's F_gw. Returns False, changing nothing,
+    gravity) instead of jumping to the paper's F_gw. Returns False, changing nothing,
     for a controller without an estimator state.
     """
     controller = diagram.GetSubsystemByName("controller")
@@ -187,7 +187,7 @@ def MakeLcmController(scenario: Scenario, lcm, channels: Channels = Channels()) 
     Subsystems: ``status_subscriber`` and ``wrench_subscriber`` (Drake's
     ``LcmSubscriberSystem`` on ``lcm``, messages kept encoded; the caller handles the
     subscriptions),
-    ``status_receiver`` (``ArmStatusReceiver``: ``state_estimated`` and the status's
+    ``status_receiver`` (``ArmStatusReceiver``: ``estimated_state`` and the status's
     stamp), ``wrench_receiver`` (``ForceTorqueReceiver``: ``wrist_wrench``),
     ``trajectory`` (``MakeTrajectorySource``; its start is set to the robot's clock at
     the first command, ``SetStartTime``), ``controller`` (``MakeController``) and
@@ -195,6 +195,11 @@ def MakeLcmController(scenario: Scenario, lcm, channels: Channels = Channels()) 
     they answer). The caller publishes ``lcmt_panda_command`` (encoded).
     """
     CheckScenario(scenario)
+    if scenario.payload.source == "identified":  # its experiment would run on a simulated arm
+        raise ScenarioError(
+            "payload.source: identified is not available over LCM: the controller cannot run the "
+            "experiment on the robot; run `rmfc identify` and configure payload, or use online"
+        )
     model = MakeControllerModel(scenario)
     builder = DiagramBuilder()
     status_sub = builder.AddNamedSystem(
@@ -211,7 +216,7 @@ def MakeLcmController(scenario: Scenario, lcm, channels: Channels = Channels()) 
     sender = builder.AddNamedSystem("command_sender", TorqueCommandSender(len(model.q0)))
     builder.Connect(status_sub.get_output_port(), status.get_input_port())
     builder.Connect(wrench_sub.get_output_port(), wrench.get_input_port())
-    builder.Connect(status.GetOutputPort("state_estimated"), controller.GetInputPort("state_estimated"))
+    builder.Connect(status.GetOutputPort("estimated_state"), controller.GetInputPort("estimated_state"))
     builder.Connect(wrench.GetOutputPort("wrist_wrench"), controller.GetInputPort("wrist_wrench"))
     builder.Connect(wrench.GetOutputPort("wrench_time"), controller.GetInputPort("wrench_time"))
     builder.Connect(status.GetOutputPort("actuation_reported"), controller.GetInputPort("actuation_reported"))

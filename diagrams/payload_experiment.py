@@ -16,13 +16,16 @@ import logging
 import numpy as np
 from pydrake.multibody.tree import MultibodyForces
 from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
 
 from rmfc.diagrams.arm_plant import AddArmPlant
+from rmfc.diagrams.controller_ports import MakeControllerModel
+from rmfc.load import LoadModel
 from rmfc.identify import MotionSample, identify_dynamic, identify_static
 from rmfc.scenario import Scenario
 from rmfc.sensor_faults import SensorFaults
-from rmfc.systems.physical_wrist_sensor import joint_slot
+from rmfc.systems.sensors.physical_wrist_sensor import joint_slot
 
 # Wrist offsets (rad) of the static poses: 3 x 2 x 2 = 12 gravity directions in S.
 WRIST_OFFSETS = list(itertools.product((-0.9, 0.0, 0.9), (-0.6, 0.6), (-1.2, 1.2)))
@@ -119,3 +122,13 @@ def identify_payload(scenario: Scenario, q0, dynamic: bool = False):
         static = identify_static(*static_readings(rig, static_poses(q0)), gravity_W=g_W)
         moving = identify_dynamic(motion_samples(rig, np.asarray(q0)), gravity_W=g_W) if dynamic else None
     return static, moving, rig.arm.load
+
+
+def IdentifiedLoad(scenario: Scenario) -> LoadModel:
+    """The load a controller with ``payload.source: identified`` is built with: mass and
+    centre of mass from static poses on the simulated arm, run before the controller is
+    built; orientation and inertia as the controller's model has them."""
+    model = MakeControllerModel(scenario)
+    static = identify_payload(scenario, model.q0)[0]
+    load = model.arm.load
+    return LoadModel(static.mass, RigidTransform(load.X_SM.rotation(), static.com), load.I_M)

@@ -9,7 +9,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from rmfc.scenario import Scenario, ScenarioError, validate
-from rmfc.systems.meshcat_overlay import MeshcatOverlay
+from rmfc.systems.monitoring.meshcat_overlay import MeshcatOverlay
 from rmfc.diagrams.arm_plant import AddArmPlant
 from rmfc.diagrams.baselines import (
     MakeJointInverseDynamicsController,
@@ -17,7 +17,9 @@ from rmfc.diagrams.baselines import (
     MakeOscController,
 )
 from rmfc.diagrams.controller_ports import REPORT_INPUTS, TRAJECTORY_INPUTS, ReadsReports
-from rmfc.diagrams.rmfc_controller import BlockError, MakeRmfcController
+from rmfc.diagrams.payload_experiment import IdentifiedLoad
+from rmfc.diagrams.rmfc_controller import MakeRmfcController
+from rmfc.diagrams.slots import BlockError
 from rmfc.diagrams.signal_log import LogSignals
 from rmfc.diagrams.station import MakeArmStation, TorqueLimits
 from rmfc.diagrams.trajectory import (
@@ -41,11 +43,19 @@ LOGGED_CONTROLLER_OUTPUTS = ("actuation", "F_S_desired", "F_S_observed", "F_S_ap
 
 
 def MakeController(scenario: Scenario, blocks: Optional[dict] = None) -> Diagram:
-    """The controller Diagram of ``scenario.controller``; ``blocks`` only for RMFC."""
-    if blocks and scenario.controller.kind != "rmfc":
-        raise BlockError(f"blocks: only the rmfc controller has stages to swap, not {scenario.controller.kind}")
-    make = CONTROLLERS[scenario.controller.kind]
-    return make(scenario, blocks) if blocks else make(scenario)
+    """The controller Diagram of ``scenario.controller``; ``blocks`` only for RMFC.
+
+    With ``payload.source: identified`` the identification experiment runs here, on the
+    simulated arm, before the controller is built from its result: the controller
+    itself never sees the simulated plant.
+    """
+    kind = scenario.controller.kind
+    if blocks and kind != "rmfc":
+        raise BlockError(f"blocks: only the rmfc controller has stages to swap, not {kind}")
+    if kind != "rmfc":
+        return CONTROLLERS[kind](scenario)
+    load = IdentifiedLoad(scenario) if scenario.payload.source == "identified" else None
+    return MakeRmfcController(scenario, blocks, load)
 
 
 def CheckScenario(scenario: Scenario) -> np.ndarray:
@@ -117,7 +127,7 @@ def MakeRmfcDiagram(scenario: Scenario = None, meshcat=None, blocks: Optional[di
     reports = ReadsReports(controller)
     station = builder.AddNamedSystem("station", MakeArmStation(scenario, meshcat, reports))
     trajectory = builder.AddNamedSystem("trajectory", MakeTrajectorySource(scenario))
-    for name in ("state_estimated", "wrist_wrench", *(REPORT_INPUTS if reports else ())):
+    for name in ("estimated_state", "wrist_wrench", *(REPORT_INPUTS if reports else ())):
         builder.Connect(station.GetOutputPort(name), controller.GetInputPort(name))
     for name in TRAJECTORY_INPUTS:
         builder.Connect(trajectory.GetOutputPort(name), controller.GetInputPort(name))

@@ -9,11 +9,11 @@ from pydrake.systems.primitives import Saturation
 
 from rmfc.scenario import Scenario, ScenarioError, validate
 from rmfc.sensor_faults import SensorFaults
-from rmfc.systems.paper_wrist_sensor import PaperWristSensor
-from rmfc.systems.physical_wrist_sensor import PhysicalWristSensor
-from rmfc.systems.sample_stamps import SampleStamps
-from rmfc.systems.tick_delay import TickDelay
-from rmfc.systems.zero_order_sampler import SampleAndHold
+from rmfc.systems.sensors.paper_wrist_sensor import PaperWristSensor
+from rmfc.systems.sensors.physical_wrist_sensor import PhysicalWristSensor
+from rmfc.systems.sensors.sample_stamps import SampleStamps
+from rmfc.systems.sensors.tick_delay import TickDelay
+from rmfc.systems.sensors.zero_order_sampler import SampleAndHold
 from rmfc.diagrams.arm_plant import AddArmPlant, ArmPlant
 from rmfc.diagrams.trajectory import InitialPositions
 
@@ -87,7 +87,7 @@ def MakeArmStation(scenario: Scenario = None, meshcat=None, reports: bool = Fals
         input_ports:
         - actuation
         output_ports:
-        - state_estimated
+        - estimated_state
         - wrist_wrench
         - state
         - actuation_applied
@@ -110,7 +110,7 @@ def MakeArmStation(scenario: Scenario = None, meshcat=None, reports: bool = Fals
 
     Ports:
         actuation: commanded joint torques (n; N m, N for prismatic joints).
-        state_estimated: [q; v] as the encoders sampled it (2n).
+        estimated_state: [q; v] as the encoders sampled it (2n).
         wrist_wrench: [moment; force] the arm applies to the hand and load, about S, in
             S (N m, N), as sampled, faults included.
         state: the plant's true [q; v], continuous in time (2n).
@@ -118,8 +118,8 @@ def MakeArmStation(scenario: Scenario = None, meshcat=None, reports: bool = Fals
             it (n).
         actuation_reported: ``actuation_applied`` as sampled at each encoder sample,
             the torques that acted up to it, as a robot reports them with its status
-            (``joint_torque_desired``); delayed as ``state_estimated`` is (n).
-        state_time, wrench_time: the sample instant (s) of ``state_estimated`` and of
+            (``joint_torque_desired``); delayed as ``estimated_state`` is (n).
+        state_time, wrench_time: the sample instant (s) of ``estimated_state`` and of
             ``wrist_wrench``, as their messages' stamps say (``SampleStamps``, 1 each).
         sensor_dropouts: the count of wrist-sensor samples lost (1).
         query_object: SceneGraph's, for a visualizer outside the station.
@@ -163,7 +163,7 @@ def MakeArmStation(scenario: Scenario = None, meshcat=None, reports: bool = Fals
     else:
         builder.ExportInput(saturation.get_input_port(), "actuation")
     sent = {  # station output -> (the delay's name, the sample, its delay, its initial value)
-        "state_estimated": ("state", encoders.get_output_port(), delays.state_ticks, x0),
+        "estimated_state": ("state", encoders.get_output_port(), delays.state_ticks, x0),
         "wrist_wrench": ("wrench", sensor.GetOutputPort("F_S_measured"), delays.wrench_ticks, F0),
     }
     for name, (delay, port, ticks, initial) in sent.items():

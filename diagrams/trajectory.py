@@ -8,7 +8,7 @@ from rmfc.ik import solve_pose_ik
 from rmfc.paul import PaulPath
 from rmfc.scenario import Scenario, ScenarioError, set_point_poses
 from rmfc.spatial import rotation_vector
-from rmfc.systems.paul_trajectory_source import PaulTrajectorySource
+from rmfc.systems.stages.paul_trajectory_source import PaulTrajectorySource
 from rmfc.diagrams.arm_plant import ArmPlant
 
 # How far along the path (s) the reachability check looks between IK solutions.

@@ -19,7 +19,7 @@ class HalfStepEstimator(LeafSystem):
         self._gain = gain
         self._in = {n: self.DeclareVectorInputPort(n, 6) for n in ("F_S_desired", "F_S_measured", "F_S_gravity")}
         state = self.DeclareDiscreteState(BasicVector(args.initial_F_S_gravity))
-        self.DeclarePeriodicDiscreteUpdateEvent(args.scenario.sensor.period, args.compute_offset, self._add)
+        self.DeclarePeriodicDiscreteUpdateEvent(args.sensor_period, args.compute_offset, self._add)
         self.DeclareStateOutputPort("F_S_applied", state)
         self.DeclareVectorOutputPort("F_S_observed", 6, lambda c, o: o.SetFromVector(self._observed(c)))
 

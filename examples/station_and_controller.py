@@ -19,7 +19,7 @@ def build(scenario):
     station = builder.AddNamedSystem("station", MakeArmStation(scenario))
     trajectory = builder.AddNamedSystem("trajectory", MakeTrajectorySource(scenario))
     controller = builder.AddNamedSystem("controller", MakeRmfcController(scenario))
-    for name in ("state_estimated", "wrist_wrench"):
+    for name in ("estimated_state", "wrist_wrench"):
         builder.Connect(station.GetOutputPort(name), controller.GetInputPort(name))
     for name in ("X_WC_desired", "V_WC_desired", "A_WC_desired"):
         builder.Connect(trajectory.GetOutputPort(name), controller.GetInputPort(name))

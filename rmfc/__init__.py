@@ -4,10 +4,11 @@ The public API; ``docs/algorithm.md`` describes the algorithm, the README its us
 
     from rmfc import MakeArmStation, MakeRmfcController, MakeTrajectorySource, load_scenario
 
-Layers, each importing only from those before it: the math (``rmfc.scenario``,
-``rmfc.spatial``, ``rmfc.paul``, ``rmfc.load``, ``rmfc.ik``, ``rmfc.identify``,
-``rmfc.sensor_faults``) and the models (``rmfc.models``, ``rmfc.scenarios``); the
-systems (``rmfc.systems``); the builders (``rmfc.diagrams``); the application
+Layers, each importing only from those before it: the math and the configuration
+(``rmfc.schema``, ``rmfc.controller_config``, ``rmfc.scenario``, ``rmfc.spatial``,
+``rmfc.paul``, ``rmfc.load``, ``rmfc.ik``, ``rmfc.identify``, ``rmfc.sensor_faults``) and the models (``rmfc.models``, ``rmfc.scenarios``); the
+systems (``rmfc.systems``, in folders by role); the builders (``rmfc.diagrams``: the slot
+contract ``slots``, the block registry ``blocks``, the wiring); the application
 (``rmfc.app``: simulate, report, sweep, viewer, the ``rmfc`` command).
 """
 

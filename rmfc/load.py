@@ -25,7 +25,7 @@ class LoadModel:
     I_M: np.ndarray
 
     def mass_matrix(self) -> np.ndarray:
-        """The seed's M, in Drake's [rotational; translational] order."""
+        """The paper's M, in Drake's [rotational; translational] order."""
         return np.diag(np.concatenate([self.I_M, np.full(3, self.mass)]))
 
     def spatial_inertia_matrix(self) -> np.ndarray:

@@ -1,7 +1,7 @@
 """Spatial-vector algebra shared by the stages (docs/algorithm.md, sections 2-4).
 
 Convention everywhere in code (Drake's): a twist is ``[w; v]`` (angular first), a
-wrench is ``[n; f]`` (moment first), both 6-vectors. The seed writes force first; the
+wrench is ``[n; f]`` (moment first), both 6-vectors. The paper writes force first; the
 only place its order appears is in the prose of the docs.
 """
 
@@ -57,7 +57,7 @@ def rotation_angles(R: np.ndarray) -> np.ndarray:
 
 
 def small_angle_vector(R: RotationMatrix) -> np.ndarray:
-    """The seed's eq. 2-3 reading of a near-identity rotation: [R32, R13, R21]."""
+    """The paper's eq. 2-3 reading of a near-identity rotation: [R32, R13, R21]."""
     m = R.matrix()
     return np.array([m[2, 1], m[0, 2], m[1, 0]])
 
@@ -65,7 +65,7 @@ def small_angle_vector(R: RotationMatrix) -> np.ndarray:
 def transfer_motion(delta_d: np.ndarray, X_EM: RigidTransform) -> np.ndarray:
     """Moves a small motion or twist ``[delta; d]`` of frame E to frame M.
 
-    Paul's differential transform (seed eq. 4, also eqs. 6-7 for twists): the input is
+    Paul's differential transform (the paper's eq. 4, also eqs. 6-7 for twists): the input is
     expressed in E, the result is the motion of M's origin, expressed in M:
     ``delta_M = R_EM^T delta``, ``d_M = R_EM^T (d + delta x p_EM)``.
     """

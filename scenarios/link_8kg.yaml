@@ -7,4 +7,4 @@ name: link_8kg
 payload:
   mass: 8.0
 controller: !Rmfc
-  estimator: delay_tolerant
+  estimator: !DelayTolerant {}

@@ -1,7 +1,7 @@
 # The paper's scenario (Park, Bae, Park; docs/algorithm.md, section 10), written out in
 # full. It is identical to the built-in default `rmfc.scenario.Scenario()`, which a test
 # checks. Every key is optional: a missing key keeps its default, an unknown key is an
-# error. Values the seed leaves open are marked (open).
+# error. Values the paper leaves open are marked (open).
 name: paper
 
 plant:
@@ -28,7 +28,7 @@ trajectory:
       rows: [[0, 1, 0, 30], [0.6, 0, 0.8, 10], [0.8, 0, -0.6, 2]]
     - name: POSC2
       rows: [[0, 1, 0, 30], [0.6, 0, 0.8, 10], [0.8, 0, -0.6, 4]]
-    # The seed prints POSC3 with rows [-0.8, 0, -0.6] and [-0.6, 0, -0.8]: not a
+    # The paper prints POSC3 with rows [-0.8, 0, -0.6] and [-0.6, 0, -0.8]: not a
     # rotation (det -0.28), and rmfc refuses it. Corrected to POSC4's rotation, so that
     # 3 -> 4 is a pure 2-inch descent mirroring 1 -> 2.
     - name: POSC3
@@ -56,26 +56,28 @@ payload:
 controller: !Rmfc
   N: 2                   # compare-add steps per servo period, 1 .. servo_period/sensor.period
   servo_period: 0.002    # s, dt (open)
-  # rad/s (open). The suggested 20 leaves the no-load case unstable: the paper's
+  # rad/s (open; the paper gives no wn). 20 leaves the no-load case unstable: the paper's
   # zeta = (m_a + m_e)/m_e = 42.5 gives Kv dt = 2 zeta wn dt = 3.4 > 2. 10 gives 1.7.
   wn: 10.0
   m_g: 0.0               # kg, drives' reflected mass in m_a = sum m_i + m_g (open)
-  add_gain: 1.0          # gain of the compare-add step (not in the seed)
   p_SC: [0.0254, 0.0254, 0.1616]  # m, control point C in S (= E), with E's orientation
-  # Ablations of single stages (a script can swap any stage: MakeRmfcController(blocks=...)):
-  estimator: force_convergent  # force_convergent | feedforward (F_mw + F_gw) | none (F_mw)
-  damping: paper_zeta    # paper_zeta: zeta = (m_a + m_e)/m_e | unit: zeta = 1
+  # Each slot's block, chosen by its tag (a script can swap any: MakeRmfcController(blocks=...)):
+  # stage 2: !Pd | !Pid; its damping: !PaperZeta (zeta = (m_a + m_e)/m_e) | !UnitDamping | !CappedZeta
+  servo: !Pd {damping: !PaperZeta {}}
+  # stage 4: !ForceConvergent | !LoadMatched | !DelayTolerant | !Feedforward (F_mw + F_gw) | !NoEstimator (F_mw)
+  estimator: !ForceConvergent
+    add_gain: 1.0        # gain of the compare-add step (not in the paper)
+  tare: !NoTare {}       # !NoTare | !AtRest | !Weigh
+  # Redundancy (n > 6): !NoNullSpace | !SimpleNullSpace (I - J^+ J) | !DynamicNullSpace
+  # (dynamically consistent), each {stiffness: 20.0 N m/rad, damping: 4.0 N m s/rad}
+  null_space: !NoNullSpace {}
   load_error:            # how wrongly every controller knows the payload (the plant keeps the truth)
     mass_factor: 1.0
     com_offset: [0.0, 0.0, 0.0]   # m, in S
     inertia_factor: 1.0
-  # Redundancy (n > 6): posture + damping projected into the null space of J_S.
-  null_space: none       # none | simple (I - J^+ J) | dynamic (dynamically consistent)
-  null_space_stiffness: 20.0   # N m/rad
-  null_space_damping: 4.0      # N m s/rad
 
 sensor:
-  # physical: the wrench the plant's sensor weld transmits; paper: the seed's eq. 20
+  # physical: the wrench the plant's sensor weld transmits; paper: the paper's eq. 20
   # estimate M (Xdot_ma(t) - Xdot_ma(t - dS)) / dS from the measured twist.
   model: physical
   period: 0.001          # s, dS: encoders and wrist sensor are sampled every dS

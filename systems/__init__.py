@@ -1,1 +1,1 @@
-"""One LeafSystem per stage of the RMFC scheme."""
+"""The LeafSystems, in folders by role: one system per module (docs/algorithm.md gives the formulas)."""

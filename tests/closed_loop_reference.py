@@ -31,10 +31,10 @@ THREE_KG = {"payload.mass": 3.0}
 # name -> overrides of the paper's scenario; the paper grid comes from its shipped sweep.
 PAPER_RUNS = {
     **{o["name"]: o for o in load_sweep("paper").runs},
-    "ablation feedforward 3kg": {**THREE_KG, "controller.estimator": "feedforward"},
-    "ablation none 3kg": {**THREE_KG, "controller.estimator": "none"},
-    "ablation unit damping 3kg": {**THREE_KG, "controller.damping": "unit"},
-    "ablation unit damping 8kg": {"payload.mass": 8.0, "controller.damping": "unit"},
+    "ablation feedforward 3kg": {**THREE_KG, "controller.estimator": "!Feedforward {}"},
+    "ablation none 3kg": {**THREE_KG, "controller.estimator": "!NoEstimator {}"},
+    "ablation unit damping 3kg": {**THREE_KG, "controller.servo.damping": "!UnitDamping {}"},
+    "ablation unit damping 8kg": {"payload.mass": 8.0, "controller.servo.damping": "!UnitDamping {}"},
     "baseline osc 3kg": {**THREE_KG, "controller.kind": "osc"},
     "baseline jt_gravity 3kg": {**THREE_KG, "controller.kind": "jt_gravity"},
     "baseline joint_inverse_dynamics 3kg": {**THREE_KG, "controller.kind": "joint_inverse_dynamics"},

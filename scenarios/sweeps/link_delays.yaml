@@ -5,7 +5,7 @@
 name: link_delays
 base: paper_8kg
 grid:
-  controller.estimator: [force_convergent, delay_tolerant]
+  controller.estimator: [!ForceConvergent {}, !DelayTolerant {}]
 variants:
   - {}
   - {delays.actuation_ticks: 1}
@@ -16,4 +16,4 @@ variants:
   - {delays.state_ticks: 3}
   - {delays.wrench_ticks: 2}
   - {delays.wrench_ticks: 10}
-run_name: "{s.controller.estimator}|a{s.delays.actuation_ticks} s{s.delays.state_ticks} w{s.delays.wrench_ticks}"
+run_name: "{s.controller.estimator.tag}|a{s.delays.actuation_ticks} s{s.delays.state_ticks} w{s.delays.wrench_ticks}"

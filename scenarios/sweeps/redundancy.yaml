@@ -5,4 +5,4 @@ name: redundancy
 base: iiwa_like          # a shipped scenario, by name (or a path relative to this file)
 grid:
   payload.mass: [0.0, 3.0]
-  controller.null_space: [none, simple, dynamic]
+  controller.null_space: [!NoNullSpace {}, !SimpleNullSpace {}, !DynamicNullSpace {}]

@@ -1,0 +1,241 @@
+"""Typed configuration: fields that carry their bounds, one walker that checks them, and
+the strict pre-check of YAML that Drake's loader lacks.
+
+Drake's ``yaml_load_typed`` reads a dataclass schema, picks a ``Union``'s member by its
+``!Tag`` (untagged: the first member) and refuses unknown keys, but it names neither
+the key's path nor a key given twice, and it turns ``N: 2.7`` into an int. The
+pre-check here does those three; the rest is Drake's.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from typing import Optional, Union, get_args, get_origin
+
+import yaml
+
+
+class ScenarioError(ValueError):
+    """Bad input, with the place it was found (file, key or set point) in the message."""
+
+
+def param(default=dataclasses.MISSING, doc: str = "", unit: str = "", low: Optional[float] = None,
+          high: Optional[float] = None, low_open: bool = False, high_open: bool = False,
+          size: Optional[int] = None, optional: bool = False, choices: tuple = ()):
+    """A dataclass field with its description, unit and bounds, which ``check_fields``
+    enforces: ``low``/``high`` on the value (each number of a list), open or closed;
+    ``size`` numbers in a list (or none, if ``optional``); ``choices`` for a string."""
+    metadata = dict(doc=doc, unit=unit, low=low, high=high, low_open=low_open, high_open=high_open,
+                    size=size, optional=optional, choices=tuple(choices))
+    if isinstance(default, list):
+        return dataclasses.field(default_factory=lambda: list(default), metadata=metadata)
+    return dataclasses.field(default=default, metadata=metadata)
+
+
+def section(factory, doc: str = ""):
+    """A field holding a section (a dataclass, or a Union of them chosen by tag)."""
+    return dataclasses.field(default_factory=factory, metadata=dict(doc=doc))
+
+
+def _interval(m: dict) -> str:
+    low = "(" if m["low_open"] else "["
+    high = ")" if m["high_open"] or m["high"] is None else "]"
+    lo = "-inf" if m["low"] is None else f"{m['low']:g}"
+    hi = "inf" if m["high"] is None else f"{m['high']:g}"
+    return f"{low}{lo}, {hi}{high}"
+
+
+def _in_bounds(x: float, m: dict) -> bool:
+    lo, hi = m["low"], m["high"]
+    return (lo is None or (x > lo if m["low_open"] else x >= lo)) and (
+        hi is None or (x < hi if m["high_open"] else x <= hi))
+
+
+def _check_field(value, m: dict, where: str) -> None:
+    unit = f" {m['unit']}" if m["unit"] else ""
+    if m["choices"] and value not in m["choices"]:
+        raise ScenarioError(f"{where}: {value!r} is not one of {', '.join(m['choices'])}")
+    if isinstance(value, list) and m["size"] is not None:
+        if not (len(value) == m["size"] or (m["optional"] and not value)):
+            either = " or none" if m["optional"] else ""
+            raise ScenarioError(f"{where}: needs {m['size']} numbers{either}, got {len(value)}")
+    if m["low"] is None and m["high"] is None:
+        return
+    for x in value if isinstance(value, list) else [value]:
+        if not _in_bounds(x, m):
+            raise ScenarioError(f"{where}: must be in {_interval(m)}{unit}, got {x:g}")
+
+
+def check_fields(node, path: str = "") -> None:
+    """Checks every field of ``node`` (a dataclass) and of its sections against the
+    bounds its ``param`` declares: ScenarioError("<key path>: <what>") on the first."""
+    for f in dataclasses.fields(node):
+        value, where = getattr(node, f.name), f"{path}.{f.name}" if path else f.name
+        if dataclasses.is_dataclass(value):
+            check_fields(value, where)
+        elif isinstance(value, list) and value and dataclasses.is_dataclass(value[0]):
+            for i, item in enumerate(value):
+                check_fields(item, f"{where}[{i}]")
+        elif "low" in f.metadata:
+            _check_field(value, f.metadata, where)
+
+
+def non_finite(node, path: str = ""):
+    """The dotted path of the first NaN or infinite number in ``node``, or None."""
+    if isinstance(node, float):
+        return None if math.isfinite(node) else path
+    if isinstance(node, list):
+        return next((p for i, x in enumerate(node) if (p := non_finite(x, f"{path}[{i}]"))), None)
+    if dataclasses.is_dataclass(node):
+        return next(
+            (p for f in dataclasses.fields(node)
+             if (p := non_finite(getattr(node, f.name), f"{path}.{f.name}" if path else f.name))),
+            None,
+        )
+    return None
+
+
+# --- The strict pre-check of YAML data ---------------------------------------------
+
+@dataclasses.dataclass
+class Tagged:
+    """A YAML value with a ``!Tag`` (Drake's loader picks a Union's member by it)."""
+
+    tag: str
+    value: object
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, keeping ``!Tag`` values, and refusing a key given twice in
+    one mapping (PyYAML and Drake keep the last)."""
+
+    def construct_mapping(self, node, deep=False):
+        lines = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            line = key_node.start_mark.line + 1
+            if key in lines:
+                raise ScenarioError(f"{key}: duplicate key (lines {lines[key]} and {line})")
+            lines[key] = line
+        return super().construct_mapping(node, deep)
+
+
+def _construct_tagged(loader, suffix, node):
+    if isinstance(node, yaml.MappingNode):
+        return Tagged(suffix, loader.construct_mapping(node, deep=True))
+    if isinstance(node, yaml.SequenceNode):
+        return Tagged(suffix, loader.construct_sequence(node, deep=True))
+    return Tagged(suffix, loader.construct_scalar(node))
+
+
+_StrictLoader.add_multi_constructor("!", _construct_tagged)
+
+
+def read_yaml(text: str):
+    """YAML data, ``!Tag`` values kept; ScenarioError for a duplicate key or bad YAML."""
+    try:
+        return yaml.load(text, Loader=_StrictLoader)
+    except yaml.YAMLError as e:
+        raise ScenarioError(" ".join(str(e).split())) from None
+
+
+_SCALARS = (int, float, str, bool)
+
+
+def is_union_of_sections(kind) -> bool:
+    return get_origin(kind) is Union and all(dataclasses.is_dataclass(m) for m in get_args(kind))
+
+
+def _is_a(value, kind) -> bool:
+    if kind is float:  # YAML writes 1 for 1.0
+        return isinstance(value, (int, float)) and not isinstance(value, bool)
+    return isinstance(value, kind) and (kind is bool or not isinstance(value, bool))
+
+
+def union_member(value, kind, where: str):
+    """(the member of Union ``kind`` that ``value`` selects, the untagged value)."""
+    members = get_args(kind)
+    if not isinstance(value, Tagged):
+        return members[0], value
+    by_name = {member.__name__: member for member in members}
+    if value.tag not in by_name:
+        raise ScenarioError(f"{where}: !{value.tag} is not one of {', '.join(f'!{n}' for n in by_name)}")
+    return by_name[value.tag], {} if value.value == "" else value.value  # a bare tag: the defaults
+
+
+def check_keys(data, schema, path: str, old_keys: dict) -> None:
+    """Rejects keys that ``schema`` (a dataclass) lacks and values of the wrong type,
+    naming the dotted path. ``old_keys``: schema name -> {old key: what replaced it};
+    an old key, or an old-form value of a section chosen by tag, is named with it."""
+    if isinstance(data, Tagged):
+        raise ScenarioError(f"{path or 'top level'}: a tag (!{data.tag}) is not allowed here")
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{path or 'top level'}: expected a mapping, got {data!r}")
+    fields = {f.name: f.type for f in dataclasses.fields(schema)}
+    old = old_keys.get(schema.__name__, {})
+    for key, value in data.items():
+        where = f"{path}.{key}" if path else str(key)
+        if key not in fields:
+            if key in old:
+                raise ScenarioError(f"{where}: an old key; now {old[key]}")
+            raise ScenarioError(f"{where}: unknown key for {schema.__name__} (known: {', '.join(fields)})")
+        check_value(value, fields[key], where, old_keys, old.get(key))
+
+
+def check_value(value, kind, where: str, old_keys: dict, old_form: Optional[str] = None) -> None:
+    """Rejects a value that is not of ``kind``; ``old_form`` names what replaced a
+    plain value where a section chosen by tag now belongs."""
+    if is_union_of_sections(kind):
+        if not isinstance(value, (Tagged, dict)) and old_form:
+            raise ScenarioError(f"{where}: {value!r} is the old form; now {old_form}")
+        kind, value = union_member(value, kind, where)
+    if kind in _SCALARS:
+        if not _is_a(value, kind):
+            raise ScenarioError(f"{where}: expected {kind.__name__}, got {value!r}")
+    elif dataclasses.is_dataclass(kind):
+        check_keys(value, kind, where, old_keys)
+    elif get_origin(kind) is list:
+        if not isinstance(value, list):
+            raise ScenarioError(f"{where}: expected a list, got {value!r}")
+        for i, item in enumerate(value):
+            check_value(item, get_args(kind)[0], f"{where}[{i}]", old_keys)
+
+
+def from_data(value, kind, where: str, old_keys: dict, old_form: Optional[str] = None):
+    """Checked data (``check_value``) as ``kind``: a section is built on its defaults."""
+    check_value(value, kind, where, old_keys, old_form)
+    if is_union_of_sections(kind):
+        kind, value = union_member(value, kind, where)
+    if dataclasses.is_dataclass(kind):
+        types = {f.name: f.type for f in dataclasses.fields(kind)}
+        return kind(**{k: from_data(v, types[k], f"{where}.{k}", old_keys) for k, v in value.items()})
+    if get_origin(kind) is list:
+        return [from_data(v, get_args(kind)[0], f"{where}[{i}]", old_keys) for i, v in enumerate(value)]
+    return float(value) if kind is float else value
+
+
+def record(node):
+    """A config as plain data (JSON-ready); a section chosen by tag carries it as ``tag``."""
+    if isinstance(node, list):
+        return [record(x) for x in node]
+    if not dataclasses.is_dataclass(node):
+        return node
+    data = {}
+    for f in dataclasses.fields(node):
+        value = record(getattr(node, f.name))
+        data[f.name] = {"tag": type(getattr(node, f.name)).__name__, **value} if is_union_of_sections(f.type) else value
+    return data
+
+
+def yaml_text(value) -> str:
+    """Data read by ``read_yaml`` written back as one line of YAML, tags kept: how an
+    override of a section chosen by tag travels (sweep records are JSON)."""
+    if isinstance(value, Tagged):
+        return f"!{value.tag} {yaml_text({} if value.value == '' else value.value)}"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k}: {yaml_text(v)}" for k, v in value.items()) + "}"
+    if isinstance(value, list):
+        return "[" + ", ".join(yaml_text(v) for v in value) + "]"
+    return json.dumps(value)

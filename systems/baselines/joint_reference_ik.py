@@ -1,0 +1,97 @@
+"""Baseline: joint references by inverse kinematics of the desired control-point motion."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.framework import BasicVector
+
+from rmfc.leaf_system import LeafSystem
+from rmfc.ik import solve_pose_ik
+from rmfc.systems.stages.paul_trajectory_source import DeclareDesiredMotionInputPorts
+
+# Largest pose error (rad, m) that the IK may leave at a sample.
+IK_TOLERANCE = 1e-9
+
+
+class JointReferenceIK(LeafSystem):
+    """Joint-space references that put the control point C on its desired motion, for a
+    joint-space inverse-dynamics controller (a baseline).
+
+    .. pydrake_system::
+
+        name: JointReferenceIK
+        input_ports:
+        - X_WC_desired
+        - V_WC_desired
+        - A_WC_desired
+        output_ports:
+        - desired_state
+        - desired_acceleration
+
+    Every ``period`` (from ``offset``), the desired pose is solved for q_d by
+    ``rmfc.ik.solve_pose_ik`` of ``control_frame``, started from the previous q_d so that
+    the references stay on one branch; then ``qdot_d = J⁺ V_WC_desired`` and
+    ``qddot_d = J⁺ (A_WC_desired − J̇ qdot_d)``, with J the geometric Jacobian of C in W
+    at q_d. The three are discrete state, held between samples: ``desired_state`` =
+    [q_d; qdot_d] (2n) and ``desired_acceleration`` = qddot_d (n). The initial state
+    is [q0; 0; 0], the arm at rest.
+
+    Feed them with the sampled state to Drake's ``InverseDynamicsController`` (kp, kd
+    per joint, ``has_reference_acceleration=True``) built on the full model of arm and
+    load: the combination knows the full arm and load (inverse dynamics) and the arm's
+    kinematics (IK).
+
+    Args:
+        plant: a finalized MultibodyPlant with the arm's kinematics, q = v.
+        control_frame: C in ``plant``.
+        q0: the initial joint positions (n), the IK guess for the first sample.
+        period: sample period (s), e.g. the servo period 2e-3.
+        offset: time (s) of the first sample; a small positive delay reads a desired
+            motion that is sampled at the same instants.
+
+    Raises (at a sample):
+        RuntimeError: naming the time at which the IK cannot reach the desired pose.
+    """
+
+    MODEL_KNOWLEDGE = "full arm and load (inverse dynamics) + IK"
+
+    def __init__(self, plant, control_frame, q0, period: float, offset: float = 0.0):
+        super().__init__()
+        self._plant = plant
+        self._plant_context = plant.CreateDefaultContext()  # scratch cache only
+        self._C = control_frame
+        n = plant.num_positions()
+        self._n = n
+        self._X_WC_d, self._V_WC_d, self._A_WC_d = DeclareDesiredMotionInputPorts(self)
+        initial = np.concatenate([np.asarray(q0, dtype=float), np.zeros(2 * n)])
+        state = self.DeclareDiscreteState(BasicVector(initial))
+        self.DeclarePeriodicDiscreteUpdateEvent(period, offset, self._sample)
+        held = {self.discrete_state_ticket(state)}
+        self.DeclareVectorOutputPort(
+            "desired_state", 2 * n, lambda c, o: o.SetFromVector(c.get_discrete_state(state).value()[: 2 * n]), held
+        )
+        self.DeclareVectorOutputPort(
+            "desired_acceleration", n, lambda c, o: o.SetFromVector(c.get_discrete_state(state).value()[2 * n :]), held
+        )
+
+    def _sample(self, context, discrete_state):
+        plant, pc, n = self._plant, self._plant_context, self._n
+        q_previous = context.get_discrete_state_vector().value()[:n]
+        q, residual = solve_pose_ik(plant, self._C, self._X_WC_d.Eval(context), q_previous)
+        if residual > IK_TOLERANCE:
+            raise RuntimeError(
+                f"JointReferenceIK: the IK of the desired pose fails at t = "
+                f"{context.get_time():.4f} s (pose error {residual:.3g} left)"
+            )
+        plant.SetPositions(pc, q)
+        W = plant.world_frame()
+        J = plant.CalcJacobianSpatialVelocity(pc, JacobianWrtVariable.kV, self._C, np.zeros(3), W, W)
+        J_pinv = np.linalg.pinv(J)
+        v = J_pinv @ self._V_WC_d.Eval(context)
+        plant.SetVelocities(pc, v)
+        Jdot_v = plant.CalcBiasSpatialAcceleration(
+            pc, JacobianWrtVariable.kV, self._C, np.zeros(3), W, W
+        ).get_coeffs()
+        a = J_pinv @ (self._A_WC_d.Eval(context) - Jdot_v)
+        discrete_state.set_value(np.concatenate([q, v, a]))

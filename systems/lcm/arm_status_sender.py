@@ -1,0 +1,82 @@
+"""The robot's status message: the arm's sampled state and torques, as lcmt_panda_status."""
+
+from __future__ import annotations
+
+import numpy as np
+from drake import lcmt_panda_status
+from pydrake.common.value import AbstractValue
+
+from rmfc.leaf_system import LeafSystem
+
+
+def sample_utime(t: float, period: float) -> int:
+    """The last sample instant k period at or before t, in us."""
+    return round(np.floor(t / period + 1e-6) * period * 1e6)
+
+
+def sample_stamp(context, stamp_port, period: float) -> int:
+    """A message's stamp (us): the sample instant on ``stamp_port`` (s) if it is
+    connected, else the last sample instant at or before the context's time."""
+    if stamp_port.HasValue(context):
+        return round(stamp_port.Eval(context)[0] * 1e6)
+    return sample_utime(context.get_time(), period)
+
+
+class ArmStatusSender(LeafSystem):
+    """Packs the arm's status into an encoded ``drake.lcmt_panda_status``, for any n joints.
+
+    .. pydrake_system::
+
+        name: ArmStatusSender
+        input_ports:
+        - estimated_state
+        - actuation_applied
+        - robot_mode (optional)
+        - state_time (optional)
+        output_ports:
+        - lcmt_panda_status
+
+    ``utime`` is ``state_time`` (s, sent as us) when it is connected, the instant the
+    encoders sampled the state (a station that delays its samples says which), else the
+    last sample instant k ``period`` at or before the context's time. ``joint_position`` and ``joint_velocity``
+    come from ``estimated_state`` = [q; v] (2n; rad, m, rad/s, m/s), ``joint_torque``
+    and ``joint_torque_desired`` from ``actuation_applied`` (n; N m, N): the torques
+    that acted up to the sample, whether the command's, a hold's or clamped, which the
+    delay-tolerant estimator integrates on. The fields a torque-controlled stand-in
+    has no value for (desired motion, external torque) are zeros. ``robot_mode`` is the
+    driver's (kMove, kIdle while holding, kReflex once stopped; 1), kMove when not
+    connected. The output is the
+    message as it goes on the wire (bytes): cheap to copy between systems, unlike the
+    message object.
+
+    Args:
+        num_joints: n.
+        period: the encoders' sample period (s).
+    """
+
+    def __init__(self, num_joints: int, period: float):
+        super().__init__()
+        self._n = num_joints
+        self._period = period
+        self._state = self.DeclareVectorInputPort("estimated_state", 2 * num_joints)
+        self._torque = self.DeclareVectorInputPort("actuation_applied", num_joints)
+        self._mode = self.DeclareVectorInputPort("robot_mode", 1)
+        self._stamp = self.DeclareVectorInputPort("state_time", 1)
+        self.DeclareAbstractOutputPort(
+            "lcmt_panda_status", lambda: AbstractValue.Make(lcmt_panda_status().encode()), self._calc
+        )
+
+    def _calc(self, context, output):
+        q, v = np.split(self._state.Eval(context), 2)
+        zeros = [0.0] * self._n
+        status = lcmt_panda_status()
+        status.utime = sample_stamp(context, self._stamp, self._period)
+        status.num_joints = self._n
+        status.joint_position, status.joint_velocity = q.tolist(), v.tolist()
+        status.joint_torque = status.joint_torque_desired = self._torque.Eval(context).tolist()
+        for name in ("joint_position_desired", "joint_velocity_desired", "joint_acceleration_desired",
+                     "joint_torque_external"):
+            setattr(status, name, zeros)
+        status.robot_utime = status.utime
+        status.robot_mode = int(self._mode.Eval(context)[0]) if self._mode.HasValue(context) else status.kMove
+        output.set_value(status.encode())

@@ -1,0 +1,217 @@
+"""The robot's driver: stale commands make the arm hold, reflexes stop it, torques are clamped."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from drake import lcmt_panda_command, lcmt_panda_status
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector
+
+from rmfc.leaf_system import LeafSystem
+
+#: The reflexes, by the code the ``stop`` output gives (0: none).
+REFLEXES = ("path_error", "joint_velocity", "torque_rate", "wrench", "command_silence")
+
+
+@dataclasses.dataclass(frozen=True)
+class ReflexBounds:
+    """What the driver stops the arm at (see ``rmfc.scenario.ReflexConfig``)."""
+
+    max_path_error: float  # m, |p_WC - p_WC(path)| once the path has started
+    max_joint_velocity: float  # rad/s (m/s)
+    max_torque_rate: float  # N m/s (N/s), |tau_cmd - tau_applied| / period of a fresh command
+    max_force: float  # N, |f| the wrist sensor reads
+    max_moment: float  # N m, |m| the wrist sensor reads
+    hold_time: float  # s, without a fresh command after which a hold becomes a stop
+
+
+class CommandWatchdog(LeafSystem):
+    """What a robot's driver does with the torque commands it receives, every ``period``.
+
+    .. pydrake_system::
+
+        name: CommandWatchdog
+        input_ports:
+        - lcmt_panda_command
+        - estimated_state
+        - wrist_wrench
+        output_ports:
+        - actuation
+        - timeouts
+        - clamped_ticks
+        - holding
+        - hold_since
+        - stop
+        - robot_mode
+
+    At each tick t = k ``period`` + ``offset`` it takes the last command received.
+
+    - **Hold.** A command whose age t - utime exceeds ``timeout`` makes the arm hold the
+      position it had when the command went stale, with a joint PD plus the plant's
+      gravity: ``tau = kp (q_hold - q) - kd v + g(q)``, g(q) the torques that hold the
+      arm and load still (``-CalcGravityGeneralizedForces``). Each such event counts
+      once in ``timeouts``; a fresh command ends the hold. Before the first command
+      (none: zero torques in the message) the arm holds ``q_start`` the same way,
+      uncounted.
+    - **Stop.** Once the first command has come, a reflex past its bound (``bounds``)
+      stops the arm: the control point's distance from the path (sampled from the first
+      command's stamp on), a joint's speed, the wrench the sensor reads, a fresh
+      command whose torque, clamped to the limits, jumps faster than ``max_torque_rate``
+      from the torque applied (that command is not applied), or no fresh command for ``hold_time``. A stop
+      holds where the arm was (where the hold was, if it was holding) and is latched:
+      no command is followed again until the driver is restarted (a new context), so
+      the arm never resumes into a command that wound up meanwhile.
+
+    The torque is then clamped to ``limits``; a tick with any joint clamped counts in
+    ``clamped_ticks``. The torque is held between ticks (``actuation``); the counts,
+    the hold and when it began, the path's start, the last fresh command's tick and the
+    stop are discrete state.
+
+    Ports:
+        lcmt_panda_command: the last command received, encoded (bytes, as on the
+            wire: a ``drake.lcmt_panda_command`` with n torques, ``utime`` in us of the
+            robot's clock), or an empty one.
+        estimated_state: [q; v] as the encoders sampled it (2n).
+        wrist_wrench: [moment; force] the sensor read, about S in S (6; N m, N).
+        actuation: joint torques to apply (n; N m, N for prismatic joints).
+        timeouts, clamped_ticks: the counts (1 each); holding: 1 while holding (1);
+            hold_since: when the last hold began (s; 1).
+        stop: [reflex code (1 + index in ``REFLEXES``; 0: none), when it tripped (s), the
+            value that tripped it, its bound] (4; the value in the bound's unit: m, rad/s,
+            N m/s, N or N m, s).
+        robot_mode: what ``lcmt_panda_status.robot_mode`` reports: kMove while
+            following, kIdle while holding, kReflex once stopped (1).
+
+    Args:
+        plant: the robot's MultibodyPlant, for g(q) (with whatever it carries) and the
+            control point's position.
+        control_point: C, a frame of ``plant``.
+        path_positions: the path's p_WC every ``period`` from its start (K x 3, m); past
+            its end the last row.
+        period: tick period (s), the robot's servo rate.
+        offset: time (s) of the ticks after each k ``period``: after the command that
+            answers the status of k ``period`` arrived, before the plant's next step.
+        timeout: oldest command age (s) that is still followed.
+        kp: hold stiffness per joint (n; N m/rad, N/m for prismatic joints).
+        kd: hold damping per joint (n; N m s/rad, N s/m).
+        limits: torque limit per joint (n; N m, N).
+        q_start: the pose held before the first command (n; rad, m).
+        bounds: the reflexes' bounds (``ReflexBounds``).
+    """
+
+    def __init__(self, plant, control_point, path_positions, period: float, offset: float, timeout: float,
+                 kp, kd, limits, q_start, bounds: ReflexBounds):
+        super().__init__()
+        n = plant.num_velocities()
+        self._plant, self._C = plant, control_point
+        self._plant_context = plant.CreateDefaultContext()  # scratch cache only
+        self._path = np.asarray(path_positions, dtype=float)
+        self._period, self._timeout, self._bounds = period, timeout, bounds
+        self._kp, self._kd = np.asarray(kp, dtype=float), np.asarray(kd, dtype=float)
+        self._limits = np.asarray(limits, dtype=float)
+        self._memo = (None, None)  # (bytes, decoded command): a cache, never state
+        self._command = self.DeclareAbstractInputPort(
+            "lcmt_panda_command", AbstractValue.Make(lcmt_panda_command().encode())
+        )
+        self._state = self.DeclareVectorInputPort("estimated_state", 2 * n)
+        self._wrench = self.DeclareVectorInputPort("wrist_wrench", 6)
+        q_start = np.asarray(q_start, dtype=float)
+        # Until the first tick, the torque that holds the start at rest.
+        self._torque = self.DeclareDiscreteState(BasicVector(self._hold_torque(q_start, np.zeros(n), q_start)))
+        self._q_hold = self.DeclareDiscreteState(BasicVector(q_start))
+        self._timeouts = self.DeclareDiscreteState(1)
+        self._clamped = self.DeclareDiscreteState(1)
+        self._holding = self.DeclareDiscreteState(BasicVector([1.0]))
+        # [path start (s; -1 before the first command), last fresh command's tick (s)]
+        self._clock = self.DeclareDiscreteState(BasicVector([-1.0, -1.0]))
+        self._hold_since = self.DeclareDiscreteState(1)
+        self._stop = self.DeclareDiscreteState(4)
+        self._mode = self.DeclareDiscreteState(BasicVector([float(lcmt_panda_status.kIdle)]))
+        self.DeclarePeriodicDiscreteUpdateEvent(period, offset, self._tick)
+        self.DeclareStateOutputPort("actuation", self._torque)
+        self.DeclareStateOutputPort("timeouts", self._timeouts)
+        self.DeclareStateOutputPort("clamped_ticks", self._clamped)
+        self.DeclareStateOutputPort("holding", self._holding)
+        self.DeclareStateOutputPort("hold_since", self._hold_since)
+        self.DeclareStateOutputPort("stop", self._stop)
+        self.DeclareStateOutputPort("robot_mode", self._mode)
+
+    def _hold_torque(self, q, v, q_hold):
+        self._plant.SetPositions(self._plant_context, q)
+        g = -self._plant.CalcGravityGeneralizedForces(self._plant_context)
+        return self._kp * (q_hold - q) - self._kd * v + g
+
+    def _path_error(self, t: float, start: float) -> float:
+        """|p_WC - p_WC(path)| at t, the plant context already at q."""
+        k = min(round((t - start) / self._period), len(self._path) - 1)
+        p = self._C.CalcPoseInWorld(self._plant_context).translation()
+        return float(np.linalg.norm(p - self._path[max(k, 0)]))
+
+    def _reflex(self, t: float, q, v, wrench, start: float, last_fresh: float, tau, applied, fresh: bool):
+        """(1 + the index in REFLEXES of the first reflex past its bound, its value, its
+        bound), or None."""
+        b = self._bounds
+        self._plant.SetPositions(self._plant_context, q)
+        force, moment = np.linalg.norm(wrench[3:]), np.linalg.norm(wrench[:3])
+        values = (
+            (self._path_error(t, start), b.max_path_error),
+            (np.max(np.abs(v)), b.max_joint_velocity),
+            (np.max(np.abs(np.clip(tau, -self._limits, self._limits) - applied)) / self._period if fresh else 0.0,
+             b.max_torque_rate),
+            # the sensor's two ranges: the one passed, else the force's
+            (moment, b.max_moment) if moment > b.max_moment else (force, b.max_force),
+            (t - last_fresh, b.hold_time + 1e-9),
+        )
+        return next(((i + 1, value, bound) for i, (value, bound) in enumerate(values) if value > bound), None)
+
+    def _decoded(self, context) -> lcmt_panda_command:
+        data = self._command.Eval(context)
+        if self._memo[0] != data:
+            self._memo = (data, lcmt_panda_command.decode(data))
+        return self._memo[1]
+
+    def _tick(self, context, discrete_state):
+        command = self._decoded(context)
+        x = self._state.Eval(context)
+        q, v = x[: len(x) // 2], x[len(x) // 2:]
+        t = context.get_time()
+        was_holding = context.get_discrete_state(self._holding).GetAtIndex(0) > 0.5
+        q_hold = context.get_discrete_state(self._q_hold).get_value().copy()
+        start, last_fresh = context.get_discrete_state(self._clock).get_value()
+        hold_since = context.get_discrete_state(self._hold_since).GetAtIndex(0)
+        stop = context.get_discrete_state(self._stop).get_value().copy()
+        received = command.num_joint_torque > 0
+        tau_command = np.asarray(command.joint_torque)
+        fresh = received and t - command.utime * 1e-6 <= self._timeout + 1e-9
+        if received and start < 0:  # the path starts at the first command's stamp
+            start, last_fresh = command.utime * 1e-6, t
+        if fresh:
+            last_fresh = t
+        if stop[0] == 0 and start >= 0:
+            applied = context.get_discrete_state(self._torque).get_value()
+            tripped = self._reflex(t, q, v, self._wrench.Eval(context), start, last_fresh, tau_command, applied, fresh)
+            if tripped:
+                stop[:] = tripped[0], t, *tripped[1:]
+                q_hold = q_hold if was_holding else q.copy()
+        hold = stop[0] > 0 or not fresh
+        if hold and not was_holding:
+            hold_since = t
+            if received and stop[0] == 0:
+                q_hold = q.copy()
+                timeouts = discrete_state.get_mutable_vector(self._timeouts)
+                timeouts.SetAtIndex(0, timeouts.GetAtIndex(0) + 1)
+        tau = self._hold_torque(q, v, q_hold) if hold else tau_command
+        clamped = np.clip(tau, -self._limits, self._limits)
+        if np.any(clamped != tau):
+            count = discrete_state.get_mutable_vector(self._clamped)
+            count.SetAtIndex(0, count.GetAtIndex(0) + 1)
+        mode = lcmt_panda_status.kReflex if stop[0] else (lcmt_panda_status.kIdle if hold else lcmt_panda_status.kMove)
+        discrete_state.get_mutable_vector(self._torque).SetFromVector(clamped)
+        discrete_state.get_mutable_vector(self._q_hold).SetFromVector(q_hold)
+        discrete_state.get_mutable_vector(self._holding).SetAtIndex(0, float(hold))
+        discrete_state.get_mutable_vector(self._clock).SetFromVector([start, last_fresh])
+        discrete_state.get_mutable_vector(self._hold_since).SetAtIndex(0, hold_since)
+        discrete_state.get_mutable_vector(self._stop).SetFromVector(stop)
+        discrete_state.get_mutable_vector(self._mode).SetAtIndex(0, float(mode))

@@ -1,0 +1,49 @@
+"""The robot's wrist-sensor message: the sampled wrench as lcmt_force_torque."""
+
+from __future__ import annotations
+
+from drake import lcmt_force_torque
+from pydrake.common.value import AbstractValue
+
+from rmfc.leaf_system import LeafSystem
+from rmfc.systems.lcm.arm_status_sender import sample_stamp
+
+
+class ForceTorqueSender(LeafSystem):
+    """Packs the wrist wrench into an encoded ``drake.lcmt_force_torque`` (bytes).
+
+    .. pydrake_system::
+
+        name: ForceTorqueSender
+        input_ports:
+        - wrist_wrench
+        - wrench_time (optional)
+        output_ports:
+        - lcmt_force_torque
+
+    ``wrist_wrench`` is [moment; force] about the sensor frame S, in S (6; N m, N);
+    the message's ``tx, ty, tz`` carry the moment and ``fx, fy, fz`` the force, and
+    ``timestamp`` is ``wrench_time`` (s, sent as us) when it is connected, the instant the
+    sample was taken (a station that delays its samples says which), else the last
+    sample instant k ``period`` at or before the context's time.
+
+    Args:
+        period: the sensor's sample period (s).
+    """
+
+    def __init__(self, period: float):
+        super().__init__()
+        self._period = period
+        self._wrench = self.DeclareVectorInputPort("wrist_wrench", 6)
+        self._stamp = self.DeclareVectorInputPort("wrench_time", 1)
+        self.DeclareAbstractOutputPort(
+            "lcmt_force_torque", lambda: AbstractValue.Make(lcmt_force_torque().encode()), self._calc
+        )
+
+    def _calc(self, context, output):
+        message = lcmt_force_torque()
+        message.timestamp = sample_stamp(context, self._stamp, self._period)
+        message.tx, message.ty, message.tz, message.fx, message.fy, message.fz = (
+            self._wrench.Eval(context).tolist()
+        )
+        output.set_value(message.encode())

@@ -1,0 +1,1 @@
+"""What watches a run: the divergence monitor and the Meshcat overlay."""

@@ -1,0 +1,77 @@
+"""Stage 4 with a loop gain matched to the load (docs/algorithm.md, section 16)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector
+
+from rmfc.systems.stages.force_convergent_estimator import ForceConvergentEstimator
+
+
+class LoadMatchedEstimator(ForceConvergentEstimator):
+    """The force-convergent estimator, with its add gain chosen from the load's share of
+    the moving mass.
+
+    .. pydrake_system::
+
+        name: LoadMatchedEstimator
+        input_ports:
+        - F_S_desired
+        - F_S_measured
+        - F_S_gravity
+        - load_mass_com (optional)
+        output_ports:
+        - F_S_applied
+        - F_S_observed
+
+    As ``ForceConvergentEstimator``, ``F_aw <- F_aw + g (F_mw - F_o)``, with
+    ``g = max(min_gain, ratio (m_a + m_e) / m_e)``: each compare-add removes about
+    ``ratio`` of the mismatch when the load's share of the moving mass is
+    ``s ~ m_e / (m_a + m_e)`` (the paper's zeta rule reads the same share). ``m_e`` is
+    the first entry of ``load_mass_com`` (kg; a weighed load) when it is connected,
+    else the constructor's. With ``skip_stale``, a compare-add whose sensor sample is
+    bit for bit the one the previous step used (a sample the sensor lost and held: a
+    live reading with any noise never repeats exactly) is skipped: it would add the same
+    mismatch twice, doubling the step. Wrenches are [moment; force] about S, in S
+    (N m, N). State (discrete): F_aw (6) and the last sample used (6).
+
+    Args:
+        servo_period: dt (s).
+        sensor_period: dS (s); ``servo_period`` is a multiple of it.
+        N: compare-add steps per servo period, 1 <= N <= dt/dS.
+        initial_F_S_applied: F_aw(0), F_gw at the initial pose, [moment; force] about S
+            in S (N m, N), shape (6,).
+        arm_mass: m_a, the moving links' masses summed (kg), the one number about the
+            arm the paper's zeta uses.
+        load_mass: m_e (kg), hand and object, when ``load_mass_com`` is not connected.
+        ratio: target share of the mismatch removed per step, in (0, 1].
+        min_gain: the smallest g (1: never below the paper's step).
+        compute_offset: delay (s) from the sample instant to the compare-add.
+        skip_stale: skip the compare-add on a repeated (held) sample.
+    """
+
+    def __init__(self, servo_period: float, sensor_period: float, N: int, initial_F_S_applied,
+                 arm_mass: float, load_mass: float, ratio: float, min_gain: float = 1.0,
+                 compute_offset: float = 1e-5, skip_stale: bool = False):
+        super().__init__(servo_period, sensor_period, N, initial_F_S_applied,
+                         gain=min_gain, compute_offset=compute_offset)
+        self._arm_mass, self._load_mass = arm_mass, load_mass
+        self._ratio, self._min_gain = ratio, min_gain
+        self._load_input = self.DeclareVectorInputPort("load_mass_com", 4)
+        self._skip_stale = skip_stale
+        self._last = self.DeclareDiscreteState(BasicVector(np.full(6, np.nan)))
+        self.DeclareForcedDiscreteUpdateEvent(self._compare_add)  # one step, on request (tests)
+
+    def gain(self, m_e: float) -> float:
+        """g for a load of ``m_e`` kg beyond the sensor."""
+        return max(self._min_gain, self._ratio * (self._arm_mass + m_e) / m_e)
+
+    def _compare_add(self, context, discrete_state):
+        m_e = self._load_input.Eval(context)[0] if self._load_input.HasValue(context) else self._load_mass
+        sample = self._F_meas.Eval(context)
+        if self._skip_stale and np.array_equal(sample, context.get_discrete_state(self._last).value()):
+            return  # the sensor's held sample: nothing new to compare
+        discrete_state.get_mutable_vector(self._last).set_value(sample)
+        F_aw = context.get_discrete_state(0).value()  # the base's F_aw
+        error = self._F_mw.Eval(context) - self._observed(context)
+        discrete_state.get_mutable_vector(0).set_value(F_aw + self.gain(max(m_e, 1e-3)) * error)

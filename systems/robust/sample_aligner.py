@@ -1,0 +1,105 @@
+"""The force loop's view of two delayed channels: the wrench and the status of one instant."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector
+
+from rmfc.leaf_system import LeafSystem
+
+
+class SampleAligner(LeafSystem):
+    """Pairs the wrist sensor's sample with the status (state and reported torques) of the
+    same instant, when the two arrive over channels with different delays.
+
+    .. pydrake_system::
+
+        name: SampleAligner
+        input_ports:
+        - wrist_wrench
+        - wrench_time
+        - estimated_state
+        - actuation_reported
+        - state_time
+        output_ports:
+        - F_S_measured
+        - estimated_state
+        - actuation_reported_aligned
+        - loop_age
+
+    Every ``period`` (at ``offset``) it files the newest sample of each channel under its
+    stamp (s, the robot's clock), keeping the last ``depth`` of each, and outputs both
+    channels at the newer stamp both have reached, ``min(wrench_time, state_time)``: a
+    wrench sample read against the torques of a later instant would count those torques
+    twice. A stamp one channel lost is replaced by its newest sample before it.
+    ``loop_age`` is how old that instant is (s, whole ticks) at the update: the part of
+    the loop's delay that the stamps show. The histories are discrete state, one group per
+    channel: [stamp, sample] rows, oldest first.
+
+    Args:
+        period: dS (s), the samples' period.
+        offset: when (s) in each period it files: after the samples arrive, before the
+            compare-add.
+        depth: samples kept per channel (the largest delay between them it can pair, in
+            ticks).
+        x0: [q; v] at the start (2n); tau0 the torques reported then (n); F0 the wrench
+            read then (6).
+    """
+
+    def __init__(self, period: float, offset: float, depth: int, x0, tau0, F0):
+        super().__init__()
+        x0, tau0, F0 = (np.asarray(v, dtype=float) for v in (x0, tau0, F0))
+        self._split = len(x0)
+        self._wrench = self.DeclareVectorInputPort("wrist_wrench", 6)
+        self._wrench_time = self.DeclareVectorInputPort("wrench_time", 1)
+        self._state = self.DeclareVectorInputPort("estimated_state", len(x0))
+        self._tau = self.DeclareVectorInputPort("actuation_reported", len(tau0))
+        self._state_time = self.DeclareVectorInputPort("state_time", 1)
+        # The start values stand before any stamp, so that the first sample is filed.
+        self._wrenches = self.DeclareDiscreteState(BasicVector(np.tile(np.r_[-1.0, F0], depth)))
+        self._statuses = self.DeclareDiscreteState(BasicVector(np.tile(np.r_[-1.0, x0, tau0], depth)))
+        self._paired = self.DeclareDiscreteState(BasicVector(np.r_[F0, x0, tau0, 0.0]))
+        self._widths, self._offset = (7, 1 + len(x0) + len(tau0)), offset
+        self.DeclarePeriodicDiscreteUpdateEvent(period, offset, self._file)
+        sizes = (("F_S_measured", 6), ("estimated_state", len(x0)), ("actuation_reported_aligned", len(tau0)),
+                 ("loop_age", 1))
+        start = 0
+        for name, size in sizes:
+            self.DeclareVectorOutputPort(name, size, self._slice(start, size), {self.xd_ticket()})
+            start += size
+
+    def _slice(self, start: int, size: int):
+        def calc(context, output):
+            output.SetFromVector(context.get_discrete_state(self._paired).value()[start:start + size])
+        return calc
+
+    @staticmethod
+    def _filed(history: np.ndarray, width: int, stamp: float, sample: np.ndarray) -> np.ndarray:
+        """The history with (stamp, sample) as its newest row, unless already filed."""
+        rows = history.reshape(-1, width)
+        if stamp <= rows[-1, 0]:
+            return rows
+        filed = np.empty_like(rows)
+        filed[:-1], filed[-1, 0], filed[-1, 1:] = rows[1:], stamp, sample
+        return filed
+
+    @staticmethod
+    def _at(rows: np.ndarray, stamp: float) -> np.ndarray:
+        """The newest row at or before ``stamp`` (the oldest one if none is)."""
+        i = np.searchsorted(rows[:, 0], stamp + 1e-9, side="right") - 1
+        return rows[max(i, 0), 1:]
+
+    def _file(self, context, discrete_state):
+        width_w, width_s = self._widths
+        wrenches = self._filed(context.get_discrete_state(self._wrenches).value(), width_w,
+                               self._wrench_time.Eval(context)[0], self._wrench.Eval(context))
+        statuses = self._filed(context.get_discrete_state(self._statuses).value(), width_s,
+                               self._state_time.Eval(context)[0],
+                               np.concatenate([self._state.Eval(context), self._tau.Eval(context)]))
+        stamp = min(wrenches[-1, 0], statuses[-1, 0])
+        discrete_state.get_mutable_vector(self._wrenches).set_value(wrenches.ravel())
+        discrete_state.get_mutable_vector(self._statuses).set_value(statuses.ravel())
+        age = max(0.0, context.get_time() - self._offset - stamp)
+        discrete_state.get_mutable_vector(self._paired).set_value(
+            np.concatenate([self._at(wrenches, stamp), self._at(statuses, stamp), [age]])
+        )

@@ -1,0 +1,1 @@
+"""The station's sensors and samplers: the two wrist-sensor models, the sampler, and the link's tick delays and stamps."""

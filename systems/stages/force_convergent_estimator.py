@@ -1,0 +1,79 @@
+"""Stage 4: the force-convergent estimator (docs/algorithm.md, section 5;
+the paper's eq. 17, algorithm step 9)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector
+
+from rmfc.leaf_system import LeafSystem
+
+
+class ForceConvergentEstimator(LeafSystem):
+    """Adjusts the applied wrist wrench until the observed one equals the desired one.
+
+    .. pydrake_system::
+
+        name: ForceConvergentEstimator
+        input_ports:
+        - F_S_desired
+        - F_S_measured
+        - F_S_gravity
+        output_ports:
+        - F_S_applied
+        - F_S_observed
+
+    FORCE-COMPARE-ADD: ``F_aw <- F_aw + gain (F_mw - F_o)`` with the observed net wrench
+    ``F_o = F_S_measured - F_S_gravity``. ``N`` steps per servo period, step i at
+    ``i * sensor_period + compute_offset`` into the period, each on a fresh sensor
+    sample; between steps F_aw is held. F_aw is discrete state: it persists across
+    servo periods and carries the learned compensation of the arm's own gravity,
+    inertia and friction. All wrenches are [moment; force] about S, in S (N m, N).
+
+    Args:
+        servo_period: dt (s).
+        sensor_period: dS (s); ``servo_period`` is a multiple of it.
+        N: compare-add steps per servo period, 1 <= N <= dt/dS.
+        initial_F_S_applied: F_aw(0), the paper's F_gw at the initial pose, shape (6,).
+        gain: gain of the add step (1 in the seed).
+        compute_offset: delay (s) from the sample instant to the compare-add; a value
+            below the plant's time step means the new torque acts from the next step.
+    """
+
+    def __init__(
+        self,
+        servo_period: float,
+        sensor_period: float,
+        N: int,
+        initial_F_S_applied,
+        gain: float = 1.0,
+        compute_offset: float = 1e-5,
+    ):
+        super().__init__()
+        steps = round(servo_period / sensor_period)
+        if not 1 <= N <= steps:
+            raise ValueError(f"N = {N} must be in 1..{steps} (servo_period / sensor_period)")
+        self._gain = gain
+        self._F_mw = self.DeclareVectorInputPort("F_S_desired", 6)
+        self._F_meas = self.DeclareVectorInputPort("F_S_measured", 6)
+        self._F_gw = self.DeclareVectorInputPort("F_S_gravity", 6)
+        state = self.DeclareDiscreteState(BasicVector(np.asarray(initial_F_S_applied, float)))
+        for i in range(N):
+            self.DeclarePeriodicDiscreteUpdateEvent(
+                servo_period, compute_offset + i * sensor_period, self._compare_add
+            )
+        self.DeclareStateOutputPort("F_S_applied", state)
+        self.DeclareVectorOutputPort(
+            "F_S_observed", 6, self._calc_observed, {self.all_input_ports_ticket()}
+        )
+
+    def _observed(self, context) -> np.ndarray:
+        return self._F_meas.Eval(context) - self._F_gw.Eval(context)
+
+    def _calc_observed(self, context, output):
+        output.SetFromVector(self._observed(context))
+
+    def _compare_add(self, context, discrete_state):
+        error = self._F_mw.Eval(context) - self._observed(context)
+        F_aw = discrete_state.get_mutable_value()  # the update starts from the held F_aw
+        F_aw += self._gain * error

@@ -1,0 +1,66 @@
+"""Bad input: one line `rmfc: error: <where>: <what>`, exit 2, nothing written."""
+
+import re
+
+import pytest
+
+from rmfc.app.cli import main
+from rmfc.models import MODELS_DIR
+
+TILTED = "[[0.0, 1.0, 0.0, 30], [0.6, 0.0, 0.8, 10], [0.8, 0.0, -0.6, 2]]"  # POSC1
+
+
+def _two_points(second: str) -> str:
+    return f"trajectory:\n  set_points:\n    - {{name: A, rows: {TILTED}}}\n    - {{name: B, rows: {second}}}\n"
+
+
+# POSC1 turned 70 deg about its own x: the wrist would need more than 135 deg.
+TURNED = (
+    "[[0, 0.342020143, -0.939692621, 30], [0.6, 0.751754097, 0.273616115, 10],"
+    " [0.8, -0.563815572, -0.205212086, 2]]"
+)
+
+CASES = {
+    "unknown key": ("controller:\n  wm: 10\n", "controller.wm: unknown key"),
+    "wrong type": ("controller:\n  N: two\n", "controller.N: expected int, got 'two'"),
+    "missing field": ("trajectory:\n  set_points:\n    - {name: A}\n    - {name: B}\n", "trajectory.set_points[0] (A).rows: missing required field"),
+    "seed POSC3": (_two_points("[[0, 1, 0, 30], [-0.8, 0, -0.6, -10], [-0.6, 0, -0.8, 4]]"), "trajectory.set_points[1] (B): rotation is not a rotation"),
+    "det -1": (_two_points("[[0, 1, 0, 30], [1, 0, 0, 10], [0, 0, 1, 2]]"), "(B): rotation is not a rotation (max |R R^T - I| = 0, det = -1)"),
+    "out of reach": (_two_points("[[0, 1, 0, 90], [0.6, 0, 0.8, 10], [0.8, 0, -0.6, 2]]"), "trajectory: between A and B, t = 0.55 s: joint3 passes its limit by 0.0010 m"),
+    "joint limit on the path": (_two_points(TURNED), "trajectory: between A and B, t = 0.86 s: joint5 passes its limit by 0.22 deg"),
+    "negative mass": ("payload:\n  mass: -1.0\n", "payload.mass: must be in [0, 1000] kg, got -1"),
+    "invalid inertia": ("payload:\n  mass: 3.0\n  inertia: [0.001, 0.001, 0.01]\n", "payload.inertia: [0.001, 0.001, 0.01] is not physically valid"),
+    "wn <= 0": ("controller:\n  wn: 0.0\n", "controller.wn: must be in (0, 10000] rad/s, got 0"),
+    "NaN": ("payload:\n  mass: .nan\n", "payload.mass: must be a finite number"),
+    "infinite list item": ("controller:\n  p_SC: [0.0, .inf, 0.1]\n", "controller.p_SC[1]: must be a finite number"),
+    "scalar for a list": ("controller:\n  p_SC: 0.1\n", "controller.p_SC: expected a list, got 0.1"),
+    "duplicate key": ("payload:\n  mass: 1.0\n  mass: 2.0\n", "mass: duplicate key (lines 2 and 3)"),
+    "key of another kind": ("controller: !Osc\n  N: 2\n", "controller.N: unknown key for Osc"),
+    "huge segment": ("trajectory:\n  segment_time: 1.0e+300\n", "trajectory.segment_time: must be in [0, 600] s, got 1e+300"),
+    "N too big": ("controller:\n  N: 3\n", "controller.N: must be in 1..2, got 3"),
+    "periods": ("controller:\n  servo_period: 0.0025\n", "controller.servo_period: 0.0025 s is not a multiple of sensor.period (0.001 s)"),
+    "short segment": ("trajectory:\n  segment_time: 0.3\n", "trajectory.segment_time: 0.3 s is shorter than twice the transition time (0.2 s)"),
+    "no model file": ("plant:\n  model: nope.urdf\n", "plant.model: nope.urdf: no such file"),
+    "no frame": ("plant:\n  hand_body: gripper\n", "plant.hand_body: no body or frame named 'gripper' in the model"),
+    "broken URDF": ("plant:\n  model: broken.urdf\n", "broken.urdf: mismatched tag: line 1, column 40"),
+    "no transmissions": ("plant:\n  model: bare.urdf\n", "bare.urdf: joint(s) without an actuator: joint1, joint2, joint3, joint4, joint5, joint6"),
+    "no effort limits": ("plant:\n  model: unlimited.urdf\n", "unlimited.urdf: no effort limit on joint1, joint2"),
+    "initial_q length": ("plant:\n  initial_q: [0.0, 1.0]\n", "plant.initial_q: needs 6 numbers (the model's joints), got 2"),
+}
+ARM = (MODELS_DIR / "stanford_arm.urdf").read_text()
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_bad_input_is_one_line_exit_2_and_nothing_written(case, tmp_path, monkeypatch, capsys):
+    text, message = CASES[case]
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "broken.urdf").write_text("<robot name='x'><link name='a'><joint></robot>")
+    (tmp_path / "bare.urdf").write_text(re.sub(r"<transmission.*?</transmission>", "", ARM, flags=re.S))
+    (tmp_path / "unlimited.urdf").write_text(re.sub(r' effort="[^"]*"', "", ARM))
+    (tmp_path / "bad.yaml").write_text(text)
+    assert main(["run", "bad.yaml", "--out", "out"]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1, lines
+    assert lines[0].startswith("rmfc: error: bad.yaml: "), lines[0]
+    assert message in lines[0], lines[0]
+    assert not (tmp_path / "out").exists()

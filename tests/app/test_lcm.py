@@ -1,0 +1,322 @@
+"""The run over LCM: the robot's watchdog, the message systems, and the two processes."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from drake import lcmt_force_torque, lcmt_panda_command, lcmt_panda_status
+from pydrake.lcm import DrakeLcm
+from pydrake.systems.analysis import Simulator
+
+from lcm_pair import ROBOT_FIRST, run_pair, start_rmfc
+from rmfc.app.robot import EXIT_HELD, EXIT_STOPPED
+from rmfc.app.simulate import metrics, run_result
+from rmfc.diagrams.controller_ports import MakeControllerModel
+from rmfc.diagrams.over_lcm import StartBumpless
+from rmfc.diagrams.rmfc_diagram import MakeRmfcDiagram
+from rmfc.diagrams.trajectory import MakePaulPath
+from rmfc.scenario import load_scenario
+from rmfc.systems.lcm.arm_status_receiver import ArmStatusReceiver
+from rmfc.systems.lcm.arm_status_sender import ArmStatusSender
+from rmfc.systems.lcm.force_torque_receiver import ForceTorqueReceiver
+from rmfc.systems.lcm.force_torque_sender import ForceTorqueSender
+from rmfc.systems.lcm.torque_command_sender import TorqueCommandSender
+
+SHORT = """name: short8
+payload:
+  mass: 8.0
+trajectory:
+  segment_time: 0.3
+  transition_time: 0.1
+  settle_time: 0.3
+"""
+
+
+def _port(index: int) -> int:
+    """A multicast port of this test run's own, so that parallel runs do not cross-talk."""
+    return 21000 + (os.getpid() % 900) * 4 + index
+
+
+def _url(index: int) -> str:
+    return f"udpm://239.241.129.92:{_port(index)}?ttl=0"
+
+
+def test_the_messages_carry_state_wrench_and_the_echoed_stamp():
+    n, dS = 6, 1e-3
+    x = np.linspace(-1.0, 1.0, 2 * n)
+    sender = ArmStatusSender(n, dS)
+    context = sender.CreateDefaultContext()
+    context.SetTime(0.0420625)  # a quarter plant step after the sample of 42 ms
+    sender.GetInputPort("estimated_state").FixValue(context, x)
+    sender.GetInputPort("actuation_applied").FixValue(context, np.arange(n, dtype=float))
+    wire = sender.get_output_port().Eval(context)  # encoded, as on the wire
+    status = lcmt_panda_status.decode(wire)
+    assert status.utime == 42_000 and status.num_joints == n
+    assert status.robot_mode == status.kMove  # the mode input not connected
+    sender.GetInputPort("state_time").FixValue(context, [0.041])  # a station a tick late says so
+    assert lcmt_panda_status.decode(sender.get_output_port().Eval(context)).utime == 41_000
+    receiver = ArmStatusReceiver(np.zeros(2 * n), np.full(n, 7.0))
+    rcontext = receiver.CreateDefaultContext()
+    receiver.get_input_port().FixValue(rcontext, lcmt_panda_status().encode())  # none yet
+    np.testing.assert_array_equal(receiver.GetOutputPort("actuation_reported").Eval(rcontext), np.full(n, 7.0))
+    receiver.get_input_port().FixValue(rcontext, wire)
+    np.testing.assert_array_equal(receiver.GetOutputPort("estimated_state").Eval(rcontext), x)
+    # the applied torques travel as joint_torque_desired, for the delay-tolerant estimator
+    np.testing.assert_array_equal(receiver.GetOutputPort("actuation_reported").Eval(rcontext), np.arange(n))
+    assert receiver.GetOutputPort("status_time").Eval(rcontext)[0] == pytest.approx(0.042, abs=1e-12)
+
+    command = TorqueCommandSender(n)
+    ccontext = command.CreateDefaultContext()
+    command.GetInputPort("actuation").FixValue(ccontext, -np.arange(n, dtype=float))
+    command.GetInputPort("status_time").FixValue(ccontext, [0.042])
+    echoed = lcmt_panda_command.decode(command.get_output_port().Eval(ccontext))
+    assert echoed.utime == 42_000 and echoed.num_joint_torque == n
+    np.testing.assert_array_equal(echoed.joint_torque, -np.arange(n))
+
+    F = np.array([0.1, -0.2, 0.3, 4.0, -5.0, 78.5])  # [moment; force]
+    wrench = ForceTorqueSender(dS)
+    wcontext = wrench.CreateDefaultContext()
+    wcontext.SetTime(0.0420625)
+    wrench.GetInputPort("wrist_wrench").FixValue(wcontext, F)
+    encoded = wrench.get_output_port().Eval(wcontext)
+    message = lcmt_force_torque.decode(encoded)
+    assert message.timestamp == 42_000 and (message.tx, message.fz) == (0.1, 78.5)
+    wrench.GetInputPort("wrench_time").FixValue(wcontext, [0.040])  # a station 2 ticks late says so
+    assert lcmt_force_torque.decode(wrench.get_output_port().Eval(wcontext)).timestamp == 40_000
+    unpack = ForceTorqueReceiver(np.ones(6))
+    ucontext = unpack.CreateDefaultContext()
+    unpack.get_input_port().FixValue(ucontext, lcmt_force_torque().encode())
+    np.testing.assert_array_equal(unpack.GetOutputPort("wrist_wrench").Eval(ucontext), np.ones(6))  # none yet
+    unpack.get_input_port().FixValue(ucontext, encoded)
+    np.testing.assert_array_equal(unpack.GetOutputPort("wrist_wrench").Eval(ucontext), F)
+    assert unpack.GetOutputPort("wrench_time").Eval(ucontext)[0] == pytest.approx(0.042, abs=1e-12)
+
+
+def _rmfc(*args):
+    return [sys.executable, "-m", "rmfc.app.cli", *args]
+
+
+def test_the_controller_refuses_to_start_without_a_robot(tmp_path):
+    start = time.perf_counter()
+    done = subprocess.run(
+        _rmfc("control", "paper", "--lcm", _url(0), "--startup-timeout", "1"),
+        cwd=tmp_path, capture_output=True, text=True, timeout=60,
+    )
+    assert done.returncode == 1
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and "no status on RMFC_STATUS within 1 s" in lines[0], done.stderr
+    assert time.perf_counter() - start < 10.0
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("text, message", [
+    ("command:\n  los: 0.5\n", "command.los: unknown key for ChannelFaults (known: loss, delay_ms, from_message)"),
+    ("status:\n  loss: 1.5\n", "status.loss: must be in [0, 1], got 1.5"),
+    ("wrench:\n  delay_ms: -2\n", "wrench.delay_ms: must be in [0, 1000] ms, got -2"),
+])
+def test_a_bad_faults_file_is_refused_in_one_line_with_nothing_written(tmp_path, text, message):
+    (tmp_path / "faults.yaml").write_text(text)
+    done = subprocess.run(
+        _rmfc("robot", "paper", "--faults", "faults.yaml", "--out", "out"),
+        cwd=tmp_path, capture_output=True, text=True, timeout=60,
+    )
+    assert done.returncode == 2
+    assert done.stderr.strip() == f"rmfc: error: faults.yaml: {message}"
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("command", ["robot", "control"])
+@pytest.mark.parametrize("url, message", [
+    ("udpm://bogus", "Expected 4 octets in 'bogus'"),
+    ("udpm://10.0.0.1:2000?ttl=0", "10.0.0.1 is not a multicast group (224.0.0.0/4)"),
+    ("udpm://239.241.129.92?ttl=0", "no port (udpm://239.241.129.92:PORT)"),
+    ("tcp://localhost:7000", "not an LCM URL (udpm://GROUP:PORT?ttl=N, or memq://)"),
+])
+def test_a_bad_lcm_url_is_refused_in_one_line_before_anything_starts(tmp_path, command, url, message):
+    done = subprocess.run(_rmfc(command, "paper", "--lcm", url, "--out", "out"), cwd=tmp_path,
+                          capture_output=True, text=True, timeout=60)
+    assert (done.returncode, done.stdout) == (2, "")
+    assert done.stderr.strip() == f"rmfc: error: --lcm {url}: {message}"
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_robot_that_gets_no_command_leaves_no_folder(tmp_path):
+    done = subprocess.run(_rmfc("robot", "paper", "--lcm", _url(7), "--out", "out", "--wait", "0.5"),
+                          cwd=tmp_path, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 1 and "no command on RMFC_COMMAND within 0.5 s" in done.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_controller_refuses_a_stale_status(tmp_path):
+    bus, stop = DrakeLcm(_url(1)), threading.Event()
+    status = lcmt_panda_status()
+    status.utime, status.num_joints = 4000, 6
+    for name in ("joint_position", "joint_position_desired", "joint_velocity", "joint_velocity_desired",
+                 "joint_acceleration_desired", "joint_torque", "joint_torque_desired", "joint_torque_external"):
+        setattr(status, name, [0.0] * 6)
+    data = status.encode()
+
+    def publish():
+        while not stop.is_set():
+            bus.Publish("RMFC_STATUS", data)
+            time.sleep(1e-3)
+
+    thread = threading.Thread(target=publish, daemon=True)
+    thread.start()
+    try:
+        done = subprocess.run(
+            _rmfc("control", "paper", "--lcm", _url(1), "--startup-timeout", "1"),
+            cwd=tmp_path, capture_output=True, text=True, timeout=60,
+        )
+    finally:
+        stop.set()
+        thread.join()
+    assert done.returncode == 1
+    assert done.stderr.strip() == (
+        "rmfc: error: RMFC_STATUS: the status is stale: its stamp stays at 4000 us for 1 s"
+    ), done.stderr
+
+
+#: The short path moves the joints at up to 3.5 rad/s: the reflex's bound is raised
+#: here, as it would be for a robot rated for it.
+FAST = "reflexes:\n  max_joint_velocity: 10.0\n"
+
+
+def _run_pair(tmp_path, index, text=SHORT + FAST, robot_args=("--lockstep",), control_args=()):
+    (tmp_path / "short8.yaml").write_text(text)
+    run = run_pair(Path("short8.yaml"), _url(index), tmp_path, robot_args=robot_args, control_args=control_args)
+    return run
+
+
+def _from_the_hold(scenario):
+    """The one-process run of ``scenario`` with F_aw(0) what a robot holding the arm at
+    rest applies, as over LCM (``StartBumpless``): metrics.json's record."""
+    diagram = MakeRmfcDiagram(scenario)
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    model = MakeControllerModel(scenario)
+    assert StartBumpless(model.arm, diagram, context, model.q0, model.arm.holding_torque(model.q0))
+    path = MakePaulPath(scenario)
+    simulator.AdvanceTo(path.duration + scenario.trajectory.settle_time)
+    return metrics(run_result(scenario, diagram, context, time.perf_counter(), path.duration))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("estimator", ["ForceConvergent", "DelayTolerant"])
+def test_robot_and_controller_in_lockstep_track_as_one_process_from_the_hold(tmp_path, estimator):
+    text = SHORT + FAST + f"controller: !Rmfc\n  estimator: !{estimator} {{}}\n"
+    pair = _run_pair(tmp_path, 2 + (estimator == "DelayTolerant"), text)
+    lcm, record = pair.robot["lcm"], pair.robot["runs"][0]
+    assert pair.codes == (0, 0), (pair.robot["outcome"], pair.robot_stderr)
+    assert pair.robot["outcome"] == pair.control["outcome"] == "completed"
+    ticks = lcm["ticks_after_start"]
+    assert ticks == 1400  # 0.7 s of motion (1 + 3 x 0.3 s) ... and 0.3 s of settle, at 1 kHz
+    assert lcm["commands_answering_ticks_after_start"] + lcm["commands_lost"] == ticks
+    # Lock-step: every status from the controller's first on is answered, however loaded
+    # the machine (a status or a command that LCM loses is sent again).
+    assert lcm["commands_lost"] == 0, lcm
+    assert lcm["status_sent"] == lcm["wrench_sent"] >= lcm["ticks"] and lcm["status_dropped"] == 0
+    assert "compute p50" in pair.control_stdout
+    in_process = _from_the_hold(load_scenario(tmp_path / "short8.yaml"))
+    np.testing.assert_allclose(record["peak_error_mm"]["norm"], in_process["peak_error_mm"]["norm"], rtol=1e-3)
+    np.testing.assert_allclose(record["final_error_mm"], in_process["final_error_mm"], rtol=1e-3)
+    assert record["sim_s"] == pytest.approx(1.4, abs=2e-3) and not record["diverged"]
+
+
+@pytest.mark.slow
+def test_lost_commands_make_the_robot_hold_then_stop_where_it_was(tmp_path):
+    (tmp_path / "faults.yaml").write_text("command:\n  loss: 1.0\n  from_message: 100\n")
+    pair = _run_pair(tmp_path, 4, control_args=("--faults", "faults.yaml"))
+    lcm = pair.robot["lcm"]
+    assert pair.codes == (EXIT_STOPPED, EXIT_STOPPED), pair.robot_stderr
+    assert lcm["timeout_events"] == 1 and lcm["holding_at_end"], lcm
+    assert pair.control["outcome"].startswith("stopped: the robot reported a reflex")
+    assert lcm["commands_received"] == 100
+    holds = [line for line in pair.robot_stderr.splitlines() if "holding" in line]
+    assert len(holds) == 1 and "no command newer than 20 ms" in holds[0]
+    # The 100th command answers the status of path time 0.099 s. The driver's ticks fall
+    # an eighth of a millisecond after each sample: it is fresh (20 ms old at most) up to
+    # the tick of 0.118 s and stale from 0.119 s on, a hold; 50 ms (reflexes.hold_time)
+    # after its last fresh tick, at 0.169 s, a stop where the hold was.
+    outcome = pair.robot["outcome"]
+    assert outcome.startswith("stopped: command_silence at t = 0.169 s"), outcome
+    assert f"; {pair.control['outcome']}" in pair.control_stdout  # each summary line says it
+    assert lcm["drift_after_mm"] < 25.0
+    record = pair.robot["runs"][0]
+    assert record["sim_s"] == pytest.approx(0.169, abs=1e-9) and not record["diverged"]
+
+
+@pytest.mark.slow
+def test_a_run_that_ends_holding_says_so_and_exits_5(tmp_path):
+    (tmp_path / "faults.yaml").write_text("command:\n  loss: 1.0\n  from_message: 100\n")
+    # a hold never becomes a stop, however long, nor however far the path moves on
+    text = SHORT + "reflexes:\n  max_joint_velocity: 10.0\n  hold_time: 10.0\n  max_path_error: 1.0\n"
+    pair = _run_pair(tmp_path, 8, text, control_args=("--faults", "faults.yaml"))
+    assert pair.codes == (EXIT_HELD, EXIT_HELD), pair.robot_stderr
+    # fresh (20 ms old at most) up to the tick of 0.118 s, held from 0.119 s on
+    assert pair.robot["outcome"] == "held: no command newer than 20 ms since t = 0.119 s"
+    # the first status to report the hold is the next sample
+    assert pair.control["outcome"] == "held: the robot reported holding since t = 0.120 s"
+    assert pair.robot["runs"][0]["sim_s"] == pytest.approx(0.119, abs=1e-9)
+    assert pair.robot["lcm"]["drift_after_mm"] < 25.0
+
+
+@pytest.mark.slow
+def test_a_killed_controller_leaves_the_arm_stopped_within_25_mm(tmp_path):
+    (tmp_path / "short8.yaml").write_text(SHORT + FAST)
+    url = _url(5)
+    robot = start_rmfc(["robot", "short8.yaml", "--lcm", url, "--out", "robot", "--wait", "30", "--lockstep"],
+                       tmp_path)
+    time.sleep(ROBOT_FIRST)
+    control = start_rmfc(["control", "short8.yaml", "--lcm", url, "--startup-timeout", "20"], tmp_path)
+    while "started" not in control.stdout.readline():
+        pass
+    time.sleep(0.5)
+    control.kill()
+    assert robot.wait(timeout=60) == EXIT_STOPPED
+    run = json.loads((tmp_path / "robot" / "metrics.json").read_text())
+    # silence stops it after 50 ms, unless the path, moving on from the hold, is 20 mm away first
+    assert run["outcome"].startswith(("stopped: command_silence", "stopped: path_error")), run["outcome"]
+    assert run["lcm"]["drift_after_mm"] < 25.0 and not run["runs"][0]["diverged"]
+
+
+@pytest.mark.slow
+def test_a_diverging_force_loop_is_stopped_by_the_path_reflex_within_25_mm(tmp_path):
+    # The paper's compare-add diverges with 2 ticks of actuation delay (docs/algorithm.md,
+    # section 20): here the robot's own station adds them, so lock-step keeps them exact.
+    text = SHORT + FAST + "delays:\n  actuation_ticks: 2\n"
+    pair = _run_pair(tmp_path, 6, text)
+    assert pair.codes == (EXIT_STOPPED, EXIT_STOPPED)
+    outcome = pair.robot["outcome"]
+    assert outcome.startswith("stopped: "), outcome
+    assert pair.control["outcome"].startswith("stopped: the robot reported a reflex")
+    record = pair.robot["runs"][0]
+    assert record["peak_error_mm"]["norm"] < 25.0 and pair.robot["lcm"]["drift_after_mm"] < 25.0
+    assert not record["diverged"]
+
+
+@pytest.mark.slow
+def test_ctrl_c_ends_both_with_their_records(tmp_path):
+    (tmp_path / "short8.yaml").write_text(SHORT + FAST)
+    url = _url(4)
+    robot = start_rmfc(["robot", "short8.yaml", "--lcm", url, "--out", "robot", "--wait", "30", "--lockstep"],
+                       tmp_path)  # lock-step: no reflex trips on a loaded machine before the Ctrl-C
+    time.sleep(ROBOT_FIRST)
+    control = start_rmfc(["control", "short8.yaml", "--lcm", url, "--out", "control", "--startup-timeout", "20"],
+                         tmp_path)
+    while "started" not in control.stdout.readline():
+        pass
+    time.sleep(0.3)
+    for process in (control, robot):
+        process.send_signal(signal.SIGINT)
+    assert control.wait(timeout=30) == 130 and robot.wait(timeout=30) == 130, robot.stderr.read()
+    run = json.loads((tmp_path / "robot" / "metrics.json").read_text())
+    assert run["interrupted"] and 0 < run["runs"][0]["sim_s"] < 1.4
+    assert json.loads((tmp_path / "control" / "control.json").read_text())["interrupted"]

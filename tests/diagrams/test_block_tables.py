@@ -1,0 +1,70 @@
+"""Each block choice has one config and one factory, the factory builds the block its
+config names, and swapped estimators share their ports."""
+
+import dataclasses
+import importlib
+from typing import get_args
+
+import pytest
+
+from rmfc.controller_config import CONTROLLER_KINDS, SLOT_CONFIGS, DampingConfig
+from rmfc.diagrams.blocks import FACTORIES, Factory, MakeStageArgs, zeta
+from rmfc.diagrams.rmfc_diagram import CONTROLLERS
+from rmfc.diagrams.station import SENSOR_MODELS
+from rmfc.scenario import Scenario, SensorConfig
+from rmfc.systems.extensions.null_space_posture import PROJECTORS
+
+#: Configs that leave their slot out: no block, so no factory.
+EMPTY = {"NoTare", "NoNullSpace"}
+MEMBERS = [(slot, member) for slot, union in SLOT_CONFIGS.items() for member in get_args(union)]
+
+
+def test_each_kind_and_model_maps_to_one_builder():
+    assert set(CONTROLLER_KINDS) == set(CONTROLLERS)
+    model = next(f for f in dataclasses.fields(SensorConfig) if f.name == "model")
+    assert set(model.metadata["choices"]) == set(SENSOR_MODELS)
+
+
+@pytest.mark.parametrize("slot, config", MEMBERS, ids=[m.__name__ for _, m in MEMBERS])
+def test_each_config_of_a_slot_builds_the_block_it_names(slot, config):
+    if config.__name__ in EMPTY:
+        assert config not in FACTORIES and not hasattr(config, "block")
+        return
+    if slot == "null_space":  # wired by the controller itself, after J^T
+        assert config.projector in PROJECTORS
+        return
+    scenario = Scenario().with_(**{"payload.mass": 3.0})
+    block = Factory(config())(MakeStageArgs(scenario))
+    module, name = config.block.rsplit(".", 1)
+    assert type(block) is getattr(importlib.import_module(module), name)
+
+
+@pytest.mark.parametrize("rule", get_args(DampingConfig))
+def test_each_damping_rule_gives_a_damping_ratio(rule):
+    scenario = Scenario().with_(**{"payload.mass": 3.0, "controller.servo.damping": rule()})
+    value = zeta(MakeStageArgs(scenario))
+    assert 1.0 <= value <= 100.0, (rule, value)
+
+
+def _ports(system):
+    inputs = {system.get_input_port(i).get_name() for i in range(system.num_input_ports())}
+    outputs = {system.get_output_port(i).get_name() for i in range(system.num_output_ports())}
+    return inputs, outputs
+
+
+#: The inputs only the delay-tolerant estimator has: the controller wires them from the
+#: applied-wrench model when the block has them.
+IN_FLIGHT_INPUTS = {"F_S_reported", "sensor_share"}
+#: The weighed load's input, which the load-matched estimator takes.
+LOAD_INPUT = {"load_mass_com"}
+
+
+def test_estimator_swaps_have_the_same_ports():
+    args = MakeStageArgs(Scenario())
+    estimators = [m for s, m in MEMBERS if s == "estimator"]
+    ports = {m.__name__: _ports(Factory(m())(args)) for m in estimators}
+    extra = {"DelayTolerant": IN_FLIGHT_INPUTS, "LoadMatched": LOAD_INPUT}
+    for name, inputs in extra.items():
+        assert ports[name][0] - ports["ForceConvergent"][0] == inputs
+        ports[name] = (ports[name][0] - inputs, ports[name][1])
+    assert len({(frozenset(i), frozenset(o)) for i, o in ports.values()}) == 1, ports

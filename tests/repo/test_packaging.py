@@ -1,0 +1,87 @@
+"""`pip install .` (not editable) ships the models and every scenario; shipped
+scenarios run by name from any folder."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import sysconfig
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from helpers import REPO
+NOT_SOURCE = shutil.ignore_patterns(".venv", ".git", "out", "build", "*.egg-info", "__pycache__", ".pytest_cache")
+
+
+@pytest.fixture(scope="module")
+def installed(tmp_path_factory):
+    """(the wheel built from a copy of the source, a fresh venv with it installed).
+
+    ``pip install .`` into a fresh venv, not editable. Only its dependencies come from the
+    test's own environment (a .pth line, which adds the folder but not its .pth hooks, so
+    the editable rmfc there stays out): the test needs no download of drake.
+    """
+    root = tmp_path_factory.mktemp("packaging")
+    shutil.copytree(REPO, root / "src", ignore=NOT_SOURCE)
+    subprocess.run([sys.executable, "-m", "venv", str(root / "venv")], check=True)
+    python = root / "venv" / "bin" / "python"
+    site = subprocess.run(
+        [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+        check=True, capture_output=True, text=True,
+    ).stdout.strip()
+    (Path(site) / "dependencies.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    pip = [str(python), "-m", "pip", "-q", "--disable-pip-version-check"]
+    subprocess.run(pip + ["install", "--no-deps", str(root / "src")], check=True)
+    subprocess.run(pip + ["wheel", "--no-deps", str(root / "src"), "-w", str(root / "dist")], check=True)
+    (wheel,) = (root / "dist").glob("rmfc-*.whl")
+    return wheel, root / "venv" / "bin", Path(site)
+
+
+def _shipped(folder: Path) -> set:
+    return {path.relative_to(REPO).as_posix() for path in folder.glob("*.yaml")}
+
+
+def test_the_wheel_holds_every_model_and_shipped_scenario(installed):
+    wheel, _, _ = installed
+    names = set(zipfile.ZipFile(wheel).namelist())
+    expected = {f"rmfc/models/{p.name}" for p in (REPO / "models").iterdir() if p.suffix in (".urdf", ".xml")}
+    expected |= {f"rmfc/{p}" for p in _shipped(REPO / "scenarios") | _shipped(REPO / "scenarios" / "sweeps")}
+    assert len(expected) > 15
+    assert expected <= names, sorted(expected - names)
+
+
+def _run_installed(bin_dir: Path, cwd: Path, command: str, *args):
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+    return subprocess.run([str(bin_dir / command), *args], cwd=cwd, env=env, capture_output=True, text=True)
+
+
+def test_every_shipped_scenario_and_sweep_loads_by_name_from_the_installed_package(installed, tmp_path):
+    _, bin_dir, site = installed
+    script = (
+        "import rmfc\n"
+        "from rmfc.scenarios import shipped_names\n"
+        "from rmfc.scenario import load_scenario\n"
+        "from rmfc.app.sweep import load_sweep\n"
+        "assert rmfc.__file__.startswith(%r), rmfc.__file__\n"
+        "print(sorted((n, load_scenario(n).name) for n in shipped_names()))\n"
+        "print(sorted((n, len(load_sweep(n).runs)) for n in shipped_names(sweep=True)))\n"
+    ) % str(site)
+    done = _run_installed(bin_dir, tmp_path, "python", "-c", script)
+    assert done.returncode == 0, done.stderr
+    scenarios, sweeps = (eval(line) for line in done.stdout.splitlines())
+    assert {n for n, _ in scenarios} == {Path(p).stem for p in _shipped(REPO / "scenarios")}
+    assert dict(sweeps)["paper"] == 8 and dict(sweeps)["robustness"] == 56
+
+
+@pytest.mark.slow
+def test_rmfc_run_paper_runs_the_shipped_scenario_from_any_folder(installed, tmp_path):
+    _, bin_dir, _ = installed
+    done = _run_installed(bin_dir, tmp_path, "rmfc", "run", "paper", "--out", "res")
+    assert done.returncode == 0, done.stderr
+    (run,) = json.loads((tmp_path / "res" / "metrics.json").read_text())["runs"]
+    # The paper's no-load N = 2 run: 8.3316 mm final in the committed paper table.
+    assert run["name"] == "paper"
+    assert abs(run["final_error_mm"] - 8.3316) < 1e-4
