@@ -1,6 +1,9 @@
 # The two commands: `make paper` runs the paper's scenario, `make test` runs the tests.
 # Each creates .venv and installs what it needs on a fresh machine.
-PYTHON ?= python3
+# The newest python >= 3.12 on PATH (drake 1.58 wheels, faster than 3.11's 1.51), else
+# python3. A name that is there but does not run (a pyenv shim of another version) is skipped.
+PYTHON ?= $(shell for p in python3.14 python3.13 python3.12; do \
+	$$p -c 'import sys; sys.exit(sys.version_info < (3, 12))' 2>/dev/null && { echo $$p; exit; }; done; echo python3)
 VENV := .venv
 STAMP := $(VENV)/.installed
 

@@ -8,6 +8,7 @@ import json
 import os
 import sys
 import time
+import traceback
 from contextlib import nullcontext
 from pathlib import Path
 
@@ -22,13 +23,14 @@ from rmfc.app.report import (
     write_report,
     write_sweep_report,
 )
-from rmfc.app.simulate import simulate
+from rmfc.app.simulate import metrics, simulate
+from rmfc.app.teleop import run_teleop
 from rmfc.app.sweep import SweepBroken, check_scheduler, execute, load_result, load_sweep, result_path
 from rmfc.app.viewer import RunControls, SimulateRecording, hold, replay_name, start_meshcat, write_replay
 from rmfc.diagrams.over_lcm import COMMAND_TIMEOUT, Channels
 from rmfc.diagrams.payload_experiment import identify_payload
 from rmfc.diagrams.rmfc_diagram import CheckScenario, MakeRmfcDiagram
-from rmfc.scenario import Scenario, ScenarioError, load_scenario
+from rmfc.scenario import Scenario, ScenarioError, load_scenario, read_yaml, validate
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -41,28 +43,35 @@ def _parser() -> argparse.ArgumentParser:
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     writes = argparse.ArgumentParser(add_help=False, parents=[common])
-    writes.add_argument("--force", action="store_true", help="write into a folder another command made")
+    writes.add_argument("--force", action="store_true",
+                        help="write into a folder another command made, replacing the files rmfc wrote there")
+    sets = argparse.ArgumentParser(add_help=False)
+    sets.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                      help="override a scenario key, repeatable: a dotted key and a YAML value, e.g. "
+                           "--set payload.mass=3 --set 'controller.estimator=!LoadMatched {ratio: 0.2}'")
     commands = parser.add_subparsers(dest="command", required=True)
     paper = commands.add_parser(
-        "paper", help="the paper's grid: loads {none, 1, 3, 8 kg} x N {1, 2}", parents=[writes]
+        "paper", help="the paper's grid: loads {none, 1, 3, 8 kg} x N {1, 2}", parents=[writes, sets]
     )
     paper.add_argument("--out", type=Path, default=Path("out/paper"))
     paper.add_argument("--scenario", type=Path, help="base scenario (default: built-in paper)")
     paper.add_argument("--workers", type=int, default=0, help="processes (default: cores)")
     _add_meshcat_flags(paper, "FILE.html: also record every run, as FILE_<load>_N<N>.html")
     run = commands.add_parser(
-        "run", help="one scenario: a YAML file, or a shipped one by name (paper)", parents=[writes]
+        "run", help="one scenario: a YAML file, or a shipped one by name (paper)", parents=[writes, sets]
     )
     run.add_argument("scenario", type=Path, help="a scenario file, or the name of a shipped one")
-    run.add_argument("--out", type=Path, help="default: out/<scenario name>")
+    run.add_argument("--out", type=Path, help="default: out/run/<scenario name>")
     _add_meshcat_flags(run, "write a self-contained HTML replay of the run (plays offline)")
     sweep = commands.add_parser(
-        "sweep", help="the cross product of scenario overrides (YAML)", parents=[writes]
+        "sweep", help="the cross product of scenario overrides (YAML)", parents=[writes, sets]
     )
     sweep.add_argument("sweep", type=Path, help="a sweep file, or the name of a shipped one (baselines)")
-    sweep.add_argument("--out", type=Path, help="default: out/<sweep name>")
+    sweep.add_argument("--out", type=Path, help="default: out/sweep/<sweep name>")
     sweep.add_argument("--workers", type=int, default=0, help="local processes (default: cores)")
-    sweep.add_argument("--scheduler", help="address of a Dask scheduler (pip install rmfc[dask])")
+    sweep.add_argument("--scheduler", metavar="ADDRESS",
+                       help="a Dask scheduler, e.g. tcp://127.0.0.1:8786 (start one with `dask scheduler`, "
+                            "and workers with `dask worker tcp://127.0.0.1:8786`; make test installs dask)")
     sweep.add_argument("--base", type=Path, help="base scenario, instead of the sweep file's")
     robustness = commands.add_parser(
         "robustness", help="fault levels on the paper's scenario, RMFC N = 2 and OSC", parents=[writes]
@@ -74,10 +83,10 @@ def _parser() -> argparse.ArgumentParser:
         parents=[writes],
     )
     identify.add_argument("scenario", type=Path)
-    identify.add_argument("--out", type=Path, help="default: out/<scenario name>_identify")
+    identify.add_argument("--out", type=Path, help="default: out/identify/<scenario name>")
     identify.add_argument("--dynamic", action="store_true", help="also an exciting motion: the inertia")
     check = commands.add_parser(
-        "check", help="load a scenario, check its path and build its diagram; runs nothing", parents=[common]
+        "check", help="load a scenario, check its path and build its diagram; runs nothing", parents=[common, sets]
     )
     check.add_argument("scenario", type=Path, help="a scenario file, or the name of a shipped one")
     check.add_argument("--sweep", action="store_true", help="SCENARIO is a sweep: check every run of it")
@@ -89,9 +98,9 @@ def _parser() -> argparse.ArgumentParser:
     link.add_argument("--faults", type=Path, metavar="FILE", help="YAML: loss and delay_ms per channel, seed")
     robot = commands.add_parser(
         "robot", help="the station alone, in real time, on LCM (a stand-in for hardware)",
-        parents=[writes, link],
+        parents=[writes, link, sets],
     )
-    robot.add_argument("--out", type=Path, help="default: out/<scenario name>_robot")
+    robot.add_argument("--out", type=Path, help="default: out/robot/<scenario name>")
     robot.add_argument("--timeout", type=float, default=COMMAND_TIMEOUT * 1e3, metavar="MS",
                        help=f"oldest command followed; older ones make the arm hold (default {COMMAND_TIMEOUT * 1e3:g} ms)")
     robot.add_argument("--wait", type=float, default=60.0, metavar="S", help="for the first command (default 60 s)")
@@ -101,10 +110,17 @@ def _parser() -> argparse.ArgumentParser:
     robot.add_argument("--lockstep", action="store_true",
                        help="each tick waits for the command answering its status: deterministic, not real time")
     control = commands.add_parser(
-        "control", help="the controller against a robot's LCM channels, in real time", parents=[writes, link]
+        "control", help="the controller against a robot's LCM channels, in real time", parents=[writes, link, sets]
     )
     control.add_argument("--out", type=Path, help="also write control.json there")
     control.add_argument("--startup-timeout", type=float, default=3.0, metavar="S", help="for the robot's status (default 3 s)")
+    teleop = commands.add_parser(
+        "teleop", help="move the control point's target in Meshcat; the arm follows in real time",
+        parents=[common, sets],
+    )
+    teleop.add_argument("scenario", type=Path, help="a scenario file, or the name of a shipped one")
+    teleop.add_argument("--port", type=_port, default=7000, help="Meshcat port (default 7000; a busy one falls back to a free one)")
+    teleop.add_argument("--duration", type=float, metavar="S", help="simulated seconds, then stop (default: until Escape or Ctrl-C)")
     graph = commands.add_parser("diagram", help="write the block diagram as Graphviz dot", parents=[common])
     graph.add_argument("--scenario", type=Path, help="default: built-in paper")
     graph.add_argument("--out", type=Path, default=Path("out/diagram.dot"))
@@ -115,7 +131,7 @@ def _add_meshcat_flags(command, record_help: str) -> None:
     group = command.add_argument_group("Meshcat (Drake's browser viewer, on localhost only)")
     group.add_argument("--meshcat", action="store_true", help="watch the run live; prints the URL")
     group.add_argument("--port", type=_port, default=7000, help="Meshcat port, 1024-65535 or 0 = any; a busy one falls back to a free one (default 7000)")
-    group.add_argument("--realtime", type=float, default=1.0, metavar="RATE", help="with --meshcat: target real-time rate, 0 = as fast as it goes (default 1.0)")
+    group.add_argument("--realtime", type=float, metavar="RATE", help="with --meshcat: target real-time rate, 0 = as fast as it goes (default 1.0)")
     group.add_argument("--hold", type=float, metavar="SECONDS", help="with --meshcat: keep serving this long after the run (default: until Ctrl-C)")
     group.add_argument("--record", type=Path, metavar="FILE.html", help=record_help)
 
@@ -128,8 +144,12 @@ def _port(text: str) -> int:
 
 
 def _live_meshcat(args):
-    """With --meshcat: Meshcat on localhost (URL printed) and its pause/stop buttons."""
+    """With --meshcat: Meshcat on localhost (URL printed) and its pause/stop buttons.
+    The options that only a live Meshcat reads are refused without it."""
     if not args.meshcat:
+        given = [f"--{name}" for name in ("realtime", "hold") if getattr(args, name) is not None]
+        if given:
+            raise ScenarioError(f"{', '.join(given)}: only with --meshcat (they pace and hold the live page)")
         return None, None
     meshcat = start_meshcat(args.port, say=lambda line: print(line, flush=True))
     print(f"rmfc: Meshcat at {meshcat.web_url()} (Space pauses, Escape stops)", flush=True)
@@ -171,18 +191,19 @@ def _paper_sweep(sweep, out: Path, replays, workers: int):
 
 
 def _paper(args) -> int:
-    sweep = load_sweep("paper", base=args.scenario)  # scenarios/sweeps/paper.yaml
+    base = load_scenario(args.scenario) if args.scenario else Scenario()
+    sweep = load_sweep("paper", base=_with_set(base, args, args.scenario or "paper"))  # scenarios/sweeps/paper.yaml
     scenarios = [_checked(sweep.base.with_(**o), args.scenario or "paper grid") for o in sweep.runs]
     replays = _paper_replays(args, scenarios)
-    claim_folder(args.out, "rmfc paper", args.force)
     meshcat, controls = _live_meshcat(args)
-    start = time.perf_counter()
-    if meshcat is None:
-        results = _paper_sweep(sweep, args.out, replays, args.workers)
-    else:
-        results = _paper_live(scenarios, replays, meshcat, controls, args.realtime)
-    wall = time.perf_counter() - start
-    write_report(results, args.out, {"command": "rmfc paper", "wall_s_total": wall})
+    with claimed_folder(args.out, "rmfc paper", args.force):
+        start = time.perf_counter()
+        if meshcat is None:
+            results = _paper_sweep(sweep, args.out, replays, args.workers)
+        else:
+            results = _paper_live(scenarios, replays, meshcat, controls, _rate(args))
+        wall = time.perf_counter() - start
+    write_report(results, args.out, {"command": "rmfc paper", "wall_s_total": wall, **_record_of_set(args)})
     n_replays = sum(len(paths) for paths in replays.values())
     print(f"rmfc: wrote {args.out}/ ({len(results)} runs, {n_replays} replays, {wall:.1f} s)", flush=True)
     if meshcat is not None:
@@ -191,26 +212,26 @@ def _paper(args) -> int:
 
 
 def _run(args) -> int:
-    scenario = _checked(load_scenario(args.scenario), args.scenario)
-    out = args.out or _default_out(args.scenario, scenario.name)
-    claim_folder(out, f"rmfc run {scenario.name}", args.force)
+    scenario = _scenario(args)
+    out = args.out or _default_out("run", args.scenario, scenario.name)
     meshcat, controls = _live_meshcat(args)
-    start = time.perf_counter()
-    if meshcat is None and not args.record:
-        results = [simulate(scenario)]
-    else:
-
-        live = meshcat is not None
-        meshcat = meshcat or start_meshcat(0, quiet=True)  # headless, for --record only
-        results = [
-            simulate(scenario, meshcat, realtime_rate=args.realtime if live else 0.0,
-                     controls=controls, record=bool(args.record))
-        ]
-        if args.record:
-            size = write_replay(meshcat, args.record)
-            print(f"rmfc: wrote {args.record} ({size / 1e6:.1f} MB replay)", flush=True)
-    wall = time.perf_counter() - start
-    write_report(results, out, {"command": f"rmfc run {args.scenario}", "wall_s_total": wall})
+    with claimed_folder(out, f"rmfc run {scenario.name}", args.force):
+        start = time.perf_counter()
+        if meshcat is None and not args.record:
+            results = [simulate(scenario)]
+        else:
+            live = meshcat is not None
+            meshcat = meshcat or start_meshcat(0, quiet=True)  # headless, for --record only
+            results = [
+                simulate(scenario, meshcat, realtime_rate=_rate(args) if live else 0.0,
+                         controls=controls, record=bool(args.record))
+            ]
+            if args.record:
+                size = write_replay(meshcat, args.record)
+                print(f"rmfc: wrote {args.record} ({size / 1e6:.1f} MB replay)", flush=True)
+        wall = time.perf_counter() - start
+    write_report(results, out, {"command": f"rmfc run {args.scenario}", "wall_s_total": wall, **_record_of_set(args)})
+    print(_result_line(results[0], out), flush=True)
     print(f"rmfc: wrote {out}/ ({wall:.1f} s)", flush=True)
     if controls is not None:
         hold(meshcat, args.hold, controls, say=lambda line: print(line, flush=True))
@@ -222,7 +243,7 @@ def _channels(args) -> Channels:
 
 
 def _robot(args) -> int:
-    scenario = _checked(load_scenario(args.scenario), args.scenario)
+    scenario = _scenario(args)
     if not 0 < args.timeout <= 1000 or not 0 < args.wait:
         raise ScenarioError(f"--timeout {args.timeout:g} ms, --wait {args.wait:g} s: need 0 < timeout <= 1000, wait > 0")
     if not 0.01 <= args.rate <= 1.0:
@@ -230,13 +251,13 @@ def _robot(args) -> int:
     check_url(args.lcm)
     options = RobotOptions(args.lcm, _channels(args), args.timeout * 1e-3, args.wait, load_faults(args.faults),
                            args.lockstep, args.rate)
-    out = args.out or _default_out(args.scenario, f"{scenario.name}_robot")
+    out = args.out or _default_out("robot", args.scenario, scenario.name)
     with claimed_folder(out, f"rmfc robot {scenario.name}", args.force):
         print(f"rmfc: robot: {scenario.name} on {args.lcm}, holding until a command on {args.command_channel}",
               flush=True)
         run = run_robot(scenario, options)
     extra = {"command": f"rmfc robot {args.scenario}", "lcm": run.lcm, "interrupted": run.interrupted,
-             "outcome": run.outcome}
+             "outcome": run.outcome, **_record_of_set(args)}
     if run.result is None:
         write_atomically(out / "metrics.json", (json.dumps({**extra, "runs": []}, indent=2) + "\n").encode())
     else:
@@ -253,7 +274,7 @@ def _robot(args) -> int:
 
 
 def _control(args) -> int:
-    scenario = _checked(load_scenario(args.scenario), args.scenario)
+    scenario = _scenario(args)
     if not args.startup_timeout > 0:
         raise ScenarioError(f"--startup-timeout: must be > 0 s, got {args.startup_timeout:g}")
     check_url(args.lcm)
@@ -268,6 +289,7 @@ def _control(args) -> int:
         flush=True,
     )
     if args.out:
+        record = {**record, **_record_of_set(args)}
         write_atomically(args.out / "control.json", (json.dumps(record, indent=2) + "\n").encode())
     return exit_code(record["outcome"], record["interrupted"])
 
@@ -276,11 +298,61 @@ def _ms(value) -> str:
     return "-" if value is None else f"{value:.3f} ms"
 
 
-def _default_out(where, name: str) -> Path:
-    """out/<name>, for a name that can be a folder's."""
+def _default_out(command: str, where, name: str) -> Path:
+    """out/<command>/<name>: each command's default folder is its own."""
     if not name or "/" in name or name in (".", ".."):
         raise ScenarioError(f"{where}: name: {name!r} cannot name the output folder; give --out")
-    return Path("out") / name
+    return Path("out") / command / name
+
+
+def _overrides(args) -> dict:
+    """``--set KEY=VALUE`` in order, each value read as YAML (a tag picks a section's config)."""
+    overrides = {}
+    for text in getattr(args, "set", None) or []:
+        key, sep, value = text.partition("=")
+        if not sep or not key.strip():
+            raise ScenarioError(f"--set {text}: needs KEY=VALUE, e.g. --set payload.mass=3")
+        try:
+            overrides[key.strip()] = read_yaml(value)
+        except ScenarioError as e:
+            raise ScenarioError(f"--set {text}: {e}") from None
+    return overrides
+
+
+def _with_set(scenario: Scenario, args, where) -> Scenario:
+    """``scenario`` with the command's ``--set`` overrides, validated as a file is."""
+    overrides = _overrides(args)
+    if not overrides:
+        return scenario
+    try:
+        scenario = scenario.with_(**overrides)
+    except ScenarioError as e:
+        raise ScenarioError(f"{where}: --set {str(e).removeprefix('override ')}") from None
+    validate(scenario, where=f"{where} with --set")
+    return scenario
+
+
+def _record_of_set(args) -> dict:
+    """What the run's record says was overridden: {"set": {key: YAML value as given}}."""
+    given = dict(text.partition("=")[::2] for text in getattr(args, "set", None) or [])
+    return {"set": {k.strip(): v for k, v in given.items()}} if given else {}
+
+
+def _scenario(args) -> Scenario:
+    """The command's scenario with its --set overrides, checked before anything runs."""
+    return _checked(_with_set(load_scenario(args.scenario), args, args.scenario), args.scenario)
+
+
+def _rate(args) -> float:
+    return 1.0 if args.realtime is None else args.realtime
+
+
+def _result_line(result, out: Path) -> str:
+    """A run's result in one line: peak and final error, and whether it diverged."""
+    m = metrics(result)
+    verdict = f"diverged ({m['diverged_reason']})" if m["diverged"] else "tracked"
+    return (f"rmfc: {m['name']}: peak {m['peak_error_mm']['norm']:.3f} mm, final {m['final_error_mm']:.3f} mm, "
+            f"{verdict}; table in {out / 'table.md'}")
 
 
 def _workers(requested: int) -> int:
@@ -292,8 +364,8 @@ def _execute(sweep, out: Path, args, table=None) -> int:
     scheduler = getattr(args, "scheduler", None)
     if scheduler:
         check_scheduler(scheduler)  # before anything is written
-    claim_folder(out, f"rmfc sweep {sweep.name}", args.force)
-    records = execute(sweep, out, _workers(args.workers), scheduler)
+    with claimed_folder(out, f"rmfc sweep {sweep.name}", args.force):
+        records = execute(sweep, out, _workers(args.workers), scheduler)
     write_sweep_report(records, out)
     write_atomically(out / "table.md", (table or sweep_table)(records).encode())
     failed = [r for r in records if "error" in r]
@@ -303,8 +375,18 @@ def _execute(sweep, out: Path, args, table=None) -> int:
 
 
 def _sweep(args) -> int:
-    sweep = load_sweep(args.sweep, base=args.base)
-    return _execute(sweep, args.out or _default_out(args.sweep, sweep.name), args)
+    sweep = _swept(args.sweep, args, base=args.base)
+    return _execute(sweep, args.out or _default_out("sweep", args.sweep, sweep.name), args)
+
+
+def _swept(filename, args, base=None):
+    """The sweep, its base changed by ``--set``; a key the sweep varies is refused."""
+    sweep = load_sweep(filename, base=base)
+    overrides = _overrides(args)
+    varied = sorted({key for run in sweep.runs for key in run} & set(overrides))
+    if varied:
+        raise ScenarioError(f"{filename}: --set {varied[0]}: the sweep varies it; change the sweep instead")
+    return load_sweep(filename, base=_with_set(sweep.base, args, filename)) if overrides else sweep
 
 
 def _robustness(args) -> int:
@@ -320,7 +402,7 @@ def _identify(args) -> int:
         static, moving, truth = identify_payload(scenario, q0, dynamic=args.dynamic)
     except (ScenarioError, ValueError) as e:  # ValueError: an unobservable pose set
         raise ScenarioError(f"{args.scenario}: {e}") from None
-    out = args.out or _default_out(args.scenario, f"{scenario.name}_identify")
+    out = args.out or _default_out("identify", args.scenario, scenario.name)
     claim_folder(out, f"rmfc identify {scenario.name}", args.force)
     record, text = identification_report(static, moving, truth, scenario.sensor.bias or [0.0] * 6)
     write_atomically(out / "identification.json", (json.dumps(record, indent=2) + "\n").encode())
@@ -332,16 +414,26 @@ def _identify(args) -> int:
 
 def _check(args) -> int:
     if args.sweep:
-        sweep = load_sweep(args.scenario)
+        sweep = _swept(args.scenario, args)
         for overrides in sweep.runs:
             _checked(sweep.base.with_(**overrides), f"{args.scenario}: run {overrides}")
         print(f"rmfc: {args.scenario}: ok ({len(sweep.runs)} runs)")
         return 0
-    scenario = load_scenario(args.scenario)
+    scenario = _with_set(load_scenario(args.scenario), args, args.scenario)
     diagram = _naming(args.scenario, MakeRmfcDiagram, scenario)
     diagram.CreateDefaultContext()
     n = diagram.GetSubsystemByName("station").GetOutputPort("actuation_applied").size()
     print(f"rmfc: {args.scenario}: ok ({scenario.controller.kind}, {n} joints)")
+    return 0
+
+
+def _teleop(args) -> int:
+    scenario = _scenario(args)
+    if args.duration is not None and not args.duration > 0:
+        raise ScenarioError(f"--duration {args.duration:g}: must be > 0 s")
+    meshcat = start_meshcat(args.port, say=lambda line: print(line, flush=True))
+    reached = run_teleop(scenario, meshcat, args.duration, say=lambda line: print(line, flush=True))
+    print(f"rmfc: teleop: stopped at {reached:.2f} s", flush=True)
     return 0
 
 
@@ -358,30 +450,26 @@ def main(argv=None) -> int:
         commands = {
             "paper": _paper, "run": _run, "sweep": _sweep, "robustness": _robustness,
             "identify": _identify, "check": _check, "diagram": _diagram,
-            "robot": _robot, "control": _control,
+            "robot": _robot, "control": _control, "teleop": _teleop,
         }
         code = commands[args.command](args)
     except (ScenarioError, FolderTaken) as e:
-        if args.debug:
-            raise
-        print(f"rmfc: error: {e}", file=sys.stderr)
-        return 2
+        return _refused(args, f"rmfc: error: {e}", 2)
     except (NoRobot, NoController) as e:
-        if args.debug:
-            raise
-        print(f"rmfc: error: {e}", file=sys.stderr)
-        return 1
+        return _refused(args, f"rmfc: error: {e}", 1)
     except SweepBroken as e:
-        if args.debug:
-            raise
-        print(f"rmfc: {e}", file=sys.stderr)
-        return 1
+        return _refused(args, f"rmfc: {e}", 1)
     except KeyboardInterrupt:
-        if args.debug:
-            raise
-        print("rmfc: interrupted", file=sys.stderr)
-        return 130
+        return _refused(args, "rmfc: interrupted", 130)
     return code or 0
+
+
+def _refused(args, line: str, code: int) -> int:
+    """The one line on stderr and the exit code; with --debug the traceback first."""
+    if args.debug:
+        traceback.print_exc()
+    print(line, file=sys.stderr)
+    return code
 
 
 def _naming(where, build, *args):

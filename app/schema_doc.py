@@ -8,7 +8,7 @@ import inspect
 from typing import get_args
 
 from rmfc.scenario import ControllerCommon, Scenario
-from rmfc.schema import is_union_of_sections
+from rmfc.schema import interval, is_union_of_sections
 
 INTRO = """# The scenario schema
 
@@ -61,11 +61,7 @@ def _bounds(m: dict) -> str:
     if m.get("choices"):
         parts.append(" \\| ".join(f"`{c}`" for c in m["choices"]))
     if m.get("low") is not None or m.get("high") is not None:
-        low = "(" if m["low_open"] else "["
-        high = ")" if m["high_open"] or m["high"] is None else "]"
-        lo = "−∞" if m["low"] is None else f"{m['low']:g}"
-        hi = "∞" if m["high"] is None else f"{m['high']:g}"
-        parts.append(f"{low}{lo}, {hi}{high}")
+        parts.append(interval(m).replace("-inf", "−∞").replace("inf", "∞"))
     if m.get("size") is not None:
         parts.append(f"{m['size']} numbers{' or none' if m['optional'] else ''}")
     return "; ".join(parts)

@@ -30,6 +30,7 @@ import io
 import itertools
 import json
 import multiprocessing
+import sys
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
@@ -215,6 +216,14 @@ def _done(runs_dir: Path, base: Scenario, overrides: dict) -> Optional[dict]:
     return None if "error" in record else record
 
 
+def _summary(record: dict) -> str:
+    """A finished run in a few words: its name and peak error, or why it failed."""
+    name = record.get("name") or record["overrides"]
+    if "error" in record:
+        return f"{name}: failed ({record['error'].splitlines()[0]})"
+    return f"{name}: peak {record['peak_error_mm']['norm']:.3f} mm{', diverged' if record['diverged'] else ''}"
+
+
 def _local_pool(workers: int):
     return ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
 
@@ -250,12 +259,16 @@ def execute(
         print(f"rmfc: {len(sweep.runs) - len(pending)} of {len(sweep.runs)} runs already done, skipped")
     _write_results(out, records, ids)
     bar = tqdm(total=len(pending), unit="run", desc=sweep.name, dynamic_ncols=True, disable=None)
+    finished = 0
     try:
         for record in _submit_all(sweep.base, pending, (str(runs_dir), simulate_fn), workers, scheduler):
             records[run_id(sweep.base, record["overrides"])] = record
             _write_results(out, records, ids)
             bar.set_postfix_str(record.get("controller", "failed"))
             bar.update()
+            finished += 1
+            if bar.disable:  # stderr is no terminal (a log, CI): a line per run instead
+                print(f"rmfc: {sweep.name}: {finished}/{len(pending)} {_summary(record)}", file=sys.stderr, flush=True)
     except BrokenProcessPool as e:
         done = sum(r is not None for r in records.values())
         raise SweepBroken(

@@ -7,7 +7,7 @@ The same two diagrams as ``diagram_speed.py`` (``MakeRmfcDiagram`` of the paper'
 scenario, and its floor: the same plant held by a constant torque, no Python systems),
 with no load and with 8 kg, each simulated from rest under valgrind's callgrind, which
 counts the instructions executed inside ``Simulator.AdvanceTo`` (building and
-``Initialize`` are not counted). Instructions are not seconds: Python runs fewer of them
+``Initialize`` are not counted, and run uninstrumented). Instructions are not seconds: Python runs fewer of them
 per cycle than the plant's C++, so this ratio is below the time ratio. But the count
 repeats exactly from run to run whatever else the machine does, where the time ratio on
 this machine moves by 20 % from one run to the next: this is the figure to compare two
@@ -39,11 +39,16 @@ TOGGLE = "drake::systems::Simulator<double>::AdvanceTo*"
 
 
 def simulate(diagram_kind: str, load: float, duration: float) -> None:
-    """The child: one diagram advanced ``duration`` s from its default context."""
+    """The child: one diagram advanced ``duration`` s from its default context. It says
+    ``ready`` once built and waits for a line on stdin: the parent turns callgrind's
+    instrumentation on then, so that the imports and the build run at valgrind's plain
+    speed (several times faster than instrumented)."""
     scenario = Scenario().with_(**{"payload.mass": load})
     diagram = MakeRmfcDiagram(scenario) if diagram_kind == "rmfc" else floor_diagram(scenario)
     simulator = Simulator(diagram)
     simulator.Initialize()
+    print("ready", flush=True)
+    sys.stdin.readline()
     simulator.AdvanceTo(duration)
 
 
@@ -52,14 +57,20 @@ def instructions(diagram_kind: str, load: float, duration: float) -> int:
     with tempfile.TemporaryDirectory() as folder:
         out = Path(folder) / "callgrind.out"
         command = [
-            "valgrind", "--tool=callgrind", f"--toggle-collect={TOGGLE}", f"--callgrind-out-file={out}",
+            "valgrind", "--tool=callgrind", "--instr-atstart=no", f"--toggle-collect={TOGGLE}",
+            f"--callgrind-out-file={out}",
             sys.executable, __file__, "--child", diagram_kind, str(load), str(duration),
         ]
         # A fixed hash seed: the same dict and set orders, so the same count each run.
         env = dict(os.environ, PYTHONHASHSEED="0")
-        done = subprocess.run(command, capture_output=True, text=True, env=env)
-        if done.returncode != 0:
-            raise RuntimeError(f"{diagram_kind} at {load:g} kg under callgrind: {done.stderr.strip()[-400:]}")
+        child = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                 text=True, env=env)
+        ready = child.stdout.readline().strip() == "ready"
+        if ready:
+            subprocess.run(["callgrind_control", "--instr=on", str(child.pid)], capture_output=True, check=True)
+        _, stderr = child.communicate("go\n")
+        if not ready or child.returncode != 0:
+            raise RuntimeError(f"{diagram_kind} at {load:g} kg under callgrind: {stderr.strip()[-400:]}")
         for line in out.read_text().splitlines():
             if line.startswith("summary:") or line.startswith("totals:"):
                 return int(line.split()[1])

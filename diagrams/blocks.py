@@ -37,7 +37,7 @@ from rmfc.systems.robust.sensor_tare import SensorTare
 from rmfc.systems.stages.wrist_gravity_model import WristGravityModel
 from rmfc.systems.stages.wrist_wrench_feedforward import WristWrenchFeedforward
 from rmfc.diagrams.controller_ports import ControllerModel, MakeControllerModel
-from rmfc.diagrams.slots import SLOTS
+from rmfc.diagrams.slots import SLOTS, BlockError
 
 
 @dataclasses.dataclass
@@ -82,9 +82,8 @@ def _paper_zeta(a: StageArgs) -> float:
     return paper_zeta(a.arm_mass, a.controller.m_g, a.load.mass)
 
 
-def zeta(a: StageArgs) -> float:
-    """The servo's damping ratio by its rule (controller.servo.damping)."""
-    rule = a.controller.servo.damping
+def zeta(a: StageArgs, rule) -> float:
+    """The servo's damping ratio by its rule (a servo config's ``damping``)."""
     return {
         PaperZeta: _paper_zeta,
         UnitDamping: lambda a: 1.0,
@@ -93,19 +92,19 @@ def zeta(a: StageArgs) -> float:
 
 
 def _servo(a: StageArgs, config: Pd):
-    return MassCentreServo(a.load, a.controller.wn, zeta(a))
+    return MassCentreServo(a.load, a.controller.wn, zeta(a, config.damping))
 
 
 def _pid_servo(a: StageArgs, config: Pid):
     def zeta_of_mass(m_e: float) -> float:  # the damping rule for a weighed load
-        return zeta(dataclasses.replace(a, load=dataclasses.replace(a.load, mass=m_e)))
+        return zeta(dataclasses.replace(a, load=dataclasses.replace(a.load, mass=m_e)), config.damping)
 
     # The mass (kg) the integral leaves out: none (full), or the hand's (the integral
     # scales with the payload's share of m_e).
     hand_mass = a.hand_load("controller.servo.integral_scaling payload_share").mass if config.integral_scaling == "payload_share" else 0.0
     ctrl = a.controller
     return MassCentrePidServo(
-        a.load, ctrl.wn, zeta(a), ctrl.servo_period, config.integral_time,
+        a.load, ctrl.wn, zeta(a, config.damping), ctrl.servo_period, config.integral_time,
         config.integral_limit, offset=a.compute_offset, zeta_of_mass=zeta_of_mass, hand_mass=hand_mass,
     )
 
@@ -162,6 +161,8 @@ SLOT_OF_KEY = {"servo": "servo", "estimator": "estimator", "tare": "sensor_tare"
 
 def Factory(config):
     """The block factory of a slot's config, taking StageArgs only."""
+    if type(config) not in FACTORIES:
+        raise BlockError(f"{type(config).__name__}: no block to build (it leaves its slot out)")
     return functools.partial(FACTORIES[type(config)], config=config)
 
 

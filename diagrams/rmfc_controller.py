@@ -113,6 +113,9 @@ def _connect_tare(builder, model: ControllerModel, stage: dict, readers: dict) -
     readers["estimated_state"].append(tare.GetInputPort("estimated_state"))
     builder.Connect(tare.GetOutputPort("F_S_measured"), stage["estimator"].GetInputPort("F_S_measured"))
     if isinstance(model.scenario.controller.tare, Weigh):  # its mass replaces the model's
+        if not tare.HasOutputPort("load_mass_com"):
+            raise BlockError(f"blocks['sensor_tare'] ({BlockName(tare)}): controller.tare !Weigh reads "
+                             "its optional output 'load_mass_com', which it lacks")
         sinks = [stage[s] for s in ("wrist_gravity", "estimator", "servo")]
         _connect_load(builder, tare.GetOutputPort("load_mass_com"), sinks, "controller.tare !Weigh")
 
@@ -141,24 +144,33 @@ def MakeRmfcController(scenario: Scenario = None, blocks: Optional[dict] = None,
         - X_WC_desired
         - V_WC_desired
         - A_WC_desired
+        - actuation_reported
+        - state_time
+        - wrench_time
         output_ports:
         - actuation
         - F_S_desired
         - F_S_observed
         - F_S_applied
-        - load_mass_com (payload.source online only)
+        - load_mass_com (optional)
 
     The controller builds its own model from the scenario (the arm's kinematics, the
     payload as it believes it) and never sees the simulated plant. Subsystems, by
-    name: ``servo_encoders`` (the state sampled every servo period), the stages
+    name: ``servo_encoders`` (the state sampled every servo period), the slots
     ``mass_centre_error``, ``servo``, ``wrist_gravity``, ``estimator``,
-    ``jacobian_transpose``, and when configured ``null_space``, ``actuation_sum`` and
-    ``payload_estimator``. ``docs/algorithm.md`` gives each stage's formulas.
+    ``jacobian_transpose`` and, with ``controller.tare``, ``sensor_tare``; when
+    configured ``null_space`` and ``actuation_sum``, ``payload_estimator``
+    (``payload.source: online``), ``aligner`` and ``applied_wrench`` (an estimator that
+    reads the wrench in flight); an ``unused_<input>`` sink for each input this
+    controller does not read. ``docs/algorithm.md`` gives each stage's formulas.
 
     Ports: ``estimated_state`` [q; v] sampled every dS (2n); ``wrist_wrench`` the
     sensor's [moment; force] about S in S (N m, N); ``X_WC_desired`` (RigidTransform),
-    ``V_WC_desired`` and ``A_WC_desired`` ([angular; linear] of C in W); ``actuation``
-    the joint torques (n). The F_S_* outputs are F_mw, F_o and F_aw (6 each, in S).
+    ``V_WC_desired`` and ``A_WC_desired`` ([angular; linear] of C in W); the robot's
+    reports ``actuation_reported`` (the torques applied, n) and the stamps
+    ``state_time`` and ``wrench_time`` (s), read only by the delay-tolerant loop;
+    ``actuation`` the joint torques (n). The F_S_* outputs are F_mw, F_o and F_aw (6
+    each, in S); ``load_mass_com`` [m_e; p_SM] (4), with ``payload.source: online`` only.
 
     Args:
         scenario: an ``rmfc.scenario.Scenario`` whose controller is ``Rmfc``.

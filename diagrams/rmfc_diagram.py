@@ -104,6 +104,19 @@ def _add_overlay(builder, scenario, station, trajectory, controller, meshcat):
             builder.Connect(controller.GetOutputPort(name), overlay.GetInputPort(name))
 
 
+def AddClosedLoop(builder, scenario: Scenario, meshcat=None, blocks: Optional[dict] = None):
+    """Adds ``controller`` and ``station`` to ``builder``, the loop between them closed:
+    (station, controller). The controller's set points (``TRAJECTORY_INPUTS``) are the
+    caller's to connect."""
+    controller = builder.AddNamedSystem("controller", MakeController(scenario, blocks))
+    reports = ReadsReports(controller)
+    station = builder.AddNamedSystem("station", MakeArmStation(scenario, meshcat, reports))
+    for name in ("estimated_state", "wrist_wrench", *(REPORT_INPUTS if reports else ())):
+        builder.Connect(station.GetOutputPort(name), controller.GetInputPort(name))
+    builder.Connect(controller.GetOutputPort("actuation"), station.GetInputPort("actuation"))
+    return station, controller
+
+
 def MakeRmfcDiagram(scenario: Scenario = None, meshcat=None, blocks: Optional[dict] = None) -> Diagram:
     """The named diagram of ``scenario`` (default: the paper's RMFC scenario).
 
@@ -123,15 +136,10 @@ def MakeRmfcDiagram(scenario: Scenario = None, meshcat=None, blocks: Optional[di
     scenario = scenario or Scenario()
     CheckScenario(scenario)
     builder = DiagramBuilder()
-    controller = builder.AddNamedSystem("controller", MakeController(scenario, blocks))
-    reports = ReadsReports(controller)
-    station = builder.AddNamedSystem("station", MakeArmStation(scenario, meshcat, reports))
+    station, controller = AddClosedLoop(builder, scenario, meshcat, blocks)
     trajectory = builder.AddNamedSystem("trajectory", MakeTrajectorySource(scenario))
-    for name in ("estimated_state", "wrist_wrench", *(REPORT_INPUTS if reports else ())):
-        builder.Connect(station.GetOutputPort(name), controller.GetInputPort(name))
     for name in TRAJECTORY_INPUTS:
         builder.Connect(trajectory.GetOutputPort(name), controller.GetInputPort(name))
-    builder.Connect(controller.GetOutputPort("actuation"), station.GetInputPort("actuation"))
 
     dS = scenario.sensor.period
     LogVectorOutput(station.GetOutputPort("state"), builder, dS).set_name("state_log")

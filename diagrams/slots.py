@@ -34,6 +34,7 @@ class Slot:
     outputs: Dict[str, Size]
     optional_inputs: Dict[str, Size] = dataclasses.field(default_factory=dict)
     optional_outputs: Dict[str, Size] = dataclasses.field(default_factory=dict)
+    together: tuple = ()  # groups of optional ports that a block has all of, or none
 
 
 #: The load's mass and centre of mass [m_e; p_SM] (4), when the controller weighs it.
@@ -55,6 +56,7 @@ STAGE_SLOTS = {
         outputs={"F_S_applied": 6, "F_S_observed": 6},
         # F_S_reported and sensor_share: the wrench in flight (docs/algorithm.md, section 20)
         optional_inputs={**LOAD, "F_S_reported": 6, "sensor_share": 36},
+        together=(("F_S_reported", "sensor_share"),),
     ),
     "jacobian_transpose": Slot(inputs={"estimated_state": "2n", "F_S_applied": 6}, outputs={"actuation": "n"}),
 }
@@ -69,7 +71,6 @@ OPTIONAL_SLOTS = {
 }
 
 SLOTS = {**STAGE_SLOTS, **OPTIONAL_SLOTS}
-STAGES = tuple(STAGE_SLOTS)
 
 
 def PortSize(size: Size, n: int) -> Union[int, str]:
@@ -128,4 +129,10 @@ def CheckBlock(slot_name: str, system, n: int) -> System:
                 allowed = ", ".join([*required, *optional])
                 raise BlockError(f"{who}: {kind} port {name!r} is not one of its slot's ({allowed})")
             _check_port(who, kind, port, name, PortSize({**required, **optional}[name], n))
+    for group in slot.together:
+        has = [system.HasInputPort(name) or system.HasOutputPort(name) for name in group]
+        if any(has) and not all(has):
+            missing = [name for name, h in zip(group, has) if not h]
+            raise BlockError(f"{who}: has {', '.join(n for n, h in zip(group, has) if h)} but not "
+                             f"{', '.join(missing)}: the slot's ports {', '.join(group)} come together")
     return system

@@ -5,6 +5,8 @@
 
 import sys
 
+import numpy as np
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -29,4 +31,4 @@ plt.xlabel("time (s)")
 plt.ylabel("control-point error (mm)")
 plt.legend()
 plt.savefig("quickstart.png", dpi=100)
-print(f"final error {1e3 * abs(p_error[:, -1]).max():.4f} mm after {duration} s")
+print(f"final error {1e3 * np.linalg.norm(p_error[:, -1]):.4f} mm after {duration} s")  # the norm, as metrics.json

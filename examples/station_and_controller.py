@@ -6,6 +6,8 @@ station or robot: exactly what MakeRmfcDiagram builds, less its extra loggers.
 
 import sys
 
+import numpy as np
+
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
@@ -35,4 +37,4 @@ if __name__ == "__main__":
     duration = float(sys.argv[1]) if len(sys.argv) > 1 else 4.9
     simulator.AdvanceTo(duration)
     p_error, _ = control_point_errors(scenario, diagram, simulator.get_context())
-    print(f"final error {1e3 * abs(p_error[:, -1]).max():.4f} mm after {duration} s")
+    print(f"final error {1e3 * np.linalg.norm(p_error[:, -1]):.4f} mm after {duration} s")  # the norm, as metrics.json

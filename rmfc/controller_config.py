@@ -26,6 +26,9 @@ class ByTag:
     def tag(self) -> str:
         return type(self).__name__
 
+    def __format__(self, spec: str) -> str:  # "{s.controller.estimator}" names the tag
+        return format(self.tag, spec)
+
 
 def _offset(default, doc):
     return param(default, doc, "m", -MAX_LENGTH, MAX_LENGTH, size=3)
@@ -84,7 +87,7 @@ class ForceConvergent(ByTag):
     """The paper's force-convergent compare-add: F_aw += g (F_mw - F_o)."""
 
     block: ClassVar[str] = "rmfc.systems.stages.force_convergent_estimator.ForceConvergentEstimator"
-    add_gain: float = param(1.0, "g, the compare-add's gain (not in the paper)", "", 0, 2, True, True)
+    add_gain: float = param(1.0, "g, the compare-add's gain (not in the paper)", "", 0, 2, low_open=True, high_open=True)
 
 
 @dataclasses.dataclass
@@ -93,7 +96,7 @@ class LoadMatched(ByTag):
 
     block: ClassVar[str] = "rmfc.systems.robust.load_matched_estimator.LoadMatchedEstimator"
     ratio: float = param(0.14, "g s_hat per sensor sample, s_hat = m_e/(m_a + m_e)", "", 0, 1, low_open=True)
-    min_gain: float = param(1.0, "the least gain", "", 0, 2, True, True)
+    min_gain: float = param(1.0, "the least gain", "", 0, 2, low_open=True, high_open=True)
     skip_stale: bool = param(False, "skip a compare-add on a held (lost) sensor sample")
 
 
@@ -247,7 +250,7 @@ _NEW = {  # "controller.<key>" of the schema before each slot was chosen by one 
     "estimator": "controller.estimator: !ForceConvergent | !LoadMatched | !DelayTolerant | !Feedforward | !NoEstimator (e.g. `estimator: !Feedforward {}`)",
     "damping": "controller.servo.damping: !PaperZeta | !UnitDamping | !CappedZeta (e.g. `servo: !Pd {damping: !UnitDamping {}}`)",
     "zeta_max": "controller.servo.damping.zeta_max (`servo: !Pd {damping: !CappedZeta {zeta_max: 20}}`)",
-    "loop_gain": "controller.estimator: !LoadMatched {ratio: 0.14} for load_matched",
+    "loop_gain": "controller.estimator: !LoadMatched {ratio: 0.14} for load_matched, !ForceConvergent {} (the default) for fixed",
     "loop_gain_ratio": "controller.estimator.ratio (`estimator: !LoadMatched {ratio: 0.14}`)",
     "skip_stale": "controller.estimator.skip_stale (`estimator: !LoadMatched {skip_stale: true}`)",
     "add_gain": "controller.estimator.add_gain (`estimator: !ForceConvergent {add_gain: 1.0}`; min_gain for !LoadMatched)",

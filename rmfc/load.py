@@ -16,7 +16,7 @@ class LoadModel:
     Attributes:
         mass: m_e, total mass beyond the sensor (kg).
         X_SM: pose of the mass-centre frame M in S; M's origin is the centre of mass
-            and its axes are principal axes of inertia ("MASS" in the seed).
+            and its axes are principal axes of inertia ("MASS" in the paper).
         I_M: principal moments (Ixx, Iyy, Izz) about M's axes (kg m^2), shape (3,).
     """
 

@@ -219,7 +219,9 @@ class Scenario:
                     value = read_yaml(value)
                 except ScenarioError as e:
                     raise ScenarioError(f"override {path}: {e}") from None
-            if is_union_of_sections(kind) and dataclasses.is_dataclass(value) and not isinstance(value, Tagged):
+            if is_union_of_sections(kind) and isinstance(value, dict):  # untagged: the current config's keys
+                value = _merged(getattr(node, leaf), value, path)
+            elif is_union_of_sections(kind) and dataclasses.is_dataclass(value) and not isinstance(value, Tagged):
                 if not isinstance(value, kind.__args__):
                     raise ScenarioError(f"override {path}: {type(value).__name__} is not one of "
                                         f"{', '.join(m.__name__ for m in kind.__args__)}")
@@ -231,6 +233,19 @@ class Scenario:
                     raise ScenarioError(f"override {e}") from None
             setattr(node, leaf, value)
         return result
+
+
+def _merged(config, data: dict, path: str):
+    """``config`` with the keys of ``data`` (a mapping without a tag) overridden."""
+    types = {f.name: f.type for f in dataclasses.fields(config)}
+    unknown = [key for key in data if key not in types]
+    if unknown:
+        raise ScenarioError(f"override {path}.{unknown[0]}: no such key for {type(config).__name__}")
+    try:
+        changes = {k: from_data(v, types[k], f"{path}.{k}", OLD_KEYS) for k, v in data.items()}
+    except ScenarioError as e:
+        raise ScenarioError(f"override {e}") from None
+    return dataclasses.replace(config, **changes)
 
 
 def _kind_note(node, parents) -> str:
@@ -253,7 +268,7 @@ def _switch_kind(controller, kind):
     ]
     if dropped:
         raise ScenarioError(
-            f"override controller.kind: {kind} has no {dropped[0]} (set for {controller.kind})"
+            f"override controller.kind: {kind} has no {', '.join(dropped)} (set for {controller.kind})"
         )
     common = {f.name: getattr(controller, f.name) for f in dataclasses.fields(ControllerCommon)}
     return target(**common)

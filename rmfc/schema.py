@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import re
 from typing import Optional, Union, get_args, get_origin
 
 import yaml
@@ -39,7 +40,8 @@ def section(factory, doc: str = ""):
     return dataclasses.field(default_factory=factory, metadata=dict(doc=doc))
 
 
-def _interval(m: dict) -> str:
+def interval(m: dict) -> str:
+    """A param's bounds as an interval, e.g. ``(0, 1]``."""
     low = "(" if m["low_open"] else "["
     high = ")" if m["high_open"] or m["high"] is None else "]"
     lo = "-inf" if m["low"] is None else f"{m['low']:g}"
@@ -65,7 +67,7 @@ def _check_field(value, m: dict, where: str) -> None:
         return
     for x in value if isinstance(value, list) else [value]:
         if not _in_bounds(x, m):
-            raise ScenarioError(f"{where}: must be in {_interval(m)}{unit}, got {x:g}")
+            raise ScenarioError(f"{where}: must be in {interval(m)}{unit}, got {x:g}")
 
 
 def check_fields(node, path: str = "") -> None:
@@ -131,6 +133,16 @@ def _construct_tagged(loader, suffix, node):
 
 
 _StrictLoader.add_multi_constructor("!", _construct_tagged)
+# YAML 1.2's floats, as Drake's loader reads them: 1e-4 is a float (PyYAML's 1.1 rules
+# need a dot, and would read it as a string).
+_StrictLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?(?:[eE][-+]?[0-9]+)?
+                |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+                |[-+]?\.(?:inf|Inf|INF)
+                |\.(?:nan|NaN|NAN))$""", re.X),
+    list("-+0123456789."),
+)
 
 
 def read_yaml(text: str):
@@ -162,7 +174,9 @@ def union_member(value, kind, where: str):
     by_name = {member.__name__: member for member in members}
     if value.tag not in by_name:
         raise ScenarioError(f"{where}: !{value.tag} is not one of {', '.join(f'!{n}' for n in by_name)}")
-    return by_name[value.tag], {} if value.value == "" else value.value  # a bare tag: the defaults
+    if value.value == "":  # Drake's loader needs a mapping after the tag, even an empty one
+        raise ScenarioError(f"{where}: !{value.tag} needs a mapping after it: !{value.tag} {{}}")
+    return by_name[value.tag], value.value
 
 
 def check_keys(data, schema, path: str, old_keys: dict) -> None:
@@ -175,21 +189,27 @@ def check_keys(data, schema, path: str, old_keys: dict) -> None:
         raise ScenarioError(f"{path or 'top level'}: expected a mapping, got {data!r}")
     fields = {f.name: f.type for f in dataclasses.fields(schema)}
     old = old_keys.get(schema.__name__, {})
+    at = (lambda key: f"{path}.{key}") if path else str
+    for key in data:
+        if key not in fields and key in old:
+            raise ScenarioError(f"{at(key)}: an old key; now {old[key]}")
+    unknown = [at(key) for key in data if key not in fields]  # all at once: a copied file's stale keys
+    if unknown:
+        keys = "unknown key" if len(unknown) == 1 else "unknown keys"
+        raise ScenarioError(f"{', '.join(unknown)}: {keys} for {schema.__name__} (known: {', '.join(fields)})")
     for key, value in data.items():
-        where = f"{path}.{key}" if path else str(key)
-        if key not in fields:
-            if key in old:
-                raise ScenarioError(f"{where}: an old key; now {old[key]}")
-            raise ScenarioError(f"{where}: unknown key for {schema.__name__} (known: {', '.join(fields)})")
-        check_value(value, fields[key], where, old_keys, old.get(key))
+        check_value(value, fields[key], at(key), old_keys, old.get(key))
 
 
 def check_value(value, kind, where: str, old_keys: dict, old_form: Optional[str] = None) -> None:
     """Rejects a value that is not of ``kind``; ``old_form`` names what replaced a
     plain value where a section chosen by tag now belongs."""
     if is_union_of_sections(kind):
-        if not isinstance(value, (Tagged, dict)) and old_form:
+        if isinstance(value, str) and old_form:
             raise ScenarioError(f"{where}: {value!r} is the old form; now {old_form}")
+        if not isinstance(value, (Tagged, dict)):
+            tags = " | ".join(f"!{m.__name__}" for m in get_args(kind))
+            raise ScenarioError(f"{where}: expected a tag and a mapping ({tags}), got {value!r}")
         kind, value = union_member(value, kind, where)
     if kind in _SCALARS:
         if not _is_a(value, kind):
@@ -233,9 +253,11 @@ def yaml_text(value) -> str:
     """Data read by ``read_yaml`` written back as one line of YAML, tags kept: how an
     override of a section chosen by tag travels (sweep records are JSON)."""
     if isinstance(value, Tagged):
-        return f"!{value.tag} {yaml_text({} if value.value == '' else value.value)}"
+        return f"!{value.tag} {yaml_text(value.value)}"
     if isinstance(value, dict):
         return "{" + ", ".join(f"{k}: {yaml_text(v)}" for k, v in value.items()) + "}"
     if isinstance(value, list):
         return "[" + ", ".join(yaml_text(v) for v in value) + "]"
+    if isinstance(value, float):  # YAML's spelling, which read_yaml reads back as a float
+        return ".nan" if value != value else {math.inf: ".inf", -math.inf: "-.inf"}.get(value, repr(value))
     return json.dumps(value)

@@ -64,20 +64,16 @@ class JointReferenceIK(LeafSystem):
         n = plant.num_positions()
         self._n = n
         self._X_WC_d, self._V_WC_d, self._A_WC_d = DeclareDesiredMotionInputPorts(self)
-        initial = np.concatenate([np.asarray(q0, dtype=float), np.zeros(2 * n)])
-        state = self.DeclareDiscreteState(BasicVector(initial))
+        # Discrete state, one group each: [q_d; v_d] (2n) and a_d (n), held between samples.
+        self._desired = self.DeclareDiscreteState(BasicVector(np.concatenate([np.asarray(q0, dtype=float), np.zeros(n)])))
+        self._acceleration = self.DeclareDiscreteState(n)
         self.DeclarePeriodicDiscreteUpdateEvent(period, offset, self._sample)
-        held = {self.discrete_state_ticket(state)}
-        self.DeclareVectorOutputPort(
-            "desired_state", 2 * n, lambda c, o: o.SetFromVector(c.get_discrete_state(state).value()[: 2 * n]), held
-        )
-        self.DeclareVectorOutputPort(
-            "desired_acceleration", n, lambda c, o: o.SetFromVector(c.get_discrete_state(state).value()[2 * n :]), held
-        )
+        self.DeclareStateOutputPort("desired_state", self._desired)
+        self.DeclareStateOutputPort("desired_acceleration", self._acceleration)
 
     def _sample(self, context, discrete_state):
         plant, pc, n = self._plant, self._plant_context, self._n
-        q_previous = context.get_discrete_state_vector().value()[:n]
+        q_previous = context.get_discrete_state(self._desired).value()[:n]
         q, residual = solve_pose_ik(plant, self._C, self._X_WC_d.Eval(context), q_previous)
         if residual > IK_TOLERANCE:
             raise RuntimeError(
@@ -94,4 +90,5 @@ class JointReferenceIK(LeafSystem):
             pc, JacobianWrtVariable.kV, self._C, np.zeros(3), W, W
         ).get_coeffs()
         a = J_pinv @ (self._A_WC_d.Eval(context) - Jdot_v)
-        discrete_state.set_value(np.concatenate([q, v, a]))
+        discrete_state.get_mutable_vector(self._desired).set_value(np.concatenate([q, v]))
+        discrete_state.get_mutable_vector(self._acceleration).set_value(a)

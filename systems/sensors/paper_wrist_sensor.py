@@ -60,16 +60,19 @@ class PaperWristSensor(LeafSystem):
         self._g_W = np.asarray(gravity, dtype=float)
         self._faults = faults or SensorFaults()
         self._state = self.DeclareVectorInputPort("measured_state", plant.num_multibody_states())
-        # State: [V_WM_W at the previous sample (6); the held reading (6); dropouts].
-        initial = np.concatenate([np.zeros(6), np.asarray(initial_F_S_measured, float), [0.0]])
-        state = self.DeclareDiscreteState(BasicVector(initial))
+        # Discrete state, one group each: V_WM_W at the previous sample (6), the held
+        # reading (6), the dropouts counted (1).
+        self._V_prev = self.DeclareDiscreteState(6)
+        self._reading = self.DeclareDiscreteState(BasicVector(np.asarray(initial_F_S_measured, float)))
+        self._dropouts = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._sample)
-        held = {self.discrete_state_ticket(state)}
         self.DeclareVectorOutputPort(
-            "F_S_measured", 6, lambda c, o: o.SetFromVector(c.get_discrete_state(state).value()[6:12]), held
+            "F_S_measured", 6, lambda c, o: o.SetFromVector(c.get_discrete_state(self._reading).value()),
+            {self.discrete_state_ticket(self._reading)},
         )
         self.DeclareVectorOutputPort(
-            "dropouts", 1, lambda c, o: o.SetFromVector(c.get_discrete_state(state).value()[12:]), held
+            "dropouts", 1, lambda c, o: o.SetFromVector(c.get_discrete_state(self._dropouts).value()),
+            {self.discrete_state_ticket(self._dropouts)},
         )
 
     def _sample(self, context, discrete_state):
@@ -78,8 +81,7 @@ class PaperWristSensor(LeafSystem):
         V_WS = self._S.CalcSpatialVelocityInWorld(self._plant_context)
         p_SM_W = X_WS.rotation() @ self._load.X_SM.translation()
         V_WM = np.concatenate([V_WS.rotational(), V_WS.Shift(p_SM_W).translational()])
-        state = context.get_discrete_state_vector().value()
-        V_prev = state[:6]
+        V_prev = context.get_discrete_state(self._V_prev).value()
         R_MW = (X_WS @ self._load.X_SM).rotation().inverse()
         A_WM = (V_WM - V_prev) / self._period
         A_M = np.concatenate([R_MW @ A_WM[:3], R_MW @ A_WM[3:]])
@@ -87,5 +89,8 @@ class PaperWristSensor(LeafSystem):
             X_WS.rotation(), self._load.X_SM.translation(), self._load.mass, self._g_W
         )
         tick = round(context.get_time() / self._period)
-        reading, dropped = self._faults.apply(F_S, state[6:12], tick)
-        discrete_state.set_value(np.concatenate([V_WM, reading, [state[12] + dropped]]))
+        reading, dropped = self._faults.apply(F_S, context.get_discrete_state(self._reading).value(), tick)
+        dropouts = context.get_discrete_state(self._dropouts).value()[0] + dropped
+        discrete_state.get_mutable_vector(self._V_prev).set_value(V_WM)
+        discrete_state.get_mutable_vector(self._reading).set_value(reading)
+        discrete_state.get_mutable_vector(self._dropouts).set_value([dropouts])

@@ -35,7 +35,7 @@ class ForceConvergentEstimator(LeafSystem):
         sensor_period: dS (s); ``servo_period`` is a multiple of it.
         N: compare-add steps per servo period, 1 <= N <= dt/dS.
         initial_F_S_applied: F_aw(0), the paper's F_gw at the initial pose, shape (6,).
-        gain: gain of the add step (1 in the seed).
+        gain: gain of the add step (1 in the paper).
         compute_offset: delay (s) from the sample instant to the compare-add; a value
             below the plant's time step means the new torque acts from the next step.
     """

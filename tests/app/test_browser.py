@@ -4,6 +4,7 @@ Needs Debian's ``chromium``; ``make test`` installs it (``.ci/ensure-chromium``)
 module skips with the reason, and fails under CI=true.
 """
 
+import http.server
 import os
 import re
 import shutil
@@ -11,6 +12,7 @@ import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -26,10 +28,10 @@ CHROMIUM_FLAGS = [
     "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
     "--disable-background-networking", "--disable-component-update", "--disable-sync",
     "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--window-size=1280,720",
-    # ms of page time to load, connect and render. It never runs out on a page that keeps
-    # receiving messages: the live page is shot during --hold, when nothing is sent.
-    "--virtual-time-budget=2000",
 ]
+# ms of page time to load, connect and render; it never runs out on a page that keeps
+# receiving messages, so a page shot while a run goes waits the wall-clock TIMEOUT instead.
+STILL, LIVE = "--virtual-time-budget=2000", "--timeout=30000"
 ARM_ORANGE = (0.95, 0.45, 0.05)  # models/stanford_arm.urdf, material rmfc_orange
 SHORT_RUN = "name: short\ntrajectory:\n  settle_time: 0.1\n"
 EARLY, LATE = 0.6, 2.0  # s: instants of the replay, before and after the 90 deg turn
@@ -51,11 +53,11 @@ def chromium():
     return path
 
 
-def screenshot(chromium, url: str, png: Path) -> np.ndarray:
+def screenshot(chromium, url: str, png: Path, wait: str = STILL) -> np.ndarray:
     """Chromium's headless screenshot of ``url`` as RGB floats in [0, 1], (720, 1280, 3)."""
     profile = png.with_suffix(".profile")  # a fresh profile per shot
     browser = subprocess.Popen(
-        [chromium, *CHROMIUM_FLAGS, f"--user-data-dir={profile}", f"--screenshot={png}", url],
+        [chromium, *CHROMIUM_FLAGS, wait, f"--user-data-dir={profile}", f"--screenshot={png}", url],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
     )
     try:
@@ -155,3 +157,51 @@ def test_replay_plays_offline_and_the_arm_moves(shots):
     moved = (early ^ late).mean()
     assert moved > 0.005, f"only {moved:.2%} of the pixels change between {EARLY} s and {LATE} s"
     assert 1e6 < shots["replay_bytes"] < 20e6
+
+
+class _Late(http.server.BaseHTTPRequestHandler):
+    """Answers every request LATE seconds late: an image that holds a page's load event."""
+
+    LATE = 8.0
+
+    def do_GET(self):
+        time.sleep(self.LATE)
+        self.send_response(204)
+        self.end_headers()
+
+    def log_message(self, *args):
+        pass
+
+
+def live_screenshot(chromium, url: str, png: Path) -> np.ndarray:
+    """A screenshot of a page that keeps receiving the scene (a run going on). Virtual time
+    never runs out on it, and its load event comes before the scene: the shot is of a
+    page that frames ``url`` and whose load waits ``_Late.LATE`` s for an image."""
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), _Late)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    page = png.with_suffix(".html")
+    page.write_text(
+        f'<html><body style="margin:0"><iframe src="{url}" style="border:0;width:1280px;height:720px"></iframe>'
+        f'<img src="http://127.0.0.1:{server.server_address[1]}/late" style="display:none"></body></html>'
+    )
+    try:
+        return screenshot(chromium, page.as_uri(), png, wait=LIVE)
+    finally:
+        server.shutdown()
+
+
+def test_the_live_page_loads_in_headless_chromium_while_a_run_is_going(chromium, tmp_path):
+    """``rmfc teleop`` sends the scene every step while it runs; the page still loads."""
+    port, log = free_port(), tmp_path / "rmfc.log"
+    with open(log, "w") as out:
+        process = subprocess.Popen(
+            [sys.executable, "-m", "rmfc.app.cli", "teleop", "paper_8kg", "--port", str(port), "--duration", "600"],
+            cwd=tmp_path, stdout=out, stderr=subprocess.STDOUT, start_new_session=True, preexec_fn=_default_ctrl_c,
+        )
+    try:
+        wait_for_line(log, r"rmfc: teleop paper_8kg at http://localhost:\d+", process, timeout=120)
+        image = live_screenshot(chromium, f"http://localhost:{port}", tmp_path / "live.png")
+        assert process.poll() is None  # still running when the page was shot
+    finally:
+        stop(process)
+    assert orange(image).mean() > 0.01  # the arm, as on the page of a finished run

@@ -9,12 +9,22 @@ from pathlib import Path
 import pytest
 
 from helpers import REPO
+from rmfc.app.cli import main
+from rmfc.scenario import Scenario, load_scenario
 
 
 def rmfc(*args, cwd):
     return subprocess.run(
         [sys.executable, "-m", "rmfc.app.cli", *args], cwd=cwd, capture_output=True, text=True
     )
+
+
+def rmfc_here(capsys, monkeypatch, cwd, *args):
+    """``rmfc ARGS`` in this process (no interpreter start): (exit code, stdout, stderr)."""
+    monkeypatch.chdir(cwd)
+    code = main(list(args))
+    out, err = capsys.readouterr()
+    return code, out, err
 
 
 def test_the_printed_posc3_is_refused_with_one_line_and_nothing_written(tmp_path):
@@ -89,41 +99,130 @@ def _tree(folder: Path) -> dict:
     return {p.relative_to(folder).as_posix(): p.read_bytes() for p in folder.rglob("*") if p.is_file()}
 
 
-def test_run_writes_to_out_slash_its_name_and_refuses_another_commands_folder(tmp_path):
+def test_each_command_writes_its_own_default_folder_so_run_after_paper_is_not_refused(tmp_path):
     (tmp_path / "tiny.yaml").write_text(TINY)
-    assert rmfc("run", "tiny.yaml", cwd=tmp_path).returncode == 0
-    assert (tmp_path / "out" / "tiny" / "metrics.json").is_file()
-    assert (tmp_path / "out" / "tiny" / ".rmfc-owner").read_text() == "rmfc run tiny\n"
-    again = rmfc("run", "tiny.yaml", cwd=tmp_path)  # the same command may write there again
-    assert again.returncode == 0, again.stderr
     paper = tmp_path / "out" / "paper"  # as `make paper` leaves it
-    paper.mkdir()
+    paper.mkdir(parents=True)
     (paper / ".rmfc-owner").write_text("rmfc paper\n")
     (paper / "table.md").write_text("the grid\n")
     before = _tree(paper)
-    refused = rmfc("run", "paper", cwd=tmp_path)
+    first = rmfc("run", "tiny.yaml", cwd=tmp_path)
+    assert first.returncode == 0, first.stderr
+    assert (tmp_path / "out" / "run" / "tiny" / "metrics.json").is_file()
+    assert (tmp_path / "out" / "run" / "tiny" / ".rmfc-owner").read_text() == "rmfc run tiny\n"
+    assert _tree(paper) == before
+    again = rmfc("run", "tiny.yaml", cwd=tmp_path)  # the same command may write there again
+    assert again.returncode == 0, again.stderr
+
+
+def test_run_prints_its_result_in_one_line(tmp_path):
+    (tmp_path / "tiny.yaml").write_text(TINY)
+    result = rmfc("run", "tiny.yaml", "--out", "o", cwd=tmp_path)
+    record = json.loads((tmp_path / "o" / "metrics.json").read_text())["runs"][0]
+    line = next(line for line in result.stdout.splitlines() if line.startswith("rmfc: tiny: peak"))
+    assert line == (f"rmfc: tiny: peak {record['peak_error_mm']['norm']:.3f} mm, final "
+                    f"{record['final_error_mm']:.3f} mm, tracked; table in o/table.md")
+
+
+def test_another_commands_folder_is_refused_and_force_replaces_only_what_rmfc_wrote(tmp_path):
+    (tmp_path / "tiny.yaml").write_text(TINY)
+    (tmp_path / "other.yaml").write_text(TINY.replace("name: tiny", "name: other"))
+    assert rmfc("run", "tiny.yaml", "--out", "o", "--record", "o/tiny.html", cwd=tmp_path).returncode == 0
+    (tmp_path / "o" / "notes.txt").write_text("mine\n")
+    before = _tree(tmp_path / "o")
+    refused = rmfc("run", "other.yaml", "--out", "o", cwd=tmp_path)
     assert refused.returncode == 2
     assert refused.stderr.strip() == (
-        "rmfc: error: out/paper: made by `rmfc paper`, not `rmfc run paper`; give another --out, or --force"
+        "rmfc: error: o: made by `rmfc run tiny`, not `rmfc run other`; give another --out, or --force"
     )
-    assert _tree(paper) == before
+    assert _tree(tmp_path / "o") == before
+    forced = rmfc("run", "other.yaml", "--out", "o", "--force", cwd=tmp_path)
+    assert forced.returncode == 0, forced.stderr
+    left = _tree(tmp_path / "o")
+    assert left["notes.txt"] == b"mine\n"  # not rmfc's: kept
+    assert "tiny.html" not in left  # the old run's replay: gone with the rest of its files
+    assert json.loads(left["metrics.json"])["runs"][0]["name"] == "other"
+    assert left[".rmfc-owner"] == b"rmfc run other\n"
     (tmp_path / "mine").mkdir()
     (tmp_path / "mine" / "notes.txt").write_text("mine\n")
     foreign = rmfc("run", "tiny.yaml", "--out", "mine", cwd=tmp_path)
     assert foreign.returncode == 2 and "mine: holds files rmfc did not write" in foreign.stderr
-    forced = rmfc("run", "tiny.yaml", "--out", "mine", "--force", cwd=tmp_path)
-    assert forced.returncode == 0, forced.stderr
-    assert (tmp_path / "mine" / "notes.txt").read_text() == "mine\n"  # --force adds, never deletes
+
+
+def test_a_run_that_fails_before_it_writes_leaves_no_folder(tmp_path, capsys, monkeypatch):
+    (tmp_path / "tiny.yaml").write_text(TINY)
+    code, _, _ = rmfc_here(capsys, monkeypatch, tmp_path, "run", "tiny.yaml", "--out", "o",
+                           "--set", "plant.torque_limits=[1, 2]")
+    assert code == 2 and not (tmp_path / "o").exists()
 
 
 @pytest.mark.parametrize("where", ["before", "after"])
-def test_debug_is_accepted_anywhere_on_the_command_line(tmp_path, where):
+def test_debug_shows_the_traceback_and_keeps_the_exit_code(tmp_path, capsys, monkeypatch, where):
     args = ["--debug", "run", "nope.yaml"] if where == "before" else ["run", "nope.yaml", "--debug"]
-    result = rmfc(*args, cwd=tmp_path)
-    assert result.returncode == 1 and "Traceback" in result.stderr  # the ScenarioError, raised
-    assert "ScenarioError: nope.yaml: no such file" in result.stderr
-    plain = rmfc("run", "nope.yaml", cwd=tmp_path)
-    assert plain.returncode == 2 and "Traceback" not in plain.stderr
+    code, _, err = rmfc_here(capsys, monkeypatch, tmp_path, *args)
+    assert code == 2 and "Traceback" in err
+    assert "ScenarioError: nope.yaml: no such file" in err
+    assert err.strip().splitlines()[-1].startswith("rmfc: error: nope.yaml: no such file")
+    code, _, err = rmfc_here(capsys, monkeypatch, tmp_path, "run", "nope.yaml")
+    assert code == 2 and "Traceback" not in err
+
+
+@pytest.mark.parametrize("flags", [["--realtime", "0.5"], ["--hold", "3"]])
+def test_meshcat_only_options_are_refused_without_meshcat(tmp_path, capsys, monkeypatch, flags):
+    (tmp_path / "tiny.yaml").write_text(TINY)
+    code, _, err = rmfc_here(capsys, monkeypatch, tmp_path, "run", "tiny.yaml", "--out", "o", *flags)
+    assert code == 2
+    assert err.strip() == f"rmfc: error: {flags[0]}: only with --meshcat (they pace and hold the live page)"
+    assert not (tmp_path / "o").exists()
+
+
+def test_set_overrides_keys_on_the_command_line_and_the_record_says_so(tmp_path):
+    (tmp_path / "tiny.yaml").write_text(TINY)
+    done = rmfc("run", "tiny.yaml", "--out", "o", "--set", "payload.mass=3", "--set", "controller.N=1",
+                "--set", "controller.estimator=!LoadMatched {ratio: 0.2}", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    record = json.loads((tmp_path / "o" / "metrics.json").read_text())
+    assert record["set"] == {"payload.mass": "3", "controller.N": "1",
+                             "controller.estimator": "!LoadMatched {ratio: 0.2}"}
+    run = record["runs"][0]
+    assert (run["load_kg"], run["N"], run["controller"]) == (3.0, 1, "rmfc[estimator=LoadMatched]")
+
+
+@pytest.mark.parametrize("setting, message", [
+    ("controller.N=2.7", "tiny.yaml: --set controller.N: expected int, got 2.7"),
+    ("controller.N=3", "tiny.yaml with --set: controller.N: must be in 1..2, got 3"),
+    ("controller.loop_gain=load_matched", "tiny.yaml: --set controller.loop_gain: an old key; now controller.estimator"),
+    ("controller.estimator=!Leaky {}", "tiny.yaml: --set controller.estimator: !Leaky is not one of !ForceConvergent"),
+    ("payload.mass", "--set payload.mass: needs KEY=VALUE"),
+    ("payload.mas=3", "tiny.yaml: --set payload.mas: no such key"),
+])
+def test_a_bad_set_is_one_line_naming_the_key_and_nothing_is_written(tmp_path, capsys, monkeypatch, setting, message):
+    (tmp_path / "tiny.yaml").write_text(TINY)
+    code, _, err = rmfc_here(capsys, monkeypatch, tmp_path, "run", "tiny.yaml", "--out", "o", "--set", setting)
+    assert code == 2
+    assert err.strip().startswith(f"rmfc: error: {message}"), err
+    assert len(err.strip().splitlines()) == 1 and not (tmp_path / "o").exists()
+
+
+def test_set_switches_the_controller_kind_by_its_tag():
+    assert main(["check", "paper", "--set", "controller=!Osc {wn: 12}"]) == 0
+
+
+def test_switching_a_copied_scenario_to_a_baseline_names_every_stale_key_at_once(tmp_path, capsys, monkeypatch):
+    (tmp_path / "copy.yaml").write_text(
+        "controller: !Osc\n  wn: 12.0\n  N: 1\n  estimator: !LoadMatched {}\n  m_g: 1.0\n")
+    code, _, err = rmfc_here(capsys, monkeypatch, tmp_path, "check", "copy.yaml")
+    assert code == 2
+    assert err.strip() == (
+        "rmfc: error: copy.yaml: controller.N, controller.estimator, controller.m_g: unknown keys for Osc "
+        "(known: servo_period, wn, load_error, p_SC)")
+
+
+@pytest.mark.parametrize("name", ["osc", "jt_gravity", "joint_inverse_dynamics"])
+def test_each_baseline_ships_a_minimal_scenario(name):
+    scenario = load_scenario(name)
+    assert scenario.controller.kind == name
+    assert scenario.with_(**{"controller.kind": "rmfc"}).trajectory == Scenario().trajectory
 
 
 @pytest.mark.slow
@@ -136,3 +235,25 @@ def test_an_unreachable_dask_scheduler_is_one_line_and_nothing_written(tmp_path)
     (line,) = result.stderr.strip().splitlines()
     assert line.startswith(f"rmfc: error: --scheduler {address}: no Dask scheduler answers there (")
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("command", [["robot", "paper"], ["control", "paper"], ["paper"], ["check", "paper"],
+                                     ["sweep", "ablations"], ["teleop", "paper"]])
+def test_every_command_that_takes_a_scenario_takes_set_and_refuses_a_bad_one_in_one_line(tmp_path, capsys, monkeypatch, command):
+    code, _, err = rmfc_here(capsys, monkeypatch, tmp_path, *command, "--set", "controller.N=7")
+    assert code == 2
+    assert "controller.N: must be in 1..2, got 7" in err and len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_sweep_refuses_to_set_a_key_it_varies(tmp_path, capsys, monkeypatch):
+    code, _, err = rmfc_here(capsys, monkeypatch, tmp_path, "sweep", "paper", "--set", "payload.mass=3")
+    assert code == 2
+    assert err.strip().endswith("--set payload.mass: the sweep varies it; change the sweep instead")
+
+
+def test_sweep_help_says_how_to_start_a_dask_scheduler(capsys):
+    with pytest.raises(SystemExit):
+        main(["sweep", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "tcp://127.0.0.1:8786" in text and "dask scheduler" in text and "dask worker" in text

@@ -5,7 +5,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from helpers import REPO
+from rmfc import load_scenario, metrics, simulate
 
 
 def _example(name: str, cwd: Path, *args) -> str:
@@ -22,10 +25,11 @@ def _final_error(stdout: str) -> str:
     return error
 
 
-def test_quickstart_runs_and_holds_the_load_at_the_start(tmp_path):
+def test_quickstart_runs_and_prints_the_final_error_as_metrics_gives_it(tmp_path):
     error = _final_error(_example("quickstart", tmp_path, "0.05"))
-    # 50 ms in, the 8 kg load has barely left POSC1: well under a millimetre.
-    assert float(error) < 0.5
+    # The norm of the error, as metrics.json's final_error_mm, not its largest axis.
+    in_process = metrics(simulate(load_scenario("paper").with_(**{"payload.mass": 8.0}), duration=0.05))
+    np.testing.assert_allclose(float(error), in_process["final_error_mm"], atol=1e-4)
     assert (tmp_path / "quickstart.png").stat().st_size > 0
 
 

@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from rmfc.scenario import Scenario, ScenarioError
+from rmfc.app.simulate import simulate
 from rmfc.app.sweep import execute, expand, load_sweep, make_sweep, run_id
 
 from helpers import require_module
@@ -98,6 +99,9 @@ def test_a_killed_sweep_started_again_skips_what_is_done(tmp_path):
     again = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert again.returncode == 0, again.stderr
     assert f"{len(done)} of 3 runs already done, skipped" in again.stdout
+    # stderr is no terminal here: a line per finished run, in place of the progress bar
+    finished = re.findall(r"^rmfc: k: (\d)/(\d) \S+: peak \d+\.\d+ mm$", again.stderr, flags=re.MULTILINE)
+    assert finished == [(str(i), str(3 - len(done))) for i in range(1, 4 - len(done))], again.stderr
     lines = (tmp_path / "out" / "results.jsonl").read_text().splitlines()
     assert [json.loads(line)["load_kg"] for line in lines] == [1.0, 3.0, 8.0]
 
@@ -177,7 +181,7 @@ def test_a_200_run_sweep_survives_a_killed_worker_and_finishes_on_restart(tmp_pa
     os.kill(_children(process.pid)[0], signal.SIGKILL)
     out, err = process.communicate(timeout=120)
     assert process.returncode == 1, err
-    (line,) = [line for line in err.splitlines() if line.startswith("rmfc: ")]
+    (line,) = [line for line in err.splitlines() if "a worker process died" in line]
     done = int(re.search(r"; (\d+) of 200 runs are done and saved: run the same command again", line)[1])
     saved = {p.stem: p.stat().st_mtime_ns for p in runs.glob("*.json")}
     assert 60 <= done == len(saved) == len(_valid_jsonl(results)) < 200
@@ -192,3 +196,33 @@ def test_a_200_run_sweep_survives_a_killed_worker_and_finishes_on_restart(tmp_pa
     assert len(records) == 200 and len({json.dumps(r["overrides"], sort_keys=True) for r in records}) == 200
     assert all("error" not in r for r in records)
     assert {p.stem: p.stat().st_mtime_ns for p in runs.glob("*.json") if p.stem in saved} == saved  # none redone
+
+
+class _FailsOnce:
+    """A simulate_fn whose first call for a 3 kg run raises (a flaky run); it counts calls."""
+
+    def __init__(self):
+        self.calls = []
+
+    def __call__(self, scenario):
+        self.calls.append(scenario.payload.mass)
+        if scenario.payload.mass == 3.0 and self.calls.count(3.0) == 1:
+            raise RuntimeError("flaky")
+        return simulate(scenario, duration=0.02)
+
+
+def test_a_failed_run_is_run_again_on_the_next_execute_and_a_done_one_is_not(tmp_path):
+    sweep = make_sweep("retry", SHORT, [{"payload.mass": m} for m in (1.0, 3.0)])
+    flaky = _FailsOnce()
+    first = execute(sweep, tmp_path, simulate_fn=flaky)
+    assert "error" in first[1] and "error" not in first[0]
+    again = execute(sweep, tmp_path, simulate_fn=flaky)
+    assert flaky.calls == [1.0, 3.0, 3.0]  # the failed run again, the done one not
+    assert "error" not in again[1]
+    assert again[0] == first[0]
+
+
+def test_a_run_id_depends_on_the_base_scenario_so_another_base_never_reuses_a_result():
+    overrides = {"controller.N": 1}
+    assert run_id(SHORT, overrides) != run_id(SHORT.with_(**{"payload.mass": 3.0}), overrides)
+    assert run_id(SHORT, overrides) == run_id(SHORT.with_(), overrides)

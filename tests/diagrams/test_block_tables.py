@@ -5,9 +5,10 @@ import dataclasses
 import importlib
 from typing import get_args
 
+import numpy as np
 import pytest
 
-from rmfc.controller_config import CONTROLLER_KINDS, SLOT_CONFIGS, DampingConfig
+from rmfc.controller_config import CONTROLLER_KINDS, SLOT_CONFIGS, DampingConfig, Pd
 from rmfc.diagrams.blocks import FACTORIES, Factory, MakeStageArgs, zeta
 from rmfc.diagrams.rmfc_diagram import CONTROLLERS
 from rmfc.diagrams.station import SENSOR_MODELS
@@ -40,10 +41,16 @@ def test_each_config_of_a_slot_builds_the_block_it_names(slot, config):
 
 
 @pytest.mark.parametrize("rule", get_args(DampingConfig))
-def test_each_damping_rule_gives_a_damping_ratio(rule):
-    scenario = Scenario().with_(**{"payload.mass": 3.0, "controller.servo.damping": rule()})
-    value = zeta(MakeStageArgs(scenario))
+def test_each_damping_rule_gives_a_damping_ratio_and_the_servo_built_with_it_uses_it(rule):
+    args = MakeStageArgs(Scenario().with_(**{"payload.mass": 3.0}))  # the paper's servo: !Pd {!PaperZeta}
+    value = zeta(args, rule())
     assert 1.0 <= value <= 100.0, (rule, value)
+    servo = Factory(Pd(damping=rule()))(args)  # the config's own rule, not the scenario's
+    context = servo.CreateDefaultContext()
+    for name, v in (("X_me", np.zeros(6)), ("Xdot_me", [0, 0, 0, 1.0, 0, 0]), ("Xddot_md", np.zeros(6))):
+        servo.GetInputPort(name).FixValue(context, v)
+    force = servo.GetOutputPort("F_S_desired").Eval(context)[3:]
+    np.testing.assert_allclose(np.linalg.norm(force), args.load.mass * 2 * value * args.controller.wn, rtol=1e-3)
 
 
 def _ports(system):

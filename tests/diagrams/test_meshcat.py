@@ -5,6 +5,7 @@ import os
 import re
 import socket
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,6 +19,8 @@ from rmfc.systems.monitoring.meshcat_overlay import F_MW_SLIDER, F_O_SLIDER, Mes
 from rmfc.app.viewer import (
     SEEK_SCRIPT, RunControls, SimulateRecording, replay_name, start_meshcat, write_replay,
 )
+
+from helpers import missing_dependency
 
 
 def free_port() -> int:
@@ -34,10 +37,21 @@ def packed_commands(html: str):
     ]
 
 
+def _listening_addresses(port: int) -> set:
+    """The IPv4 addresses a TCP port listens on, from /proc/net/tcp (state 0A: LISTEN)."""
+    found = set()
+    for line in Path("/proc/net/tcp").read_text().splitlines()[1:]:
+        local, state = line.split()[1], line.split()[3]
+        address, port_hex = local.split(":")
+        if state == "0A" and int(port_hex, 16) == port:
+            found.add(socket.inet_ntoa(bytes.fromhex(address)[::-1]))
+    return found
+
+
 def click(meshcat, button: str):
     """A browser's click on ``button``, as the websocket message it sends (msgpack map)."""
-    if not hasattr(meshcat, "_InjectWebsocketMessage"):
-        pytest.skip("this pydrake cannot inject a websocket message")
+    if not hasattr(meshcat, "_InjectWebsocketMessage"):  # drake >= 1.51, which make test installs
+        missing_dependency("this pydrake cannot inject a websocket message")
 
     def text(s):
         return bytes([0xA0 | len(s)]) + s.encode()
@@ -67,16 +81,17 @@ def test_meshcat_listens_on_loopback_only():
     meshcat = start_meshcat(free_port())
     with socket.create_connection(("127.0.0.1", meshcat.port()), timeout=2):
         pass
+    # The kernel's table of listening sockets says where the port is bound: loopback only.
+    assert _listening_addresses(meshcat.port()) == {"127.0.0.1"}
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
         try:
             probe.connect(("10.255.255.255", 1))  # sends nothing; picks the outgoing address
             address = probe.getsockname()[0]
         except OSError:
             address = "127.0.0.1"
-    if address.startswith("127."):
-        pytest.skip("this machine has no non-loopback IPv4 address")
-    with pytest.raises(OSError):
-        socket.create_connection((address, meshcat.port()), timeout=2).close()
+    if not address.startswith("127."):  # and a connection from outside is refused
+        with pytest.raises(OSError):
+            socket.create_connection((address, meshcat.port()), timeout=2).close()
 
 
 def test_replay_write_is_atomic(tmp_path, monkeypatch):

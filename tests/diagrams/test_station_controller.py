@@ -188,3 +188,20 @@ def test_the_station_reports_applied_torques_and_stamps_only_to_a_controller_tha
     assert ReadsReports(MakeController(scenario)) == reads
     station = MakeRmfcDiagram(scenario).GetSubsystemByName("station")
     assert all(station.HasOutputPort(name) == reads for name in REPORT_INPUTS)
+
+
+class _HalfInFlight(LeafSystem):
+    """An estimator with the slot's ports and F_S_reported, but not sensor_share."""
+
+    def __init__(self):
+        super().__init__()
+        for name in ("F_S_desired", "F_S_measured", "F_S_gravity", "F_S_reported"):
+            self.DeclareVectorInputPort(name, 6)
+        for name in ("F_S_applied", "F_S_observed"):
+            self.DeclareVectorOutputPort(name, 6, lambda c, o: o.SetFromVector(np.zeros(6)))
+
+
+def test_a_block_with_half_of_a_port_pair_is_refused_naming_both():
+    with pytest.raises(BlockError, match=r"blocks\['estimator'\] \(.*_HalfInFlight\): has F_S_reported but not "
+                                         r"sensor_share: the slot's ports F_S_reported, sensor_share come together"):
+        MakeRmfcController(Scenario(), {"estimator": lambda args: _HalfInFlight()})

@@ -2,11 +2,16 @@
 
 import re
 from pathlib import Path
+from typing import get_args
 
 import pytest
 
 from helpers import REPO
+from rmfc.app.report import table_markdown
 from rmfc.app.schema_doc import schema_markdown
+from rmfc.app.simulate import metrics, simulate
+from rmfc.controller_config import SLOT_CONFIGS, DampingConfig
+from rmfc.scenario import Scenario
 
 SHIPPED = ("README.md", "docs", "rmfc", "systems", "diagrams", "app", "models", "scenarios",
            "notebooks", "examples", "benchmarks")
@@ -64,3 +69,19 @@ def test_every_relative_link_of_the_docs_resolves(page):
     broken = [target for target in LINK.findall(path.read_text())
               if "://" not in target and not (path.parent / target).exists()]
     assert not broken, broken
+
+
+def test_the_results_page_shows_the_papers_table_with_the_columns_table_md_has():
+    record = metrics(simulate(Scenario(), duration=0.02))
+    header = table_markdown([record]).splitlines()[0]
+    text = (REPO / "docs" / "results.md").read_text()
+    assert header in text
+    rows = [line for line in text.splitlines() if re.match(r"^\| (no load|\d kg) \| [12] \| physical \|", line)]
+    assert len(rows) == 8
+
+
+def test_the_paper_scenarios_comments_name_every_tag_of_its_slots():
+    text = (REPO / "scenarios" / "paper.yaml").read_text()
+    for union in (*SLOT_CONFIGS.values(), DampingConfig):
+        for member in get_args(union):
+            assert f"!{member.__name__}" in text, member.__name__

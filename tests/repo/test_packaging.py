@@ -85,3 +85,17 @@ def test_rmfc_run_paper_runs_the_shipped_scenario_from_any_folder(installed, tmp
     # The paper's no-load N = 2 run: 8.3316 mm final in the committed paper table.
     assert run["name"] == "paper"
     assert abs(run["final_error_mm"] - 8.3316) < 1e-4
+
+
+@pytest.mark.parametrize("runs, expected", [(True, "python3.12 -m venv .venv"), (False, "python3 -m venv .venv")])
+def test_make_takes_the_newest_python_of_312_or_later_that_runs_else_python3(tmp_path, runs, expected):
+    """A python3.12 on PATH that runs is taken; one that does not (a pyenv shim of another
+    version) is skipped for python3."""
+    fake = tmp_path / "python3.12"
+    fake.write_text(f"#!/bin/sh\nexit {0 if runs else 1}\n")
+    fake.chmod(0o755)
+    path = f"{tmp_path}:/usr/bin:/bin"  # no other python3.1x
+    done = subprocess.run(["make", "-n", "-B", ".venv/.installed"], cwd=REPO, capture_output=True, text=True,
+                          env={**os.environ, "PATH": path})
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[0] == expected

@@ -160,11 +160,11 @@ def references(arm):
 def _sample(dut, X_WC, V_WC, A_WC, q_previous):
     """One sample of the references for a desired motion, from q_previous."""
     context = dut.CreateDefaultContext()
-    context.SetDiscreteState(np.concatenate([q_previous, np.zeros(2 * len(q_previous))]))
+    context.SetDiscreteState(0, np.concatenate([q_previous, np.zeros(len(q_previous))]))  # [q_d; v_d]
     dut.GetInputPort("X_WC_desired").FixValue(context, X_WC)
     dut.GetInputPort("V_WC_desired").FixValue(context, V_WC)
     dut.GetInputPort("A_WC_desired").FixValue(context, A_WC)
-    context.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(context).value())
+    context.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(context))
     return dut.GetOutputPort("desired_state").Eval(context), dut.GetOutputPort("desired_acceleration").Eval(context)
 
 

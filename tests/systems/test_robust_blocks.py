@@ -70,7 +70,7 @@ def test_capped_zeta_and_load_matched_gain():
         args = MakeStageArgs(scenario)
         zeta_of_paper = paper_zeta(args.arm_mass, 0.0, args.load.mass)
         np.testing.assert_allclose(zeta_of_paper, zeta_paper, rtol=2e-3)
-        np.testing.assert_allclose(zeta(args), min(zeta_of_paper, 20.0), rtol=1e-12)
+        np.testing.assert_allclose(zeta(args, CappedZeta(zeta_max=20.0)), min(zeta_of_paper, 20.0), rtol=1e-12)
         load_matched = Factory(LoadMatched(ratio=0.14))
         np.testing.assert_allclose(load_matched(args).gain(args.load.mass), max(1.0, 0.14 * zeta_of_paper), rtol=1e-12)
         half = MakeStageArgs(scenario.with_(**{"controller.N": 1}))  # half the samples compared

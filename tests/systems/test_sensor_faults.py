@@ -28,11 +28,13 @@ def test_noise_has_the_given_sigma_per_axis_and_zero_mean():
 
 
 def test_bias_is_added_and_saturation_caps_the_reading():
+    # The bias moves an unsaturated axis (x force: 1.0 + 0.5) and a saturated one (z
+    # force: 30 + 5, capped at 20); the y force is capped without a bias.
     faults = SensorFaults.from_config(
-        SensorConfig(bias=[0, 0, 0, 0, 0, 5.0], saturation=[1, 1, 1, 2, 2, 20.0])
+        SensorConfig(bias=[0, 0.1, 0, 0.5, 0, 5.0], saturation=[1, 1, 1, 2, 2, 20.0])
     )
     reading, dropped = faults.apply(CLEAN, CLEAN, 0)
-    np.testing.assert_allclose(reading, [0.5, -0.2, 0.1, 1.0, -2.0, 20.0], rtol=0)
+    np.testing.assert_allclose(reading, [0.5, -0.1, 0.1, 1.5, -2.0, 20.0], rtol=1e-15)
     assert not dropped
 
 

@@ -79,18 +79,22 @@ def test_physical_sensor_reads_the_static_load(payload_mass, rng):
         np.testing.assert_allclose(F[:3], n_S, atol=1e-8)
 
 
+#: The paper sensor's reading, its second discrete-state group (after V_WM at the last sample).
+READING = 1
+
+
 def test_paper_sensor_at_rest_reads_the_weight_support(arm, rng):
     dut = PaperWristSensor(arm.plant, arm.sensor_frame, arm.load, 1e-3, np.zeros(6))
     context = dut.CreateDefaultContext()
     plant_context = arm.plant.CreateDefaultContext()
     q = random_q(arm.plant, rng)
     dut.get_input_port().FixValue(context, np.concatenate([q, np.zeros(6)]))
-    state = dut.EvalUniquePeriodicDiscreteUpdate(context).value()
+    reading = dut.EvalUniquePeriodicDiscreteUpdate(context).get_vector(READING).value()
     arm.plant.SetPositions(plant_context, q)
     R_WS = arm.sensor_frame.CalcPoseInWorld(plant_context).rotation()
     n_S, f_S = _expected(R_WS, arm.load.mass, arm.load.X_SM.translation())
-    np.testing.assert_allclose(state[9:12], f_S, atol=1e-12)
-    np.testing.assert_allclose(state[6:9], n_S, atol=1e-12)
+    np.testing.assert_allclose(reading[3:], f_S, atol=1e-12)
+    np.testing.assert_allclose(reading[:3], n_S, atol=1e-12)
 
 
 def test_paper_sensor_differences_the_twist_in_W(arm, rng):
@@ -109,7 +113,7 @@ def test_paper_sensor_differences_the_twist_in_W(arm, rng):
     )
     v = np.linalg.solve(J, [0, 0, 0, 1e-3, 0, 0])
     dut.get_input_port().FixValue(context, np.concatenate([q, v]))
-    F = dut.EvalUniquePeriodicDiscreteUpdate(context).value()[6:12]
+    F = dut.EvalUniquePeriodicDiscreteUpdate(context).get_vector(READING).value()
     f_S = X_WS.rotation().inverse() @ np.array([arm.load.mass * 1e-3 / 1e-3, 0, 0])
     np.testing.assert_allclose(F[3:], f_S, atol=1e-10)
     np.testing.assert_allclose(F[:3], np.cross(p_SM_S, f_S), atol=1e-10)
