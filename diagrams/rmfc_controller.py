@@ -131,7 +131,7 @@ def _connect_load(builder, source, sinks, why: str) -> None:
             builder.Connect(source, sink.GetInputPort(name))
 
 
-def MakeRmfcController(scenario: Scenario = None, blocks: Optional[dict] = None,
+def MakeRmfcController(scenario: Optional[Scenario] = None, blocks: Optional[dict] = None,
                        load: Optional[LoadModel] = None) -> Diagram:
     """RMFC for ``scenario`` (default: the paper's), as a Diagram named ``rmfc_controller``.
 

@@ -94,8 +94,10 @@ def test_make_takes_the_newest_python_of_312_or_later_that_runs_else_python3(tmp
     fake = tmp_path / "python3.12"
     fake.write_text(f"#!/bin/sh\nexit {0 if runs else 1}\n")
     fake.chmod(0o755)
-    path = f"{tmp_path}:/usr/bin:/bin"  # no other python3.1x
-    done = subprocess.run(["make", "-n", "-B", ".venv/.installed"], cwd=REPO, capture_output=True, text=True,
-                          env={**os.environ, "PATH": path})
+    # No other python3.1x on PATH, and none of the outer make's variables (under `make test`
+    # this runs inside make, whose MAKEFLAGS would print "Entering directory").
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MAKE") and k != "PYTHON"}
+    done = subprocess.run(["make", "--no-print-directory", "-n", "-B", ".venv/.installed"], cwd=REPO,
+                          capture_output=True, text=True, env={**env, "PATH": f"{tmp_path}:/usr/bin:/bin"})
     assert done.returncode == 0, done.stderr
     assert done.stdout.splitlines()[0] == expected
