@@ -226,13 +226,18 @@ def check_value(value, kind, where: str, old_keys: dict, old_form: Optional[str]
 def from_data(value, kind, where: str, old_keys: dict, old_form: Optional[str] = None):
     """Checked data (``check_value``) as ``kind``: a section is built on its defaults."""
     check_value(value, kind, where, old_keys, old_form)
+    return _built(value, kind, where)
+
+
+def _built(value, kind, where: str):
+    """Data that ``check_value`` accepted, as ``kind`` (checked once, at the top)."""
     if is_union_of_sections(kind):
         kind, value = union_member(value, kind, where)
     if dataclasses.is_dataclass(kind):
         types = {f.name: f.type for f in dataclasses.fields(kind)}
-        return kind(**{k: from_data(v, types[k], f"{where}.{k}", old_keys) for k, v in value.items()})
+        return kind(**{k: _built(v, types[k], f"{where}.{k}") for k, v in value.items()})
     if get_origin(kind) is list:
-        return [from_data(v, get_args(kind)[0], f"{where}[{i}]", old_keys) for i, v in enumerate(value)]
+        return [_built(v, get_args(kind)[0], f"{where}[{i}]") for i, v in enumerate(value)]
     return float(value) if kind is float else value
 
 
