@@ -12,6 +12,7 @@ import traceback
 from contextlib import nullcontext
 from pathlib import Path
 
+from rmfc.app.contact import contact_summary
 from rmfc.app.control import ControlOptions, NoRobot, run_control
 from rmfc.app.files import FolderTaken, claim_folder, claimed_folder, write_atomically
 from rmfc.app.lcm_link import DEFAULT_URL, check_url, load_faults
@@ -30,7 +31,7 @@ from rmfc.app.viewer import RunControls, SimulateRecording, hold, replay_name, s
 from rmfc.diagrams.over_lcm import COMMAND_TIMEOUT, Channels
 from rmfc.diagrams.payload_experiment import identify_payload
 from rmfc.diagrams.rmfc_diagram import CheckScenario, MakeRmfcDiagram
-from rmfc.scenario import Scenario, ScenarioError, load_scenario, read_yaml, validate
+from rmfc.scenario import Scenario, ScenarioError, load_scenario, read_yaml, require_free_space, validate
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -244,6 +245,7 @@ def _channels(args) -> Channels:
 
 def _robot(args) -> int:
     scenario = _scenario(args)
+    require_free_space(scenario, "rmfc robot")
     if not 0 < args.timeout <= 1000 or not 0 < args.wait:
         raise ScenarioError(f"--timeout {args.timeout:g} ms, --wait {args.wait:g} s: need 0 < timeout <= 1000, wait > 0")
     if not 0.01 <= args.rate <= 1.0:
@@ -275,6 +277,7 @@ def _robot(args) -> int:
 
 def _control(args) -> int:
     scenario = _scenario(args)
+    require_free_space(scenario, "rmfc control")
     if not args.startup_timeout > 0:
         raise ScenarioError(f"--startup-timeout: must be > 0 s, got {args.startup_timeout:g}")
     check_url(args.lcm)
@@ -351,8 +354,9 @@ def _result_line(result, out: Path) -> str:
     """A run's result in one line: peak and final error, and whether it diverged."""
     m = metrics(result)
     verdict = f"diverged ({m['diverged_reason']})" if m["diverged"] else "tracked"
+    contact = f"{contact_summary(m['contact'])}; " if "contact" in m else ""
     return (f"rmfc: {m['name']}: peak {m['peak_error_mm']['norm']:.3f} mm, final {m['final_error_mm']:.3f} mm, "
-            f"{verdict}; table in {out / 'table.md'}")
+            f"{contact}{verdict}; table in {out / 'table.md'}")
 
 
 def _workers(requested: int) -> int:
@@ -429,6 +433,7 @@ def _check(args) -> int:
 
 def _teleop(args) -> int:
     scenario = _scenario(args)
+    require_free_space(scenario, "rmfc teleop")
     if args.duration is not None and not args.duration > 0:
         raise ScenarioError(f"--duration {args.duration:g}: must be > 0 s")
     meshcat = start_meshcat(args.port, say=lambda line: print(line, flush=True))

@@ -14,6 +14,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from rmfc.app.files import write_atomically  # noqa: E402
+from rmfc.app.contact import normal_force, plan_of, sensed_normal_force, tangential_error  # noqa: E402
 from rmfc.app.simulate import RunResult, metrics  # noqa: E402
 
 AXES = "XYZ"
@@ -113,6 +114,33 @@ def force_figure(results: Sequence[RunResult]) -> bytes:
     return _figure_bytes(fig)
 
 
+def contact_figure(result) -> bytes:
+    """Normal force against time (commanded, the face's, the force loop's view) with the
+    phases, over the tangential error."""
+    c, t = result.contact, result.t
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 5.2), sharex=True, height_ratios=[2, 1])
+    pressing = c.force_command[0] > 0
+    top.plot(t, np.where(pressing, c.force_command[1], np.nan), "k--", lw=1.2, label="commanded")
+    top.plot(t, sensed_normal_force(result), lw=0.8, color="tab:orange", alpha=0.8, label="wrist sensor (F_o along n)")
+    top.plot(t, normal_force(result), lw=1.0, color="tab:blue", label="face on the probe (simulated)")
+    bottom.plot(t, tangential_error(result) * 1e3, lw=1.0, color="tab:red")
+    if c.found is not None:
+        for name, start in plan_of(result).phase_starts(c.found[0]).items():
+            for ax in (top, bottom):
+                ax.axvline(start, color="0.7", lw=0.7)
+            top.text(start, 1.0, f" {name}", rotation=90, va="top", ha="left", fontsize=7,
+                     transform=top.get_xaxis_transform(), color="0.35")
+    top.set_ylabel("normal force (N)")
+    top.legend(fontsize=8, loc="upper right")
+    top.grid(alpha=0.3)
+    bottom.set_ylabel("tangential error (mm)")
+    bottom.set_xlabel("t (s)")
+    bottom.grid(alpha=0.3)
+    top.set_title(f"{result.scenario.name}: contact force and phases")
+    fig.tight_layout()
+    return _figure_bytes(fig)
+
+
 def _ratio(value) -> str:
     """A force ratio to 3 places; a baseline has none (no force loop)."""
     return "-" if value is None else f"{value:.3f}"
@@ -152,7 +180,7 @@ def write_report(results: Sequence[RunResult], out: Path, extra: dict) -> List[d
         for axis, name in enumerate(AXES):
             figure = error_figure(runs, axis)
             files[f"error_{name.lower()}_{_load_slug(load)}.png"] = figure
-            if load == 0:
+            if load == 0 and all(r.contact is None for r in runs):  # the paper's figures: free space
                 files[f"{PAPER_FIGURE[name]}_error_{name.lower()}_noload.png"] = figure
     files["error_norm_all.png"] = overview_figure(groups)
     # The loop's convergence, for the lightest and heaviest load at the largest N (a
@@ -161,7 +189,12 @@ def write_report(results: Sequence[RunResult], out: Path, extra: dict) -> List[d
     ends = [r for r in ends if r.F_S_desired is not None]
     if ends:
         files["force_convergence.png"] = force_figure(ends)
+    for r in results:  # a contact task's force and phases
+        if r.contact is not None:
+            files[f"contact_force_{r.scenario.name}.png"] = contact_figure(r)
     records = [metrics(r) for runs in groups.values() for r in runs]
+    if any("contact" in record for record in records):
+        files["contact.md"] = contact_table(records).encode()
     files["table.md"] = table_markdown(records).encode()
     files["metrics.json"] = (json.dumps({**extra, "runs": records}, indent=2) + "\n").encode()
     for name, data in files.items():
@@ -192,6 +225,27 @@ def sweep_table(records: Sequence[dict]) -> str:
             f"{r['peak_error_mm']['norm']:.3f} | "
             f"{r['rms_error_mm']:.3f} | {r['final_error_mm']:.4f} | "
             f"{'-' if ratio is None else f'{ratio:.3f}'} | {'yes' if r['diverged'] else 'no'} |"
+        )
+    return head + "\n".join(rows) + "\n"
+
+
+def contact_table(records: Sequence[dict]) -> str:
+    """One row per contact run: the contact section's metrics (docs/contact.md)."""
+    head = ("| run | force RMS error (N) | impact peak (N) | settle (s) | contact lost (ms) "
+            "| tangential peak / RMS (mm) | diverged |\n|---|---|---|---|---|---|---|\n")
+    rows = []
+    for r in records:
+        label = r.get("overrides", {}).get("name") or r["name"]
+        c = r.get("contact")
+        if c is None or not c.get("touched"):
+            why = r.get("error", "").splitlines()[0] if "error" in r else "never touched the face"
+            rows.append(f"| {label} | {why} ||||||")
+            continue
+        settle = "-" if c["settle_time_s"] is None else f"{c['settle_time_s']:.3f}"
+        rows.append(
+            f"| {label} | {c['force_rms_error_N']:.3f} | {c['impact_peak_N']:.2f} | {settle} | "
+            f"{c['contact_lost_ms']:.0f} | {c['tangential_peak_mm']:.3f} / {c['tangential_rms_mm']:.3f} | "
+            f"{'yes' if r['diverged'] else 'no'} |"
         )
     return head + "\n".join(rows) + "\n"
 
@@ -299,13 +353,16 @@ def write_sweep_report(records: Sequence[dict], out: Path) -> None:
 
     The caller writes table.md: the sweep table, the paper's or the robustness table.
     A sweep whose runs are all named ``column|row`` also gets comparison.md and
-    comparison.png (``comparison_table``, ``comparison_figure``).
+    comparison.png (``comparison_table``, ``comparison_figure``); one of contact tasks,
+    contact.md (``contact_table``).
     """
     write_atomically(out / "error_vs_load.png", error_vs_load_figure(records))
     write_atomically(out / "error_vs_N.png", error_vs_N_figure(records))
     if is_comparison(records):
         write_atomically(out / "comparison.md", comparison_table(records).encode())
         write_atomically(out / "comparison.png", comparison_figure(records))
+    if any("contact" in r for r in records):
+        write_atomically(out / "contact.md", contact_table(records).encode())
 
 
 def robustness_table(records: Sequence[dict]) -> str:

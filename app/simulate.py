@@ -10,14 +10,16 @@ import numpy as np
 from pydrake.systems.analysis import Simulator, SimulatorStatus
 from pydrake.systems.framework import DiagramBuilder
 
+from rmfc.app.contact import contact_metrics
 from rmfc.diagrams.baselines import MODEL_KNOWLEDGE
 from rmfc.diagrams.slots import SLOTS, BlockName
 from rmfc.diagrams.rmfc_diagram import MakeRmfcDiagram
 from rmfc.diagrams.signal_log import LoggedSignals
-from rmfc.diagrams.trajectory import MakePaulPath
+from rmfc.diagrams.trajectory import MakePath
 from rmfc.controller_config import SLOT_CONFIGS
 from rmfc.scenario import Rmfc, Scenario
 from rmfc.spatial import rotation_angles
+from rmfc.systems.contact.contact_task_source import ContactFound, ContactTaskSource
 from rmfc.systems.monitoring.divergence_monitor import DivergenceMonitor
 
 
@@ -40,10 +42,44 @@ class RunResult:
     wall_s: float
     blocks: dict = dataclasses.field(default_factory=dict)  # slot -> module.Class
     swapped: tuple = ()  # the slots whose block the caller gave (``blocks=``)
+    contact: Optional["ContactLogs"] = None  # a contact task's
+
+
+@dataclasses.dataclass
+class ContactLogs:
+    """A contact task's logs, sampled every dS as the RunResult's."""
+
+    f_W_contact: np.ndarray  # (3, k) N, the face's force on the hand, in W (the simulation's)
+    force_command: np.ndarray  # (2, k) [selection; commanded normal force (N)]
+    phase: np.ndarray  # (k,) index into rmfc.contact_task.PHASES
+    found: Optional[tuple]  # (t_c, p_c) of the contact the source found, or None
 
 
 def _plant(diagram):
     return diagram.GetSubsystemByName("station").GetSubsystemByName("plant")
+
+
+class _FoundContact:
+    """A contact task's plan with the contact its source found (t_c, p_c): the path
+    the control point was commanded along."""
+
+    def __init__(self, plan, t_c, p_c):
+        self._plan, self._t_c, self._p_c = plan, t_c, p_c
+
+    def sample(self, times):
+        return self._plan.at(times, self._t_c, self._p_c)[0]
+
+
+def FollowedPath(scenario: Scenario, diagram, context):
+    """What the control point was commanded to follow in the logged run: the scenario's
+    path or, for a contact task, its plan with the contact found (the nominal one if
+    none was)."""
+    path = MakePath(scenario)
+    if not diagram.HasSubsystemNamed("trajectory"):
+        return path
+    source = diagram.GetSubsystemByName("trajectory")
+    found = ContactFound(source, source.GetMyContextFromRoot(context)) if isinstance(source, ContactTaskSource) else None
+    return _FoundContact(path, *found) if found else path
 
 
 def control_point_errors(scenario: Scenario, diagram, context, start_time: float = 0.0):
@@ -58,7 +94,7 @@ def control_point_errors(scenario: Scenario, diagram, context, start_time: float
     frame = plant.GetFrameByName("control_point")
     plant_context = plant.CreateDefaultContext()
     times, states = _logged_from(log, start_time)
-    desired = MakePaulPath(scenario).sample(times - start_time)
+    desired = FollowedPath(scenario, diagram, context).sample(times - start_time)
     R, p = np.empty((len(times), 3, 3)), np.empty((len(times), 3))
     for j, x in enumerate(states):
         plant.SetPositionsAndVelocities(plant_context, x)
@@ -142,7 +178,7 @@ def simulate(
     """
     start = time.perf_counter()
     diagram = MakeRmfcDiagram(scenario, meshcat, blocks)
-    path = MakePaulPath(scenario)
+    path = MakePath(scenario)
     end = duration if duration is not None else path.duration + scenario.trajectory.settle_time
     simulator = Simulator(_monitored(diagram, scenario, path, end))
     simulator.set_target_realtime_rate(realtime_rate)
@@ -182,6 +218,11 @@ def run_result(
     logs = {name: data[:, kept] for name, data in signals.items()}
     p_error, angle = control_point_errors(scenario, diagram, context, start_time)
     controller = [s for s in diagram.GetSystems() if s.get_name() == "controller"]
+    contact = None
+    if "f_W_contact" in logs:
+        source = diagram.GetSubsystemByName("trajectory")
+        contact = ContactLogs(logs["f_W_contact"], logs["force_command"], logs["phase"][0].astype(int),
+                              ContactFound(source, source.GetMyContextFromRoot(context)))
     return RunResult(
         scenario=scenario,
         t=t - start_time,
@@ -198,6 +239,7 @@ def run_result(
         wall_s=time.perf_counter() - wall_start,
         blocks=block_names(controller[0]) if controller else {},
         swapped=swapped,
+        contact=contact,
     )
 
 
@@ -297,4 +339,5 @@ def metrics(result: RunResult) -> dict:
         "wn": s.controller.wn,
         "sim_s": float(result.t[-1]),
         "wall_s": float(result.wall_s),
+        **({"contact": contact_metrics(result)} if result.contact is not None else {}),
     }

@@ -1,8 +1,9 @@
 """Where a tick's time goes, stage by stage (figures, not a timed test).
 
-    python benchmarks/profile.py [--seconds 1.0] [--load 8.0]
+    python benchmarks/profile.py [--seconds 1.0] [--scenario paper_8kg] [--load KG]
 
-Simulates the paper's scenario under cProfile and charges each Python callback's own
+Simulates a shipped scenario (the paper's with 8 kg; ``contact`` for a force task)
+under cProfile and charges each Python callback's own
 time, and that of the numpy and pydrake calls it makes, to the module (the stage) it
 belongs to; whatever is left of the wall time is C++: the plant, the framework (with its
 calls into Python) and the loggers. Prints microseconds per sensor tick; the profiler
@@ -25,7 +26,8 @@ import time  # noqa: E402
 
 from pydrake.systems.analysis import Simulator  # noqa: E402
 
-from rmfc import MakeRmfcDiagram, Scenario  # noqa: E402
+from rmfc import MakeRmfcDiagram  # noqa: E402
+from rmfc.scenario import load_scenario  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 CPP = "C++: plant, framework, loggers"
@@ -39,9 +41,8 @@ def _owner(filename: str) -> str:
     return "Python libraries"
 
 
-def profile(load: float, seconds: float) -> tuple[dict, float, int]:
+def profile(scenario, seconds: float) -> tuple[dict, float, int]:
     """(module -> own seconds, wall seconds, sensor ticks) of ``seconds`` simulated."""
-    scenario = Scenario().with_(**{"payload.mass": load})
     simulator = Simulator(MakeRmfcDiagram(scenario))
     simulator.AdvanceTo(0.05)  # past the first ticks' allocations
     profiler = cProfile.Profile()
@@ -69,11 +70,15 @@ def profile(load: float, seconds: float) -> tuple[dict, float, int]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=1.0, help="simulated seconds profiled")
-    ap.add_argument("--load", type=float, default=8.0, help="payload mass (kg)")
+    ap.add_argument("--scenario", default="paper_8kg", help="a shipped scenario, or a file")
+    ap.add_argument("--load", type=float, default=None, help="payload mass (kg); default: the scenario's")
     args = ap.parse_args(argv)
-    own, wall, ticks = profile(args.load, args.seconds)
+    scenario = load_scenario(args.scenario)
+    if args.load is not None:
+        scenario = scenario.with_(**{"payload.mass": args.load})
+    own, wall, ticks = profile(scenario, args.seconds)
     total = sum(own.values())
-    print(f"The paper's scenario, {args.load:g} kg, {args.seconds:g} simulated s under cProfile "
+    print(f"The {scenario.name} scenario, {scenario.payload.mass:g} kg, {args.seconds:g} simulated s under cProfile "
           f"({wall:.2f} s wall, {ticks} sensor ticks); microseconds per sensor tick:\n")
     print("| where | us / tick | share |\n|---|---|---|")
     for where, seconds in own.most_common():

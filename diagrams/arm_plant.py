@@ -15,7 +15,10 @@ from pydrake.systems.framework import DiagramBuilder
 from rmfc.load import LoadModel
 from rmfc.spatial import gravity_holding_wrench
 from rmfc.models import add_model_packages
+from rmfc.models.contact import AddContactScene
 from rmfc.models.payload import AddCubePayload
+from rmfc.contact_config import NoContact, Surface
+from rmfc.contact_task import surface_pose
 from rmfc.scenario import PayloadConfig, Scenario, ScenarioError
 from rmfc.diagrams.arm_model import DriveJoints, JointToParent, MountHand, ParseModel, WeldBase
 
@@ -141,6 +144,8 @@ def AddArmPlant(builder, scenario: Scenario) -> ArmPlant:
         beyond_sensor.append(AddCubePayload(plant, hand.body_frame(), payload, instance))
     X_SC = RigidTransform(np.asarray(scenario.controller.p_SC, dtype=float))
     control_point = plant.AddFrame(FixedOffsetFrame("control_point", hand.body_frame(), X_SC))
+    if isinstance(scenario.contact, Surface):
+        AddContactScene(plant, hand.body_frame(), X_SC, surface_pose(scenario.contact, true=True), scenario.contact)
     plant.Finalize()
     _require_serial(plant, base.body(), hand)
     _require_actuated(plant, instance, config.model)
@@ -192,10 +197,10 @@ def ControlArm(scenario: Scenario) -> ArmPlant:
     """The controller's own model: the same arm and hand, the payload as it believes it.
 
     The plant lives in a builder of its own, never simulated; the simulated plant keeps
-    the true payload.
+    the true payload, and the contact scene (the controller's model has no surface).
     """
     payload = PerceivedPayload(scenario.payload, scenario.controller.load_error)
     builder = DiagramBuilder()
-    arm = AddArmPlant(builder, dataclasses.replace(scenario, payload=payload))
+    arm = AddArmPlant(builder, dataclasses.replace(scenario, payload=payload, contact=NoContact()))
     arm.owner = builder
     return arm

@@ -24,6 +24,8 @@ from rmfc.controller_config import (
     UnitDamping,
     Weigh,
 )
+from rmfc.contact_config import ContactConfig, Surface
+from rmfc.contact_task import surface_pose
 from rmfc.load import LoadModel
 from rmfc.scenario import Scenario, ScenarioError
 from rmfc.systems.robust.delay_tolerant_estimator import DelayTolerantEstimator
@@ -33,6 +35,7 @@ from rmfc.systems.robust.load_matched_estimator import LoadMatchedEstimator
 from rmfc.systems.stages.mass_centre_error import MassCentreError
 from rmfc.systems.robust.mass_centre_pid_servo import MassCentrePidServo
 from rmfc.systems.stages.mass_centre_servo import MassCentreServo, paper_zeta
+from rmfc.systems.contact.hybrid_force_task import HybridForceTask
 from rmfc.systems.robust.sensor_tare import SensorTare
 from rmfc.systems.stages.wrist_gravity_model import WristGravityModel
 from rmfc.systems.stages.wrist_wrench_feedforward import WristWrenchFeedforward
@@ -45,7 +48,8 @@ class StageArgs:
     """What a block factory gets: everything RMFC's stages are built from.
 
     ``controller`` is the controller's section (N, wn, m_g, servo_period, each slot's
-    config) and ``sensor_period`` dS (s). ``plant`` is the controller's own model
+    config), ``sensor_period`` dS (s) and ``contact`` the contact section (the face as
+    the controller believes it, and the force task). ``plant`` is the controller's own model
     (kinematics; never simulated), with the
     frames ``sensor_frame`` (S) and ``control_point`` (C). ``load`` is the mass beyond
     S as the controller uses it (``payload.source``); ``hand`` the hand's alone (None
@@ -57,6 +61,7 @@ class StageArgs:
 
     controller: Rmfc
     sensor_period: float
+    contact: ContactConfig
     plant: object
     sensor_frame: object
     control_point: object
@@ -74,8 +79,17 @@ class StageArgs:
         return self.hand
 
 
+def servo_load(a: StageArgs):
+    """The load as stages 1 and 2 servo it: at its mass centre M (the paper's) or, with a
+    force task, at the control point C, where the probe touches (``LoadModel.at``): a
+    servo at M would let the hand pivot about a probe that friction holds."""
+    if isinstance(a.contact, Surface):
+        return a.load.at(a.control_point.GetFixedPoseInBodyFrame())
+    return a.load
+
+
 def _mass_centre_error(a: StageArgs):
-    return MassCentreError(a.plant, a.sensor_frame, a.load.X_SM, a.control_point.GetFixedPoseInBodyFrame())
+    return MassCentreError(a.plant, a.sensor_frame, servo_load(a).X_SM, a.control_point.GetFixedPoseInBodyFrame())
 
 
 def _paper_zeta(a: StageArgs) -> float:
@@ -92,7 +106,7 @@ def zeta(a: StageArgs, rule) -> float:
 
 
 def _servo(a: StageArgs, config: Pd):
-    return MassCentreServo(a.load, a.controller.wn, zeta(a, config.damping))
+    return MassCentreServo(servo_load(a), a.controller.wn, zeta(a, config.damping))
 
 
 def _pid_servo(a: StageArgs, config: Pid):
@@ -104,7 +118,7 @@ def _pid_servo(a: StageArgs, config: Pid):
     hand_mass = a.hand_load("controller.servo.integral_scaling payload_share").mass if config.integral_scaling == "payload_share" else 0.0
     ctrl = a.controller
     return MassCentrePidServo(
-        a.load, ctrl.wn, zeta(a, config.damping), ctrl.servo_period, config.integral_time,
+        servo_load(a), ctrl.wn, zeta(a, config.damping), ctrl.servo_period, config.integral_time,
         config.integral_limit, offset=a.compute_offset, zeta_of_mass=zeta_of_mass, hand_mass=hand_mass,
     )
 
@@ -141,6 +155,12 @@ def _tare(a: StageArgs, config: AtRest):
     )
 
 
+def _force_task(a: StageArgs, config: Surface):
+    n_W = surface_pose(config).rotation().matrix()[:, 2]
+    return HybridForceTask(a.plant, a.sensor_frame, a.control_point, n_W,
+                           config.normal_damping * a.load.mass, config.damping_time)
+
+
 #: config class -> factory(StageArgs, config) of its block: one line per block kind.
 #: A config without an entry (NoTare, NoNullSpace) leaves its slot out.
 FACTORIES = {
@@ -153,6 +173,7 @@ FACTORIES = {
     NoEstimator: lambda a, config: WristWrenchFeedforward(gravity_gain=0.0),
     AtRest: _tare,
     Weigh: _tare,
+    Surface: _force_task,
 }
 
 #: scenario slot key -> the controller slot its block fills.
@@ -178,6 +199,8 @@ def DefaultBlocks(scenario: Scenario) -> Dict[str, Callable[[StageArgs], System]
         config = getattr(ctrl, key)
         if type(config) in FACTORIES:
             blocks[slot] = Factory(config)
+    if type(scenario.contact) in FACTORIES:
+        blocks["force_task"] = Factory(scenario.contact)
     return {slot: blocks[slot] for slot in SLOTS if slot in blocks}
 
 
@@ -201,7 +224,8 @@ def ControllerLoad(model: ControllerModel, identified: Optional[LoadModel]) -> L
 def StageArgsOf(model: ControllerModel, load: LoadModel) -> StageArgs:
     arm, scenario = model.arm, model.scenario
     return StageArgs(
-        controller=scenario.controller, sensor_period=scenario.sensor.period, plant=arm.plant, sensor_frame=arm.sensor_frame,
+        controller=scenario.controller, sensor_period=scenario.sensor.period, contact=scenario.contact,
+        plant=arm.plant, sensor_frame=arm.sensor_frame,
         control_point=arm.control_point, load=load, hand=arm.hand, arm_mass=arm.arm_mass,
         q0=model.q0, gravity=arm.gravity(), initial_F_S_gravity=arm.gravity_wrench(load, model.q0),
         compute_offset=0.5 * scenario.plant.time_step,

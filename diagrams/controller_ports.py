@@ -20,8 +20,10 @@ TRAJECTORY_INPUTS = ("X_WC_desired", "V_WC_desired", "A_WC_desired")
 #: What a robot reports beside its samples: the torques it applied (with the state)
 #: and each channel's stamp. Read only by blocks that need them (the delay-tolerant loop).
 REPORT_INPUTS = ("actuation_reported", "state_time", "wrench_time")
+#: A force task's command [selection; normal force (N)], from its source (docs/contact.md).
+FORCE_INPUTS = ("force_command",)
 #: The inputs of every controller Diagram, in this order.
-CONTROLLER_INPUTS = ("estimated_state", "wrist_wrench", *TRAJECTORY_INPUTS, *REPORT_INPUTS)
+CONTROLLER_INPUTS = ("estimated_state", "wrist_wrench", *TRAJECTORY_INPUTS, *REPORT_INPUTS, *FORCE_INPUTS)
 
 
 @dataclasses.dataclass
@@ -70,7 +72,7 @@ def _unused_input(builder: DiagramBuilder, name: str, n: int):
     """A sink for an input this controller does not read, so that every controller has
     the same ports."""
     sizes = {"estimated_state": 2 * n, "wrist_wrench": 6, "V_WC_desired": 6, "A_WC_desired": 6,
-             "actuation_reported": n, "state_time": 1, "wrench_time": 1}
+             "actuation_reported": n, "state_time": 1, "wrench_time": 1, "force_command": 2}
     model = sizes.get(name)
     sink = PassThrough(model) if model else PassThrough(AbstractValue.Make(RigidTransform()))
     return builder.AddNamedSystem(f"unused_{name}", sink).get_input_port()

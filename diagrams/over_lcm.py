@@ -12,7 +12,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.lcm import LcmSubscriberSystem, SerializerInterface
 from pydrake.systems.primitives import LogVectorOutput
 
-from rmfc.scenario import Scenario, ScenarioError
+from rmfc.scenario import Scenario, ScenarioError, require_free_space
 from rmfc.systems.lcm.arm_status_receiver import ArmStatusReceiver
 from rmfc.systems.lcm.arm_status_sender import ArmStatusSender
 from rmfc.systems.robust.applied_wrench_model import sensor_jacobian, wrench_of_forces
@@ -83,7 +83,7 @@ def TickOffsets(scenario: Scenario) -> tuple:
 
 
 def MakeLcmRobot(scenario: Scenario, timeout: float = COMMAND_TIMEOUT, gains: HoldGains = HoldGains()) -> Diagram:
-    """The robot side: the station behind a driver, named ``robot``.
+    """The robot side: the station behind a driver, named ``robot`` (free space only).
 
     .. pydrake_system::
 
@@ -108,6 +108,7 @@ def MakeLcmRobot(scenario: Scenario, timeout: float = COMMAND_TIMEOUT, gains: Ho
     driver's ``actuation`` and the station's ``actuation_applied`` and
     ``sensor_dropouts``.
     """
+    require_free_space(scenario, "rmfc robot")
     q0 = CheckScenario(scenario)
     arm = AddArmPlant(DiagramBuilder(), scenario)
     context = arm.plant.CreateDefaultContext()
@@ -176,7 +177,8 @@ def StartBumpless(arm, diagram: Diagram, context, q, tau) -> bool:
 
 
 def MakeLcmController(scenario: Scenario, lcm, channels: Channels = Channels()) -> Diagram:
-    """The controller side: the controller Diagram on LCM, named ``lcm_controller``.
+    """The controller side: the controller Diagram on LCM, named ``lcm_controller`` (free
+    space only).
 
     .. pydrake_system::
 
@@ -194,6 +196,7 @@ def MakeLcmController(scenario: Scenario, lcm, channels: Channels = Channels()) 
     ``command_sender`` (``TorqueCommandSender``: the torques, stamped with the status
     they answer). The caller publishes ``lcmt_panda_command`` (encoded).
     """
+    require_free_space(scenario, "rmfc control")
     CheckScenario(scenario)
     if scenario.payload.source == "identified":  # its experiment would run on a simulated arm
         raise ScenarioError(

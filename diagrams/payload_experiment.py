@@ -23,6 +23,7 @@ from rmfc.diagrams.arm_plant import AddArmPlant
 from rmfc.diagrams.controller_ports import MakeControllerModel
 from rmfc.load import LoadModel
 from rmfc.identify import MotionSample, identify_dynamic, identify_static
+from rmfc.contact_config import NoContact
 from rmfc.scenario import Scenario
 from rmfc.sensor_faults import SensorFaults
 from rmfc.systems.sensors.physical_wrist_sensor import joint_slot
@@ -43,7 +44,9 @@ class Rig:
     def of(scenario: Scenario) -> "Rig":
         # Continuous, so that reaction forces follow from the context at hand.
         builder = DiagramBuilder()
-        arm = AddArmPlant(builder, dataclasses.replace(scenario, plant=dataclasses.replace(scenario.plant, time_step=0.0)))
+        # The experiment is in free space: a contact task's face is not in its way.
+        arm = AddArmPlant(builder, dataclasses.replace(
+            scenario, plant=dataclasses.replace(scenario.plant, time_step=0.0), contact=NoContact()))
         diagram = builder.Build()
         context = arm.plant.GetMyMutableContextFromRoot(diagram.CreateDefaultContext())
         rig = Rig(arm, context, SensorFaults.from_config(scenario.sensor))

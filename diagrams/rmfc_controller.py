@@ -7,6 +7,7 @@ from typing import Optional
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Adder
 
+from rmfc.contact_config import Surface
 from rmfc.controller_config import NoNullSpace, Weigh
 from rmfc.load import LoadModel
 from rmfc.scenario import Scenario
@@ -107,6 +108,18 @@ def _add_in_flight_model(builder, model: ControllerModel, stage: dict, readers: 
         readers[name] = [aligner.GetInputPort(name)]
 
 
+def _connect_force_task(builder, servo_encoders, stage: dict, readers: dict, applied):
+    """The force task between the servo and the estimator, reading the state at the
+    servo's instants as the servo does; returns F_aw with the task's damping added."""
+    task = stage["force_task"]
+    builder.Connect(stage["servo"].GetOutputPort("F_S_desired"), task.GetInputPort("F_S_motion"))
+    builder.Connect(servo_encoders.get_output_port(), task.GetInputPort("estimated_state"))
+    readers["force_command"] = [task.GetInputPort("force_command")]
+    readers["V_WC_desired"].append(task.GetInputPort("V_WC_desired"))
+    builder.Connect(applied, task.GetInputPort("F_S_applied"))
+    return task.GetOutputPort("F_S_damped")
+
+
 def _connect_tare(builder, model: ControllerModel, stage: dict, readers: dict) -> None:
     tare = stage["sensor_tare"]
     readers["wrist_wrench"] = [tare.GetInputPort("F_S_raw")]
@@ -147,6 +160,7 @@ def MakeRmfcController(scenario: Optional[Scenario] = None, blocks: Optional[dic
         - actuation_reported
         - state_time
         - wrench_time
+        - force_command
         output_ports:
         - actuation
         - F_S_desired
@@ -158,7 +172,8 @@ def MakeRmfcController(scenario: Optional[Scenario] = None, blocks: Optional[dic
     payload as it believes it) and never sees the simulated plant. Subsystems, by
     name: ``servo_encoders`` (the state sampled every servo period), the slots
     ``mass_centre_error``, ``servo``, ``wrist_gravity``, ``estimator``,
-    ``jacobian_transpose`` and, with ``controller.tare``, ``sensor_tare``; when
+    ``jacobian_transpose``, with ``controller.tare`` ``sensor_tare`` and with
+    ``contact: !Surface`` ``force_task`` (between the servo and the estimator); when
     configured ``null_space`` and ``actuation_sum``, ``payload_estimator``
     (``payload.source: online``), ``aligner`` and ``applied_wrench`` (an estimator that
     reads the wrench in flight); an ``unused_<input>`` sink for each input this
@@ -169,6 +184,8 @@ def MakeRmfcController(scenario: Optional[Scenario] = None, blocks: Optional[dic
     ``V_WC_desired`` and ``A_WC_desired`` ([angular; linear] of C in W); the robot's
     reports ``actuation_reported`` (the torques applied, n) and the stamps
     ``state_time`` and ``wrench_time`` (s), read only by the delay-tolerant loop;
+    ``force_command`` [s; f_d] of a force task (``contact: !Surface``), read by the
+    ``force_task`` block;
     ``actuation`` the joint torques (n). The F_S_* outputs are F_mw, F_o and F_aw (6
     each, in S); ``load_mass_com`` [m_e; p_SM] (4), with ``payload.source: online`` only.
 
@@ -186,13 +203,18 @@ def MakeRmfcController(scenario: Optional[Scenario] = None, blocks: Optional[dic
     builder = DiagramBuilder()
     servo_encoders = AddServoSampler(builder, model)
     stage = _add_stages(builder, model, ControllerLoad(model, load), blocks)
+    # F_mw: the servo's, or with a force task the servo's with the face's normal handed
+    # over to the commanded force.
+    desired = stage.get("force_task", stage["servo"]).GetOutputPort("F_S_desired")
     pairs = (
         ("mass_centre_error", "X_me", "servo"), ("mass_centre_error", "Xdot_me", "servo"),
-        ("mass_centre_error", "Xddot_md", "servo"), ("servo", "F_S_desired", "estimator"),
-        ("wrist_gravity", "F_S_gravity", "estimator"), ("estimator", "F_S_applied", "jacobian_transpose"),
+        ("mass_centre_error", "Xddot_md", "servo"),
+        ("wrist_gravity", "F_S_gravity", "estimator"),
     )
     for source, port, sink in pairs:
         builder.Connect(stage[source].GetOutputPort(port), stage[sink].GetInputPort(port))
+    builder.Connect(desired, stage["estimator"].GetInputPort("F_S_desired"))
+    applied = stage["estimator"].GetOutputPort("F_S_applied")
     builder.Connect(servo_encoders.get_output_port(), stage["mass_centre_error"].GetInputPort("estimated_state"))
     error = stage["mass_centre_error"]
     readers = {
@@ -204,6 +226,12 @@ def MakeRmfcController(scenario: Optional[Scenario] = None, blocks: Optional[dic
         "wrist_wrench": [stage["estimator"].GetInputPort("F_S_measured")],
         **{name: [error.GetInputPort(name)] for name in ("X_WC_desired", "V_WC_desired", "A_WC_desired")},
     }
+    if "force_task" in stage:
+        if not isinstance(scenario.contact, Surface):
+            raise BlockError(f"blocks['force_task'] ({BlockName(stage['force_task'])}): needs contact: !Surface, "
+                             "whose task source commands its force_command")
+        applied = _connect_force_task(builder, servo_encoders, stage, readers, applied)
+    builder.Connect(applied, stage["jacobian_transpose"].GetInputPort("F_S_applied"))
     if "sensor_tare" in stage:  # the raw reading is tared before the force loop reads it
         _connect_tare(builder, model, stage, readers)
     if stage["estimator"].HasInputPort("F_S_reported"):  # it compares against the wrench in flight
@@ -211,7 +239,7 @@ def MakeRmfcController(scenario: Optional[Scenario] = None, blocks: Optional[dic
     actuation = _add_null_space(builder, model, stage["jacobian_transpose"].GetOutputPort("actuation"), readers)
     outputs = {
         "actuation": actuation,
-        "F_S_desired": stage["servo"].GetOutputPort("F_S_desired"),
+        "F_S_desired": desired,
         "F_S_observed": stage["estimator"].GetOutputPort("F_S_observed"),
         "F_S_applied": stage["estimator"].GetOutputPort("F_S_applied"),
     }

@@ -8,6 +8,7 @@ import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
+from rmfc.contact_config import Surface
 from rmfc.scenario import Scenario, ScenarioError, validate
 from rmfc.systems.monitoring.meshcat_overlay import MeshcatOverlay
 from rmfc.diagrams.arm_plant import AddArmPlant
@@ -16,16 +17,17 @@ from rmfc.diagrams.baselines import (
     MakeJtGravityController,
     MakeOscController,
 )
-from rmfc.diagrams.controller_ports import REPORT_INPUTS, TRAJECTORY_INPUTS, ReadsReports
+from rmfc.diagrams.controller_ports import FORCE_INPUTS, REPORT_INPUTS, TRAJECTORY_INPUTS, ReadsReports
 from rmfc.diagrams.payload_experiment import IdentifiedLoad
 from rmfc.diagrams.rmfc_controller import MakeRmfcController
 from rmfc.diagrams.slots import BlockError
 from rmfc.diagrams.signal_log import LogSignals
 from rmfc.diagrams.station import MakeArmStation, TorqueLimits
 from rmfc.diagrams.trajectory import (
+    CheckContactForce,
     CheckPathFeasible,
     InitialPositions,
-    MakePaulPath,
+    MakePath,
     MakeTrajectorySource,
 )
 
@@ -40,6 +42,8 @@ CONTROLLERS = {
 # The station's outputs logged beside its state, and the controller's when it has them.
 LOGGED_STATION_OUTPUTS = ("actuation_applied", "sensor_dropouts")
 LOGGED_CONTROLLER_OUTPUTS = ("actuation", "F_S_desired", "F_S_observed", "F_S_applied", "load_mass_com")
+# A contact task's, beside the station's true contact force f_W_contact.
+LOGGED_TASK_OUTPUTS = ("force_command", "phase")
 
 
 def MakeController(scenario: Scenario, blocks: Optional[dict] = None) -> Diagram:
@@ -70,7 +74,9 @@ def CheckScenario(scenario: Scenario) -> np.ndarray:
     q0 = InitialPositions(scenario, arm)
     _require_invertible_mass_matrix(scenario, arm, q0)
     CheckPathFeasible(scenario, arm, q0)
-    TorqueLimits(scenario, arm)
+    limits = TorqueLimits(scenario, arm)
+    if isinstance(scenario.contact, Surface):
+        CheckContactForce(scenario, arm, limits, q0)
     return q0
 
 
@@ -94,7 +100,7 @@ def _add_overlay(builder, scenario, station, trajectory, controller, meshcat):
         "meshcat_overlay",
         MeshcatOverlay(
             meshcat, plant, plant.GetBodyByName(scenario.plant.hand_body).body_frame(),
-            plant.GetFrameByName("control_point"), MakePaulPath(scenario),
+            plant.GetFrameByName("control_point"), MakePath(scenario),
         ),
     )
     builder.Connect(station.GetOutputPort("state"), overlay.GetInputPort("plant_state"))
@@ -102,6 +108,16 @@ def _add_overlay(builder, scenario, station, trajectory, controller, meshcat):
     for name in ("F_S_desired", "F_S_observed"):  # a controller without them: no arrows
         if controller.HasOutputPort(name):
             builder.Connect(controller.GetOutputPort(name), overlay.GetInputPort(name))
+
+
+def _connect_task(builder, station, trajectory, controller) -> None:
+    if not controller.HasOutputPort("F_S_observed"):
+        raise ScenarioError(f"contact: the task's guarded approach reads F_S_observed, which controller "
+                            f"{controller.get_name()} lacks")
+    builder.Connect(station.GetOutputPort("estimated_state"), trajectory.GetInputPort("estimated_state"))
+    builder.Connect(controller.GetOutputPort("F_S_observed"), trajectory.GetInputPort("F_S_observed"))
+    for name in FORCE_INPUTS:
+        builder.Connect(trajectory.GetOutputPort(name), controller.GetInputPort(name))
 
 
 def AddClosedLoop(builder, scenario: Scenario, meshcat=None, blocks: Optional[dict] = None):
@@ -140,12 +156,16 @@ def MakeRmfcDiagram(scenario: Scenario = None, meshcat=None, blocks: Optional[di
     trajectory = builder.AddNamedSystem("trajectory", MakeTrajectorySource(scenario))
     for name in TRAJECTORY_INPUTS:
         builder.Connect(trajectory.GetOutputPort(name), controller.GetInputPort(name))
+    contact = trajectory.HasOutputPort("force_command")
+    if contact:  # the task's source reads what the controller reads, and commands the force
+        _connect_task(builder, station, trajectory, controller)
 
     dS = scenario.sensor.period
     LogVectorOutput(station.GetOutputPort("state"), builder, dS).set_name("state_log")
     LogSignals(builder, [station.GetOutputPort(name) for name in LOGGED_STATION_OUTPUTS] + [
         controller.GetOutputPort(name) for name in LOGGED_CONTROLLER_OUTPUTS if controller.HasOutputPort(name)
-    ], dS)
+    ] + ([station.GetOutputPort("f_W_contact")] + [trajectory.GetOutputPort(name) for name in LOGGED_TASK_OUTPUTS]
+         if contact else []), dS)
     builder.ExportOutput(station.GetOutputPort("state"), "plant_state")
     builder.ExportOutput(trajectory.GetOutputPort("X_WC_desired"), "X_WC_desired")
     builder.ExportOutput(controller.GetOutputPort("actuation"), "actuation")

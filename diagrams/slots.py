@@ -62,11 +62,16 @@ STAGE_SLOTS = {
 }
 
 #: Slots that exist only when the scenario (or ``blocks=``) asks for them.
-#: ``sensor_tare`` sits between the controller's ``wrist_wrench`` and the estimator.
+#: ``sensor_tare`` sits between the controller's ``wrist_wrench`` and the estimator;
+#: ``force_task`` (a contact task) between the servo and the estimator.
 OPTIONAL_SLOTS = {
     "sensor_tare": Slot(
         inputs={"estimated_state": "2n", "F_S_raw": 6}, outputs={"F_S_measured": 6},
         optional_outputs={"F_S_offset": 6, **LOAD},
+    ),
+    "force_task": Slot(
+        inputs={"F_S_motion": 6, "estimated_state": "2n", "force_command": 2, "V_WC_desired": 6, "F_S_applied": 6},
+        outputs={"F_S_desired": 6, "F_S_damped": 6},
     ),
 }
 

@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.geometry import MeshcatVisualizer
+from pydrake.multibody.meshcat import ContactVisualizer, ContactVisualizerParams
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Saturation
 
 from rmfc.scenario import Scenario, ScenarioError, validate
 from rmfc.sensor_faults import SensorFaults
+from rmfc.contact_config import Surface
+from rmfc.systems.contact.contact_force_meter import ContactForceMeter
 from rmfc.systems.sensors.paper_wrist_sensor import PaperWristSensor
 from rmfc.systems.sensors.physical_wrist_sensor import PhysicalWristSensor
 from rmfc.systems.sensors.sample_stamps import SampleStamps
@@ -16,6 +19,11 @@ from rmfc.systems.sensors.tick_delay import TickDelay
 from rmfc.systems.sensors.zero_order_sampler import SampleAndHold
 from rmfc.diagrams.arm_plant import AddArmPlant, ArmPlant
 from rmfc.diagrams.trajectory import InitialPositions
+
+
+# The contact-force arrows: drawn every 20 ms, 10 N to 10 cm.
+CONTACT_DRAW_PERIOD = 0.02
+CONTACT_NEWTONS_PER_METRE = 100.0
 
 
 def _physical_sensor(scenario: Scenario, arm: ArmPlant, F0, faults):
@@ -95,6 +103,7 @@ def MakeArmStation(scenario: Scenario = None, meshcat=None, reports: bool = Fals
         - state_time (with reports)
         - wrench_time (with reports)
         - sensor_dropouts
+        - f_W_contact (with contact)
         - query_object
 
     Subsystems: ``plant`` and ``scene_graph`` (the arm with hand and payload, the
@@ -122,11 +131,16 @@ def MakeArmStation(scenario: Scenario = None, meshcat=None, reports: bool = Fals
         state_time, wrench_time: the sample instant (s) of ``estimated_state`` and of
             ``wrist_wrench``, as their messages' stamps say (``SampleStamps``, 1 each).
         sensor_dropouts: the count of wrist-sensor samples lost (1).
+        f_W_contact: with ``contact: !Surface``, the force the face pushes the hand
+            with, in W (N), sampled every dS (``contact_force``): what no controller
+            reads, for the metrics.
         query_object: SceneGraph's, for a visualizer outside the station.
 
     The default context is the scenario's start: the arm at rest at the first set
     point, the encoders and the sensor already holding that state and its reading.
-    With ``meshcat``, a MeshcatVisualizer named ``meshcat_visualizer`` draws the arm.
+    With ``meshcat``, a MeshcatVisualizer named ``meshcat_visualizer`` draws the arm
+    (and the surface and probe of a contact task), and a ContactVisualizer its contact
+    forces.
     """
     scenario = scenario or Scenario()
     validate(scenario)
@@ -173,10 +187,17 @@ def MakeArmStation(scenario: Scenario = None, meshcat=None, reports: bool = Fals
     if reports:
         _export_reports(builder, scenario, saturation.get_output_port(), tau0)
     builder.ExportOutput(sensor.GetOutputPort("dropouts"), "sensor_dropouts")
+    if isinstance(scenario.contact, Surface):
+        meter = builder.AddNamedSystem("contact_force", ContactForceMeter(plant, arm.sensor_frame.body(), dS))
+        builder.Connect(plant.get_contact_results_output_port(), meter.get_input_port())
+        builder.ExportOutput(meter.get_output_port(), "f_W_contact")
     builder.ExportOutput(arm.scene_graph.get_query_output_port(), "query_object")
     if meshcat is not None:
         visualizer = builder.AddNamedSystem("meshcat_visualizer", MeshcatVisualizer(meshcat))
         builder.Connect(arm.scene_graph.get_query_output_port(), visualizer.GetInputPort("query_object"))
+        if isinstance(scenario.contact, Surface):  # the contact forces, as arrows
+            ContactVisualizer.AddToBuilder(builder, plant, meshcat, ContactVisualizerParams(
+                publish_period=CONTACT_DRAW_PERIOD, newtons_per_meter=CONTACT_NEWTONS_PER_METRE))
     station = builder.Build()
     station.set_name("station")
     return station

@@ -6,7 +6,7 @@ import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.visualization import MeshcatPoseSliders
 
-from rmfc.scenario import Scenario, set_point_pose
+from rmfc.scenario import Scenario, require_free_space, set_point_pose
 from rmfc.systems.teleop.teleop_panel import ERROR_SLIDER, TeleopPanel
 from rmfc.systems.teleop.reachable_target import ReachableTarget
 from rmfc.diagrams.controller_ports import TRAJECTORY_INPUTS, MakeControllerModel
@@ -22,7 +22,7 @@ IK_PERIOD = 0.02
 
 
 def MakeTeleopDiagram(scenario: Scenario, meshcat) -> Diagram:
-    """The scenario's arm and controller, following Meshcat's pose sliders.
+    """The scenario's arm and controller, following Meshcat's pose sliders (free space only).
 
     Subsystems: ``station`` and ``controller`` (as ``MakeRmfcDiagram``'s), ``sliders``
     (Drake's ``MeshcatPoseSliders``: roll, pitch, yaw, x, y, z of the control point's
@@ -31,6 +31,7 @@ def MakeTeleopDiagram(scenario: Scenario, meshcat) -> Diagram:
     (``TeleopPanel``: the live error and the held target in the page). Outputs:
     ``plant_state``, ``X_WC_desired``, ``target_held``.
     """
+    require_free_space(scenario, "rmfc teleop")
     CheckScenario(scenario)
     for name in set(meshcat.GetSliderNames()) & {*POSE_SLIDERS, ERROR_SLIDER}:  # a page used before
         meshcat.DeleteSlider(name)

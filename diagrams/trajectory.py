@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import numpy as np
+from pydrake.multibody.tree import JacobianWrtVariable
 
+from rmfc.contact_config import Surface
+from rmfc.contact_task import PHASES, ContactPlan
 from rmfc.ik import solve_pose_ik
 from rmfc.paul import PaulPath
-from rmfc.scenario import Scenario, ScenarioError, set_point_poses
+from rmfc.scenario import Scenario, ScenarioError, set_point_pose, set_point_poses
 from rmfc.spatial import rotation_vector
+from rmfc.systems.contact.contact_task_source import ContactTaskSource
 from rmfc.systems.stages.paul_trajectory_source import PaulTrajectorySource
-from rmfc.diagrams.arm_plant import ArmPlant
+from rmfc.diagrams.arm_plant import ArmPlant, ControlArm
 
 # How far along the path (s) the reachability check looks between IK solutions.
 PATH_CHECK_STEP = 0.01
@@ -20,13 +24,33 @@ def MakePaulPath(scenario: Scenario) -> PaulPath:
     return PaulPath(set_point_poses(scenario), traj.segment_time, traj.transition_time)
 
 
-def MakeTrajectorySource(scenario: Scenario, start_time: float = 0.0) -> PaulTrajectorySource:
+def MakePath(scenario: Scenario):
+    """The scenario's path: Paul's through the set points or, for a contact task, its
+    nominal plan (``ContactPlan``, the contact where the controller believes the face).
+    Both have ``duration``, ``evaluate(t)`` and ``sample(times)``."""
+    if isinstance(scenario.contact, Surface):
+        return ContactPlan(scenario.contact, set_point_pose(scenario, 0))
+    return MakePaulPath(scenario)
+
+
+def MakeTrajectorySource(scenario: Scenario, start_time: float = 0.0):
     """The path sampled every servo period from ``start_time`` (s), named ``trajectory``.
 
     Outputs ``X_WC_desired`` (RigidTransform), ``V_WC_desired`` and ``A_WC_desired``
-    (6-vectors [angular; linear] in W), as every controller takes them.
+    (6-vectors [angular; linear] in W), as every controller takes them. For a contact
+    task, a ``ContactTaskSource`` (on the controller's own model of the arm), which
+    also outputs ``force_command`` and ``phase`` and reads ``estimated_state`` and
+    ``F_S_observed``.
     """
-    source = PaulTrajectorySource(MakePaulPath(scenario), scenario.controller.servo_period, start_time)
+    period = scenario.controller.servo_period
+    if isinstance(scenario.contact, Surface):
+        if start_time:
+            raise ScenarioError("contact: a contact task starts with its run (start_time 0)")
+        arm = ControlArm(scenario)
+        source = ContactTaskSource(MakePath(scenario), arm.plant, arm.sensor_frame, arm.control_point, period)
+        source.owner = arm.owner  # the model plant's builder lives as long as the source
+    else:
+        source = PaulTrajectorySource(MakePaulPath(scenario), period, start_time)
     source.set_name("trajectory")
     return source
 
@@ -51,7 +75,7 @@ def InitialPositions(scenario: Scenario, arm: ArmPlant) -> np.ndarray:
     n = arm.plant.num_positions()
     if len(scenario.plant.initial_q) != n:
         raise ScenarioError(f"plant.initial_q: needs {n} numbers (the model's joints), got {len(scenario.plant.initial_q)}")
-    X_WC = MakePaulPath(scenario).evaluate(0.0)[0]
+    X_WC = MakePath(scenario).evaluate(0.0)[0]
     q0, residual = _ik(arm, X_WC, scenario.plant.initial_q)
     if residual > 1e-9:
         name = scenario.trajectory.set_points[0].name
@@ -63,6 +87,9 @@ def InitialPositions(scenario: Scenario, arm: ArmPlant) -> np.ndarray:
 
 
 def _segment_name(scenario: Scenario, t: float) -> str:
+    if isinstance(scenario.contact, Surface):
+        plan = MakePath(scenario)
+        return f"contact phase {PHASES[int(plan.phase_index(t - plan.nominal_contact_time))]}"
     traj = scenario.trajectory
     names = [p.name for p in traj.set_points]
     i = int(np.clip((t - traj.transition_time) // traj.segment_time, 0, len(names) - 2))
@@ -81,14 +108,14 @@ def CheckPathFeasible(scenario: Scenario, arm: ArmPlant, q0) -> None:
     found feasible is remembered (by the scenario's plant, trajectory and control point)
     for the rest of the process.
     """
-    key = repr((scenario.plant, scenario.trajectory, scenario.controller.p_SC))
+    key = repr((scenario.plant, scenario.trajectory, scenario.controller.p_SC, scenario.contact))
     if key not in _FEASIBLE_PATHS:
         _follow_path(scenario, arm, q0)
         _FEASIBLE_PATHS.add(key)
 
 
 def _follow_path(scenario: Scenario, arm: ArmPlant, q0) -> None:
-    plant, path = arm.plant, MakePaulPath(scenario)
+    plant, path = arm.plant, MakePath(scenario)
     lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
     q = q0
     times = np.arange(0.0, path.duration + PATH_CHECK_STEP, PATH_CHECK_STEP)
@@ -106,3 +133,32 @@ def _follow_path(scenario: Scenario, arm: ArmPlant, q0) -> None:
             revolute = joint.type_name() == "revolute"
             amount = f"{np.degrees(excess[j]):.2f} deg" if revolute else f"{excess[j]:.4f} m"
             raise ScenarioError(f"{where}: {joint.name()} passes its limit by {amount}")
+
+
+def CheckContactForce(scenario: Scenario, arm: ArmPlant, limits, q0) -> None:
+    """Raises ScenarioError when a contact task's force is beyond what the wrist sensor
+    reads (its saturation, else the robot's reflex range) or what the actuators give
+    (the torques that press with it at the nominal contact, with the arm's own weight)."""
+    config, plant = scenario.contact, arm.plant
+    sensor = scenario.sensor
+    weight = arm.load.mass * np.linalg.norm(arm.gravity())
+    reach = min(sensor.saturation[3:]) if sensor.saturation else scenario.reflexes.max_force
+    if config.force + weight > reach:
+        raise ScenarioError(
+            f"contact.force: {config.force:g} N with the load's weight ({weight:.1f} N) is beyond the "
+            f"wrist sensor's range, {reach:g} N ({'sensor.saturation' if sensor.saturation else 'reflexes.max_force'})")
+    plan = MakePath(scenario)
+    X_WC = plan.evaluate(plan.nominal_contact_time)[0]
+    q, _ = _ik(arm, X_WC, q0)
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, q)
+    J = plant.CalcJacobianTranslationalVelocity(
+        context, JacobianWrtVariable.kV, arm.control_point, np.zeros(3), plant.world_frame(), plant.world_frame())
+    tau = arm.holding_torque(q) + plant.MakeActuationMatrix().T @ (J.T @ (-config.force * plan.n))
+    over = np.abs(tau) / limits
+    j = int(np.argmax(over))
+    if over[j] > 1:
+        joint = plant.get_joint_actuator(plant.GetJointActuatorIndices()[j]).joint().name()
+        raise ScenarioError(
+            f"contact.force: {config.force:g} N at the nominal contact needs {abs(tau[j]):.1f} N m (N) on {joint}, "
+            f"beyond its torque limit {limits[j]:g}")

@@ -36,6 +36,16 @@ class LoadModel:
         M = SpatialInertia.MakeFromCentralInertia(self.mass, self.X_SM.translation(), I_central)
         return M.CopyToFullMatrix6()
 
+    def at(self, X_SF: RigidTransform) -> "LoadAtPoint":
+        """The load seen from the frame F fixed to the hand (``X_SF`` in S): where a
+        servo that acts at F (a force task's, at the control point) takes its M."""
+        S = SpatialInertia.MakeFromCentralInertia(
+            self.mass, self.X_SM.translation(), RotationalInertia(*self.I_M).ReExpress(self.X_SM.rotation()))
+        M_SFo_F = S.Shift(X_SF.translation()).ReExpress(X_SF.rotation().inverse()).CopyToFullMatrix6()
+        M = M_SFo_F.copy()
+        M[:3, 3:] = M[3:, :3] = 0.0  # the servo's M at F: rotational inertia about F, and the mass
+        return LoadAtPoint(self.mass, X_SF, M)
+
     @staticmethod
     def from_spatial_inertia(M_SSo_S: SpatialInertia) -> LoadModel:
         """Principal-axis load model from a spatial inertia about S's origin, in S."""
@@ -45,3 +55,21 @@ class LoadModel:
         moments, R_SM = I_SM_S.CalcPrincipalMomentsAndAxesOfInertia()
         return LoadModel(mass, RigidTransform(R_SM, p_SM_S), np.asarray(moments))
 
+
+
+@dataclasses.dataclass(frozen=True)
+class LoadAtPoint:
+    """The load as a servo at a point F of the hand sees it (``LoadModel.at``): its
+    mass, F's pose ``X_SM`` in S (the servo's M), and ``mass_matrix``, 6 x 6 in F's
+    [rotational; translational] order: the rotational inertia about F and the mass,
+    without the spatial inertia's coupling between them. The servo then commands at F
+    the moment its rotation needs and the force its translation needs: a translation
+    command at a probe that friction holds pushes the probe, instead of pivoting the
+    hand about it (docs/contact.md)."""
+
+    mass: float
+    X_SM: RigidTransform
+    M_F: np.ndarray
+
+    def mass_matrix(self) -> np.ndarray:
+        return self.M_F

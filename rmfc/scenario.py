@@ -33,6 +33,8 @@ from rmfc.controller_config import (  # noqa: F401 (the controller's configs, re
     Osc,
     Rmfc,
 )
+from rmfc.contact_config import ContactConfig, NoContact, Surface
+from rmfc.contact_task import ContactPlan
 from rmfc.schema import (
     ScenarioError,
     Tagged,
@@ -187,6 +189,7 @@ class Scenario:
     monitor: MonitorConfig = section(MonitorConfig, "stops a diverging simulation")
     delays: DelayConfig = section(DelayConfig, "a link's delays in one process")
     reflexes: ReflexConfig = section(ReflexConfig, "the robot driver's reflexes (rmfc robot)")
+    contact: ContactConfig = section(NoContact, "!NoContact (free space, the default) | !Surface (a force task on a face)")
 
     def with_(self, **overrides) -> "Scenario":
         """A deep copy with dotted-path overrides, e.g. ``{"controller.N": 1}``.
@@ -272,6 +275,13 @@ def _switch_kind(controller, kind):
         )
     common = {f.name: getattr(controller, f.name) for f in dataclasses.fields(ControllerCommon)}
     return target(**common)
+
+
+def require_free_space(scenario: Scenario, command: str) -> None:
+    """ScenarioError for a contact task given to a command that runs free space only."""
+    if isinstance(scenario.contact, Surface):
+        raise ScenarioError(f"contact: {command} runs free-space scenarios only; a contact task runs "
+                            "with rmfc run and rmfc sweep (docs/contact.md)")
 
 
 def scenario_record(scenario: Scenario) -> dict:
@@ -363,8 +373,12 @@ def _validate_set_point(point: SetPoint, key: str, check) -> None:
     )
 
 
-def _validate_trajectory(traj: TrajectoryConfig, check) -> None:
-    check(len(traj.set_points) >= 2, "trajectory.set_points", "needs at least 2")
+def _validate_trajectory(traj: TrajectoryConfig, contact: ContactConfig, check) -> None:
+    if isinstance(contact, Surface):
+        check(len(traj.set_points) == 1, "trajectory.set_points",
+              f"a contact task starts at one set point (its phases make the path), got {len(traj.set_points)}")
+    else:
+        check(len(traj.set_points) >= 2, "trajectory.set_points", "needs at least 2")
     for i, point in enumerate(traj.set_points):
         check(bool(point.name), f"trajectory.set_points[{i}].name", "missing required field")
         _validate_set_point(point, f"trajectory.set_points[{i}] ({point.name})", check)
@@ -421,7 +435,7 @@ def validate(scenario: Scenario, where: str = "scenario") -> None:
         check_fields(scenario)
     except ScenarioError as e:
         raise ScenarioError(f"{where}: {e}") from None
-    _validate_trajectory(scenario.trajectory, check)
+    _validate_trajectory(scenario.trajectory, scenario.contact, check)
     _validate_payload(scenario.payload, check)
     _validate_controller(scenario.controller, scenario.sensor, check)
     source, tare = scenario.payload.source, type(getattr(scenario.controller, "tare", None)).__name__
@@ -442,3 +456,6 @@ def validate(scenario: Scenario, where: str = "scenario") -> None:
         f"{plant.time_step} s does not divide sensor.period ({scenario.sensor.period} s)",
     )
     _validate_mounts(plant, check)
+    if isinstance(scenario.contact, Surface):
+        problem = ContactPlan(scenario.contact, set_point_pose(scenario, 0)).problem()
+        check(problem is None, *(problem or ("", "")))

@@ -5,6 +5,7 @@ import re
 import pytest
 
 from rmfc.app.cli import main
+from helpers import REPO
 from rmfc.models import MODELS_DIR
 
 TILTED = "[[0.0, 1.0, 0.0, 30], [0.6, 0.0, 0.8, 10], [0.8, 0.0, -0.6, 2]]"  # POSC1
@@ -48,6 +49,30 @@ CASES = {
     "initial_q length": ("plant:\n  initial_q: [0.0, 1.0]\n", "plant.initial_q: needs 6 numbers (the model's joints), got 2"),
 }
 ARM = (MODELS_DIR / "stanford_arm.urdf").read_text()
+CONTACT = (REPO / "scenarios" / "contact.yaml").read_text()
+
+
+def _contact(text: str = CONTACT, **changes) -> str:
+    """The shipped contact task with ``changes`` to its contact section (YAML flow values)."""
+    for key, value in changes.items():
+        text, found = re.subn(rf"^  {key}: .*$", f"  {key}: {value}", text, flags=re.M)
+        text = text if found else text + f"  {key}: {value}\n"
+    return text
+
+
+CASES.update({
+    "a face out of reach": (_contact(position="[0.75, 0.25, -2.0]"), "trajectory: contact phase approach, t = "),
+    "a probe inside the face": (_contact(position="[0.75, 0.25, 0.025]"), "contact: the probe starts inside the face: its surface is 5.0 mm below"),
+    "a slide off the face": (_contact(slide="[0.3, 0.0]"), "contact.slide: the slide's end is off the face"),
+    "a force beyond the sensor's range": (_contact(force="500.0"), "contact.force: 500 N with the load's weight (4.9 N) is beyond the wrist sensor's range, 400 N"),
+    "a force beyond the torque limits": (
+        "plant:\n  torque_limits: [1000, 150, 1000, 1000, 1000, 1000]\nreflexes:\n  max_force: 1000.0\n" + _contact(force="300.0"),
+        "contact.force: 300 N at the nominal contact needs 191.7 N m (N) on joint2, beyond its torque limit 150"),
+    "a contact task with two set points": (CONTACT.replace(
+        "      rows: [[0, 1, 0, 0.70], [1, 0, 0, 0.20], [0, 0, -1, 0.03]]\n",
+        "      rows: [[0, 1, 0, 0.70], [1, 0, 0, 0.20], [0, 0, -1, 0.03]]\n    - {name: B, rows: [[0, 1, 0, 0.70], [1, 0, 0, 0.20], [0, 0, -1, 0.05]]}\n", 1),
+        "trajectory.set_points: a contact task starts at one set point (its phases make the path), got 2"),
+})
 
 
 @pytest.mark.parametrize("case", CASES)

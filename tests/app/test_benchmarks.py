@@ -64,6 +64,13 @@ def test_sweep_speedup_prints_both_timings_and_their_ratio(tmp_path):
     np.testing.assert_allclose(float(ratio), float(one) / float(two), rtol=0.02)
 
 
+def test_contact_cost_prints_both_rates_and_their_ratio(tmp_path):
+    out = _run("contact_cost.py", tmp_path / "results.md")
+    contact, free, ratio = re.search(
+        r"\| contact \| (\S+) \|\n\| free space \| (\S+) \|\n\| contact costs \| (\S+)x", out).groups()
+    np.testing.assert_allclose(float(ratio), float(free) / float(contact), rtol=0.02)
+
+
 def test_profile_charges_every_microsecond_of_a_tick_to_one_place():
     done = subprocess.run(
         [sys.executable, str(BENCHMARKS / "profile.py"), "--seconds", "0.05"],

@@ -257,3 +257,12 @@ def test_sweep_help_says_how_to_start_a_dask_scheduler(capsys):
         main(["sweep", "--help"])
     text = " ".join(capsys.readouterr().out.split())
     assert "tcp://127.0.0.1:8786" in text and "dask scheduler" in text and "dask worker" in text
+
+
+@pytest.mark.parametrize("command", ["robot", "control", "teleop"])
+def test_a_contact_task_is_refused_by_the_free_space_commands_in_one_line(tmp_path, capsys, monkeypatch, command):
+    code, _, err = rmfc_here(capsys, monkeypatch, tmp_path, command, "contact")
+    assert code == 2
+    assert err.strip() == (f"rmfc: error: contact: rmfc {command} runs free-space scenarios only; a contact task "
+                           "runs with rmfc run and rmfc sweep (docs/contact.md)")
+    assert list(tmp_path.iterdir()) == []

@@ -81,7 +81,7 @@ VALUES = st.one_of(
     st.text(max_size=4),
     st.booleans(),
     st.none(),
-    st.just({}),
+    st.builds(dict),  # a fresh {} each time: the edits mutate what they draw
     st.lists(st.sampled_from([0.0, 1.0, -1.0, 0.5, math.nan]), max_size=7),
     st.lists(st.lists(st.sampled_from([0.0, 1.0, 0.6, 0.8, 30.0]), max_size=5), max_size=4),
 )
@@ -218,7 +218,7 @@ def sweeps(draw):
         elif edit == "grid":
             data["grid"].update({k: [v] for k, v in overrides(2).items()})
         elif edit == "grid value" and data["grid"]:
-            data["grid"][draw(st.sampled_from(sorted(data["grid"])))] = draw(st.one_of(VALUES, st.just([])))
+            data["grid"][draw(st.sampled_from(sorted(data["grid"])))] = draw(st.one_of(VALUES, st.builds(list)))
         elif edit == "variants":
             data["variants"] = draw(st.one_of(st.lists(st.builds(lambda: overrides(2)), max_size=2), VALUES))
         elif edit == "run_name":

@@ -16,7 +16,7 @@ from rmfc.diagrams import BlockError, MakeController, StagePorts
 from rmfc.diagrams.controller_ports import CONTROLLER_INPUTS, REPORT_INPUTS, ReadsReports
 from rmfc.controller_config import DelayTolerant, ForceConvergent
 from rmfc.diagrams.blocks import Factory
-from rmfc.scenario import CONTROLLER_KINDS
+from rmfc.scenario import CONTROLLER_KINDS, load_scenario
 
 from helpers import REPO
 G = 9.81
@@ -75,7 +75,7 @@ def test_trajectory_source_gives_the_three_desired_motion_outputs():
 def test_every_controller_has_the_same_ports(kind):
     dut = MakeController(Scenario().with_(**{"controller.kind": kind}))
     expected = {"estimated_state": 12, "wrist_wrench": 6, "X_WC_desired": "abstract", "V_WC_desired": 6, "A_WC_desired": 6,
-                "actuation_reported": 6, "state_time": 1, "wrench_time": 1}
+                "actuation_reported": 6, "state_time": 1, "wrench_time": 1, "force_command": 2}
     assert _ports(dut, "input") == expected
     assert list(_ports(dut, "input")) == list(CONTROLLER_INPUTS)
     assert _ports(dut, "output")["actuation"] == 6
@@ -160,6 +160,12 @@ def _servo_with(port_name: str, size: int, extra_input=None):
 def test_a_block_with_a_missing_or_missized_port_is_refused_at_build_time(blocks, message):
     with pytest.raises(BlockError, match=message):
         MakeRmfcController(Scenario(), blocks)
+
+
+def test_a_force_task_block_is_refused_without_a_contact_task():
+    surface = load_scenario("contact").contact
+    with pytest.raises(BlockError, match=r"blocks\['force_task'\] \(.*HybridForceTask\): needs contact: !Surface"):
+        MakeRmfcController(Scenario(), {"force_task": Factory(surface)})
 
 
 def test_blocks_are_refused_for_a_baseline():

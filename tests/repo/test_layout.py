@@ -64,7 +64,7 @@ def test_every_module_is_mapped():
 
 
 #: systems/ by role: each subfolder's package docstring says what lives there.
-ROLES = ("stages", "robust", "extensions", "sensors", "baselines", "lcm", "monitoring", "teleop")
+ROLES = ("stages", "robust", "extensions", "sensors", "baselines", "lcm", "monitoring", "teleop", "contact")
 
 
 def test_systems_live_in_folders_by_role_each_saying_what_it_holds():

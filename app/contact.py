@@ -1,0 +1,93 @@
+"""A contact task's metrics: the ``contact`` section of metrics.json."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rmfc.contact_task import PHASES, ContactPlan, surface_pose
+from rmfc.scenario import set_point_pose
+
+# Within this share of the commanded force, the force has settled (settle_time_s).
+SETTLE_BAND = 0.10
+# The impact's transient: from the first touch to this long after the contact is found (s).
+IMPACT_WINDOW = 0.1
+
+
+def _phase_mask(contact, *names) -> np.ndarray:
+    return np.isin(contact.phase, [PHASES.index(name) for name in names])
+
+
+def normal_force(result) -> np.ndarray:
+    """The force (N) the face presses the probe with, along the true face's normal, per sample."""
+    n = surface_pose(result.scenario.contact, true=True).rotation().matrix()[:, 2]
+    return n @ result.contact.f_W_contact
+
+
+def sensed_normal_force(result) -> np.ndarray:
+    """The normal force as the force loop observes it, ``-n . (R_WS f_o)`` per sample, with
+    R_WS the start's (the task holds the hand's orientation, to within its angle error)."""
+    n = plan_of(result).n
+    R_WS = set_point_pose(result.scenario, 0).rotation().matrix()
+    return -(n @ R_WS) @ result.F_S_observed[3:]
+
+
+def tangential_error(result) -> np.ndarray:
+    """|C's position error| in the true face's plane (m), per sample."""
+    n = surface_pose(result.scenario.contact, true=True).rotation().matrix()[:, 2]
+    e = result.p_error
+    return np.linalg.norm(e - np.outer(n, n @ e), axis=0)
+
+
+def _rms(x) -> float:
+    return float(np.sqrt(np.mean(np.square(x)))) if len(x) else 0.0
+
+
+def _settle_time(t, f, force: float, t_c: float, until: np.ndarray):
+    """From contact, how long until the force stays within the band of ``force`` (s)."""
+    window = (t >= t_c) & until
+    outside = window & (np.abs(f - force) > SETTLE_BAND * force)
+    if not window.any():
+        return None
+    last_out = t[outside].max() if outside.any() else t_c
+    return float(last_out - t_c)
+
+
+def contact_metrics(result) -> dict:
+    """The contact section of a run's metrics.json record."""
+    c, config, t = result.contact, result.scenario.contact, result.t
+    dS = result.scenario.sensor.period
+    f = normal_force(result)
+    if c.found is None:
+        return {"touched": False, "phases": {"approach": 0.0}, "normal_force_peak_N": float(f.max(initial=0.0))}
+    t_c, p_c = c.found
+    slide = _phase_mask(c, "slide")
+    held = _phase_mask(c, "ramp_up", "press", "slide", "hold")  # before the force is let go
+    touched = np.flatnonzero(f > 0)
+    impact = (t >= t[touched[0]] if touched.size else t > t_c) & (t <= t_c + IMPACT_WINDOW)
+    tangential = tangential_error(result)[slide]
+    return {
+        "touched": True,
+        "contact_time_s": t_c,
+        "contact_point_m": [float(x) for x in p_c],
+        "phases": plan_of(result).phase_starts(t_c),
+        "force_N": config.force,
+        "force_rms_error_N": _rms(f[slide] - c.force_command[1, slide]),
+        "force_peak_error_N": float(np.max(np.abs(f[slide] - c.force_command[1, slide]), initial=0.0)),
+        "impact_peak_N": float(f[impact].max(initial=0.0)),
+        "settle_time_s": _settle_time(t, f, config.force, t_c, _phase_mask(c, "ramp_up", "press", "slide", "hold")),
+        "contact_lost_ms": float(np.count_nonzero(f[held] < config.lost_below) * dS * 1e3),
+        "tangential_peak_mm": float(tangential.max(initial=0.0) * 1e3),
+        "tangential_rms_mm": _rms(tangential) * 1e3,
+    }
+
+
+def plan_of(result) -> ContactPlan:
+    return ContactPlan(result.scenario.contact, set_point_pose(result.scenario, 0))
+
+
+def contact_summary(contact: dict) -> str:
+    """A contact section in a few words, for a run's summary line."""
+    if not contact.get("touched"):
+        return "never touched the face"
+    return (f"force RMS {contact['force_rms_error_N']:.3f} N over the slide, impact {contact['impact_peak_N']:.2f} N, "
+            f"contact lost {contact['contact_lost_ms']:.0f} ms, tangential peak {contact['tangential_peak_mm']:.3f} mm")

@@ -1,0 +1,177 @@
+"""The force task's plan: where the control point goes in each phase, and the force.
+
+A contact task (``contact: !Surface``, docs/contact.md) runs through these phases:
+``approach`` (C moves along -n at ``approach_speed`` until the normal force passes
+``threshold``: a guarded move), ``ramp_up`` (the force rises to ``force``), ``press``
+(it dwells there), ``slide`` (C moves along the face, holding the force), ``hold``,
+``ramp_down`` (the force falls to 0), ``lift`` (C rises off the face under motion
+control) and ``done``. Every phase after the approach is timed from the instant of
+contact t_c, and placed from the contact point p_c; the approach is the only phase whose
+end is an event.
+
+``ContactPlan.at(t, t_c, p_c)`` is the plan as the task source follows it, with the
+contact it found. ``sample(times)`` is the nominal plan, with the contact where the
+controller believes the face is: the path that the reachability check follows and that
+the divergence monitor and the overlay compare against.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+
+from rmfc.contact_config import Surface
+from rmfc.paul import PathSamples
+
+PHASES = ("approach", "ramp_up", "press", "slide", "hold", "ramp_down", "lift", "done")
+#: Phases in which the normal axis is under force control.
+FORCE_PHASES = ("ramp_up", "press", "slide", "hold", "ramp_down")
+
+
+def surface_pose(config: Surface, true: bool = False) -> RigidTransform:
+    """X_WF of the face's frame F: as the controller believes it, or (``true``) as the
+    simulated box has it, tilted by ``config.tilt`` about F's x."""
+    X_WF = RigidTransform(RollPitchYaw(config.rpy), np.asarray(config.position, float))
+    return X_WF @ RigidTransform(RotationMatrix.MakeXRotation(config.tilt)) if true else X_WF
+
+
+def cruise(t, length: float, speed: float, blend: float):
+    """A straight move of ``length`` (m) from rest to rest, at ``speed`` (m/s) between
+    cosine speed-ups and slow-downs of ``blend`` (s) each: (s, sd, sdd) at times ``t``
+    (arrays), and the move's duration. A move too short to cruise is all blend."""
+    t = np.asarray(t, dtype=float)
+    if length <= 0:
+        zero = np.zeros_like(t)
+        return zero, zero, zero, 0.0
+    if blend <= 0:
+        T = length / speed
+        inside = (t > 0) & (t < T)
+        return np.clip(t, 0, T) * speed, np.where(inside, speed, 0.0), np.zeros_like(t), T
+    speed = min(speed, length / blend)
+    T = length / speed + blend
+
+    def speed_up(u):  # u in [0, blend]
+        w = np.pi / blend
+        return 0.5 * speed * (u - np.sin(w * u) / w), 0.5 * speed * (1 - np.cos(w * u)), 0.5 * speed * w * np.sin(w * u)
+
+    up = speed_up(np.clip(t, 0, blend))
+    down = speed_up(np.clip(T - t, 0, blend))
+    s = np.where(t < blend, up[0], np.where(t > T - blend, length - down[0], 0.5 * speed * blend + speed * (t - blend)))
+    sd = np.where(t < blend, up[1], np.where(t > T - blend, down[1], speed))
+    sdd = np.where(t < blend, up[2], np.where(t > T - blend, -down[2], 0.0))
+    s, sd, sdd = (np.where(t <= 0, 0.0, x) for x in (s, sd, sdd))
+    return np.where(t >= T, length, s), np.where(t >= T, 0.0, sd), np.where(t >= T, 0.0, sdd), T
+
+
+def smoothstep(h):
+    """3h^2 - 2h^3 on [0, 1], clipped: a ramp whose rate starts and ends at 0."""
+    h = np.clip(h, 0.0, 1.0)
+    return h * h * (3 - 2 * h)
+
+
+class ContactPlan:
+    """The phases of a contact task from the start pose ``X_WC0`` (C at rest above the face)."""
+
+    def __init__(self, config: Surface, X_WC0: RigidTransform):
+        self.config = config
+        X_WF = surface_pose(config)
+        self.R_WF = X_WF.rotation().matrix()
+        self.p_WF = X_WF.translation()
+        self.n = self.R_WF[:, 2]
+        self.R0 = X_WC0.rotation().matrix()
+        self.p0 = X_WC0.translation()
+        self.gap = float(self.n @ (self.p0 - self.p_WF)) - config.probe_radius
+        c = config
+        slide = self.R_WF[:, :2] @ np.asarray(c.slide, float)
+        self.slide_length = float(np.linalg.norm(slide))
+        self.slide_direction = slide / self.slide_length if self.slide_length > 0 else np.zeros(3)
+        self.slide_time = cruise(0.0, self.slide_length, c.slide_speed, c.blend)[3]
+        self.lift_time = cruise(0.0, c.lift, c.approach_speed, c.blend)[3]
+        # Each phase's start, from the contact instant t_c (s).
+        durations = (c.ramp_time, c.dwell_time, self.slide_time, c.dwell_time, c.ramp_time, self.lift_time)
+        self.starts = np.concatenate([[0.0], np.cumsum(durations)])
+        # The nominal contact: the approach (a speed-up of half a blend's length, then the
+        # cruise) reaching the face where the controller believes it.
+        self.nominal_contact_time = self.gap / c.approach_speed + 0.5 * c.blend
+        self.nominal_contact_point = self.p0 - self.gap * self.n
+
+    @property
+    def duration(self) -> float:
+        """From the start to the end of the lift, with the nominal contact (s)."""
+        return self.nominal_contact_time + self.starts[-1]
+
+    def approach(self, t):
+        """C's approach at times t: (p (k, 3), v (k, 3), a (k, 3)); it never ends by itself."""
+        c = self.config
+        t = np.asarray(t, dtype=float)
+        s, sd, sdd, _ = cruise(t, np.inf, c.approach_speed, c.blend)
+        return self.p0 - np.outer(s, self.n), -np.outer(sd, self.n), -np.outer(sdd, self.n)
+
+    def phase_index(self, tau):
+        """The phase at time ``tau`` since contact (an array; approach for tau < 0)."""
+        tau = np.asarray(tau, dtype=float)
+        return np.where(tau < 0, 0, np.searchsorted(self.starts, tau, side="right")).astype(int)
+
+    def at(self, t, t_c: float, p_c) -> tuple:
+        """The plan at times ``t`` with contact found at ``t_c`` (s; None: not yet) at
+        ``p_c`` (3, the control point then): (PathSamples, selection (k,), force (k,),
+        phase (k,)). The selection is 1 where the normal is under force control; the force
+        is the commanded normal force (N) the face is pressed with."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        c = self.config
+        p, v, a = self.approach(t)
+        selection, force = np.zeros_like(t), np.zeros_like(t)
+        phase = np.zeros(len(t), dtype=int)
+        if t_c is not None:
+            tau = t - t_c
+            phase = self.phase_index(tau)
+            after = tau >= 0
+            starts = self.starts
+            s, sd, sdd, _ = cruise(tau - starts[2], self.slide_length, c.slide_speed, c.blend)
+            lift, liftd, liftdd, _ = cruise(tau - starts[5], c.lift, c.approach_speed, c.blend)
+            d, n = self.slide_direction, self.n
+            p_on = np.asarray(p_c, float) + np.outer(s, d) + np.outer(lift, n)
+            v_on = np.outer(sd, d) + np.outer(liftd, n)
+            a_on = np.outer(sdd, d) + np.outer(liftdd, n)
+            p, v, a = (np.where(after[:, None], on, off) for on, off in ((p_on, p), (v_on, v), (a_on, a)))
+            pressing = np.isin(phase, [PHASES.index(name) for name in FORCE_PHASES])
+            selection = np.where(pressing, 1.0, 0.0)
+            up = c.threshold + (c.force - c.threshold) * smoothstep(tau / c.ramp_time)
+            down = c.force * (1 - smoothstep((tau - starts[4]) / c.ramp_time))
+            force = np.where(pressing, np.where(tau < starts[4], up, down), 0.0)
+        k = len(t)
+        V = np.hstack([np.zeros((k, 3)), v])
+        A = np.hstack([np.zeros((k, 3)), a])
+        return PathSamples(R=np.repeat(self.R0[None], k, axis=0), p=p, V=V, A=A), selection, force, phase
+
+    def sample(self, times) -> PathSamples:
+        """The nominal plan at ``times``: contact where the controller believes the face."""
+        return self.at(times, self.nominal_contact_time, self.nominal_contact_point)[0]
+
+    def evaluate(self, t: float):
+        samples = self.sample([t])
+        return samples.pose(0), samples.V[0], samples.A[0]
+
+    def problem(self):
+        """``(key, what)`` of the first thing that makes this plan impossible, or None:
+        the probe starting on or in the face, or a slide that leaves it."""
+        c = self.config
+        if self.gap <= 0:
+            return "contact", (f"the probe starts inside the face: its surface is {-self.gap * 1e3:.1f} mm "
+                               "below the face (trajectory.set_points[0] against contact.position)")
+        if self.gap <= 0.5 * c.approach_speed * c.blend:
+            return "contact.blend", (f"the probe starts {self.gap * 1e3:.1f} mm above the face, within the "
+                                     "approach's speed-up: the guard would not be armed before it touches")
+        half = 0.5 * np.asarray(c.size[:2], float)
+        R_FW = self.R_WF.T
+        for name, p in (("the start", self.p0), ("the slide's end", self.p0 + self.slide_length * self.slide_direction)):
+            p_F = R_FW @ (p - self.p_WF)
+            if np.any(np.abs(p_F[:2]) > half):
+                return "contact.slide" if name != "the start" else "contact.position", (
+                    f"{name} is off the face: at ({p_F[0]:.3f}, {p_F[1]:.3f}) m in its frame, "
+                    f"the face spans +-{half[0]:.3f} x +-{half[1]:.3f} m")
+        return None
+
+    def phase_starts(self, t_c: float) -> dict:
+        """phase name -> its start time (s), for contact found at ``t_c``."""
+        return {"approach": 0.0, **{name: t_c + float(s) for name, s in zip(PHASES[1:], self.starts)}}

@@ -1,0 +1,1 @@
+"""Force tasks on a surface: the phases' source, the hybrid motion/force block and the contact force meter."""

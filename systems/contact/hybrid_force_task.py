@@ -1,0 +1,113 @@
+"""The hybrid motion/force block: the face's normal under force control, the rest under
+the servo (docs/algorithm.md, section 22)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.framework import ValueProducer
+
+from rmfc.leaf_system import LeafSystem
+
+
+class HybridForceTask(LeafSystem):
+    """The servo's wrench with the face's normal handed over to a commanded force.
+
+    .. pydrake_system::
+
+        name: HybridForceTask
+        input_ports:
+        - F_S_motion
+        - estimated_state
+        - force_command
+        - V_WC_desired
+        - F_S_applied
+        output_ports:
+        - F_S_desired
+        - F_S_damped
+
+    ``force_command`` = [s; f_d]: the selection s (1 while the normal is under force
+    control, else 0) and the normal force f_d (N) the probe is to press the face with.
+    n is the face's outward normal, C the control point (the probe's centre), p_SC
+    where C is in S. All wrenches are [moment; force] about S in S.
+
+    - ``F_S_desired``: the servo's wrench ``F_S_motion`` = [m; f] (F_mw) with, at C,
+      its normal force replaced by the commanded reaction, ``f' = f - s (n.f + f_d) n``
+      (the arm pushes the hand against the face with f_d), and the moment about C
+      unchanged; about S, ``[m + p_SC x (f' - f); f']``. The force-convergent
+      estimator makes the sensor read it: with the hand at rest, the face pushes back
+      with f_d.
+    - ``F_S_damped``: the estimator's F_aw (``F_S_applied``) plus, at C, ``-s Lambda_C
+      (v_C - v_d) / tau_d``: C's velocity error (none wanted along n; ``V_WC_desired``
+      along the face) damped by C's apparent mass ``Lambda_C = (J_C M^-1 J_C^T)^-1``
+      from the model, over ``damping_time``; to Jᵀ. It acts after the estimator, whose
+      integrator would take in a damping inside F_mw: without it a stiff face makes the
+      loop oscillate (docs/algorithm.md, section 22).
+
+    With s = 0 the outputs are ``F_S_motion`` and ``F_S_applied``: the paper's scheme.
+
+    Args:
+        plant: the controller's MultibodyPlant model.
+        sensor_frame: S, the hand's frame.
+        control_point: C, fixed to the hand (the probe's centre).
+        n_W: the face's outward normal in W as the controller believes it, shape (3,).
+        damping_time: tau_d (s), > 0.
+
+    ``estimated_state`` is [q; v] (2n), sampled with the servo's; ``V_WC_desired``
+    [w; v] of C in W, the trajectory's. The damping is computed once per servo sample
+    (a cache entry); ``F_S_damped`` adds it to F_aw at each compare-add.
+    """
+
+    def __init__(self, plant, sensor_frame, control_point, n_W, normal_damping: float, damping_time: float):
+        super().__init__()
+        self._plant = plant
+        self._plant_context = plant.CreateDefaultContext()  # scratch cache only
+        self._S, self._C, self._W = sensor_frame, control_point, plant.world_frame()
+        self._p_SC = control_point.GetFixedPoseInBodyFrame().translation()
+        self._n_W = np.asarray(n_W, float) / np.linalg.norm(n_W)
+        self._b, self._tau = normal_damping, damping_time
+        self._motion = self.DeclareVectorInputPort("F_S_motion", 6)
+        self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
+        self._command = self.DeclareVectorInputPort("force_command", 2)
+        self._V_d = self.DeclareVectorInputPort("V_WC_desired", 6)
+        self._F_aw = self.DeclareVectorInputPort("F_S_applied", 6)
+        ticket = self.input_port_ticket
+        sampled = {ticket(p.get_index()) for p in (self._state, self._command, self._V_d)}
+        self.DeclareVectorOutputPort("F_S_desired", 6, self._calc_desired, sampled | {ticket(self._motion.get_index())})
+        self._damping = self.DeclareCacheEntry(
+            "damping", ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros(6)), calc=self._calc_damping), sampled)
+        self.DeclareVectorOutputPort(
+            "F_S_damped", 6, lambda c, o: o.SetFromVector(self._F_aw.Eval(c) + self._damping.Eval(c)),
+            {ticket(self._F_aw.get_index()), self._damping.ticket()})
+
+    def _R_WS(self, context) -> np.ndarray:
+        self._plant.SetPositionsAndVelocities(self._plant_context, self._state.Eval(context))
+        return self._S.CalcPoseInWorld(self._plant_context).rotation().matrix()
+
+    def _at_C(self, f_S) -> np.ndarray:
+        """The force ``f_S`` (in S) acting at C, as a wrench about S."""
+        return np.concatenate([np.cross(self._p_SC, f_S), f_S])
+
+    def _calc_desired(self, context, output):
+        F = self._motion.Eval(context)
+        s, f_d = self._command.Eval(context)
+        if s == 0.0:
+            output.SetFromVector(F)
+            return
+        n_S = self._R_WS(context).T @ self._n_W
+        v_n = self._n_W @ self._C.CalcSpatialVelocityInWorld(self._plant_context).translational()
+        output.SetFromVector(F + self._at_C(-s * ((n_S @ F[3:]) + f_d + self._b * v_n) * n_S))
+
+    def _calc_damping(self, context, value):
+        s, _ = self._command.Eval(context)
+        if s == 0.0:
+            value.set_value(np.zeros(6))
+            return
+        R_WS = self._R_WS(context)
+        plant, c = self._plant, self._plant_context
+        J = plant.CalcJacobianTranslationalVelocity(c, JacobianWrtVariable.kV, self._C, np.zeros(3), self._W, self._W)
+        Lambda = np.linalg.inv(J @ np.linalg.solve(plant.CalcMassMatrix(c), J.T))
+        v_d, n = self._V_d.Eval(context)[3:], self._n_W
+        v_error = J @ plant.GetVelocities(c) - (v_d - n * (n @ v_d))
+        value.set_value(self._at_C(-s / self._tau * (R_WS.T @ (Lambda @ v_error))))
