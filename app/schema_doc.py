@@ -95,7 +95,13 @@ def _table(schema, path: str) -> list:
 def schema_markdown() -> str:
     out = [INTRO]
     for f in dataclasses.fields(Scenario):
-        if is_union_of_sections(f.type):  # the controller: RMFC's table, the baselines' line
+        if is_union_of_sections(f.type) and f.name != "controller":  # a section by tag: a table per tag
+            doc = f.metadata.get("doc") or ""
+            out += [f"## `{f.name}`", "", f"One of: {doc}.", ""]
+            for member in get_args(f.type):
+                out += [f"### `{f.name}: !{member.__name__}`", "", " ".join(inspect.cleandoc(member.__doc__).split()), ""]
+                out += (_table(member, f.name) + [""]) if dataclasses.fields(member) else []
+        elif is_union_of_sections(f.type):  # the controller: RMFC's table, the baselines' line
             rmfc, *baselines = get_args(f.type)
             out += [f"## `{f.name}: !{rmfc.__name__}`", "", inspect.cleandoc(rmfc.__doc__), ""]
             out += _table(rmfc, f.name) + [""]

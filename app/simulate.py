@@ -72,14 +72,15 @@ class _FoundContact:
 
 def FollowedPath(scenario: Scenario, diagram, context):
     """What the control point was commanded to follow in the logged run: the scenario's
-    path or, for a contact task, its plan with the contact found (the nominal one if
-    none was)."""
+    path or, for a contact task, its plan with the contact found (the approach alone
+    if none was)."""
     path = MakePath(scenario)
     if not diagram.HasSubsystemNamed("trajectory"):
         return path
     source = diagram.GetSubsystemByName("trajectory")
-    found = ContactFound(source, source.GetMyContextFromRoot(context)) if isinstance(source, ContactTaskSource) else None
-    return _FoundContact(path, *found) if found else path
+    if not isinstance(source, ContactTaskSource):
+        return path
+    return _FoundContact(path, *(ContactFound(source, source.GetMyContextFromRoot(context)) or (None, None)))
 
 
 def control_point_errors(scenario: Scenario, diagram, context, start_time: float = 0.0):

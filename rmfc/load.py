@@ -41,8 +41,7 @@ class LoadModel:
         servo that acts at F (a force task's, at the control point) takes its M."""
         S = SpatialInertia.MakeFromCentralInertia(
             self.mass, self.X_SM.translation(), RotationalInertia(*self.I_M).ReExpress(self.X_SM.rotation()))
-        M_SFo_F = S.Shift(X_SF.translation()).ReExpress(X_SF.rotation().inverse()).CopyToFullMatrix6()
-        M = M_SFo_F.copy()
+        M = S.Shift(X_SF.translation()).ReExpress(X_SF.rotation().inverse()).CopyToFullMatrix6()
         M[:3, 3:] = M[3:, :3] = 0.0  # the servo's M at F: rotational inertia about F, and the mass
         return LoadAtPoint(self.mass, X_SF, M)
 

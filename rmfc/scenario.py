@@ -457,5 +457,7 @@ def validate(scenario: Scenario, where: str = "scenario") -> None:
     )
     _validate_mounts(plant, check)
     if isinstance(scenario.contact, Surface):
+        check(scenario.sensor.model == "physical", "sensor.model",
+              f"{scenario.sensor.model}: a contact task needs the physical sensor, which reads the contact")
         problem = ContactPlan(scenario.contact, set_point_pose(scenario, 0)).problem()
         check(problem is None, *(problem or ("", "")))

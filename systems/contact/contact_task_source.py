@@ -66,7 +66,7 @@ class ContactTaskSource(LeafSystem):
         super().__init__()
         self._plan = plan
         self._period = period
-        self._chunk = (None, None, None)  # (first tick, t_c, the plan over CHUNK ticks): a cache
+        self._chunk = (None, None, None)  # (first tick, (t_c, *p_c), the plan over CHUNK ticks): a cache
         self._plant = plant
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only
         self._S, self._C = sensor_frame, control_point
@@ -92,13 +92,13 @@ class ContactTaskSource(LeafSystem):
 
     def _held(self, t: float, t_c: float, p_c) -> tuple:
         """(X_WC, V, A, [s; f_d], phase) of the plan at the tick of ``t``."""
-        k = round(t / self._period)
-        first, chunk_t_c, plan = self._chunk
-        if chunk_t_c != t_c or first is None or not first <= k < first + self.CHUNK:
+        k, contact = round(t / self._period), (t_c, *p_c)
+        first, chunk_contact, plan = self._chunk
+        if chunk_contact != contact or first is None or not first <= k < first + self.CHUNK:
             first = k
             times = self._period * np.arange(k, k + self.CHUNK)
             plan = self._plan.at(times, None if t_c == NOT_YET else t_c, p_c)
-            self._chunk = (first, t_c, plan)
+            self._chunk = (first, contact, plan)
         samples, selection, force, phase = plan
         j = k - first
         return samples.pose(j), samples.V[j], samples.A[j], np.array([selection[j], force[j]]), float(phase[j])

@@ -33,9 +33,9 @@ class HybridForceTask(LeafSystem):
     where C is in S. All wrenches are [moment; force] about S in S.
 
     - ``F_S_desired``: the servo's wrench ``F_S_motion`` = [m; f] (F_mw) with, at C,
-      its normal force replaced by the commanded reaction, ``f' = f - s (n.f + f_d) n``
-      (the arm pushes the hand against the face with f_d), and the moment about C
-      unchanged; about S, ``[m + p_SC x (f' - f); f']``. The force-convergent
+      its normal force replaced by the commanded reaction, damped, ``f' = f - s (n.f + f_d
+      + b_n v_n) n`` (the arm pushes the hand against the face with f_d; v_n is C's normal
+      velocity), and the moment about C unchanged; about S, ``[m + p_SC x (f' - f); f']``. The force-convergent
       estimator makes the sensor read it: with the hand at rest, the face pushes back
       with f_d.
     - ``F_S_damped``: the estimator's F_aw (``F_S_applied``) plus, at C, ``-s Lambda_C
@@ -52,6 +52,8 @@ class HybridForceTask(LeafSystem):
         sensor_frame: S, the hand's frame.
         control_point: C, fixed to the hand (the probe's centre).
         n_W: the face's outward normal in W as the controller believes it, shape (3,).
+        normal_damping: b_n (N s/m): the scenario's ``contact.normal_damping`` (1/s)
+            times the load's mass m_e.
         damping_time: tau_d (s), > 0.
 
     ``estimated_state`` is [q; v] (2n), sampled with the servo's; ``V_WC_desired``

@@ -68,6 +68,8 @@ CASES.update({
     "a force beyond the torque limits": (
         "plant:\n  torque_limits: [1000, 150, 1000, 1000, 1000, 1000]\nreflexes:\n  max_force: 1000.0\n" + _contact(force="300.0"),
         "contact.force: 300 N at the nominal contact needs 191.7 N m (N) on joint2, beyond its torque limit 150"),
+    "a contact task with the paper's sensor": ("sensor:\n  model: paper\n" + CONTACT,
+                                                "sensor.model: paper: a contact task needs the physical sensor"),
     "a contact task with two set points": (CONTACT.replace(
         "      rows: [[0, 1, 0, 0.70], [1, 0, 0, 0.20], [0, 0, -1, 0.03]]\n",
         "      rows: [[0, 1, 0, 0.70], [1, 0, 0, 0.20], [0, 0, -1, 0.03]]\n    - {name: B, rows: [[0, 1, 0, 0.70], [1, 0, 0, 0.20], [0, 0, -1, 0.05]]}\n", 1),

@@ -63,7 +63,7 @@ def test_each_phase_starts_after_the_last_and_commands_its_force():
     np.testing.assert_allclose([starts[name] for name in PHASES[:4]], expected)
     t = np.array([0.5, t_c, starts["press"] + 0.1, starts["slide"] + 0.5, starts["ramp_down"] + c.ramp_time / 2,
                   starts["lift"] + 0.1, starts["done"] + 1])
-    samples, selection, force, phase = plan.at(t, t_c, p_c)
+    _, selection, force, phase = plan.at(t, t_c, p_c)
     assert [PHASES[i] for i in phase] == ["approach", "ramp_up", "press", "slide", "ramp_down", "lift", "done"]
     np.testing.assert_allclose(selection, [0, 1, 1, 1, 1, 0, 0])
     np.testing.assert_allclose(force, [0, c.threshold, c.force, c.force, c.force / 2, 0, 0])

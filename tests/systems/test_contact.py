@@ -25,7 +25,7 @@ def dut(args):
     return HybridForceTask(args.plant, args.sensor_frame, args.control_point, N_W, 200.0, 0.005)
 
 
-def _eval(dut, args, x, command, F=None, V_d=None):
+def _eval(dut, x, command, F=None, V_d=None):
     context = dut.CreateDefaultContext()
     F = np.arange(1.0, 7.0) if F is None else F
     dut.GetInputPort("F_S_motion").FixValue(context, F)
@@ -53,7 +53,7 @@ def _kinematics(args, x):
 
 def test_without_a_force_command_the_servo_wrench_passes_unchanged(dut, args):
     F = np.array([0.3, -0.2, 0.1, 4.0, -5.0, 6.0])
-    desired, damping = _eval(dut, args, _state(args, np.full(args.plant.num_velocities(), 0.1)), [0.0, 10.0], F)
+    desired, damping = _eval(dut, _state(args, np.full(args.plant.num_velocities(), 0.1)), [0.0, 10.0], F)
     np.testing.assert_array_equal(desired, F)
     np.testing.assert_array_equal(damping, np.zeros(6))  # F_S_damped is F_aw exactly
 
@@ -61,7 +61,7 @@ def test_without_a_force_command_the_servo_wrench_passes_unchanged(dut, args):
 def test_pressing_at_rest_replaces_the_normal_force_at_C_by_the_commanded_reaction(dut, args):
     x = _state(args)
     F = np.array([0.3, -0.2, 0.1, 4.0, -5.0, 6.0])
-    desired, damping = _eval(dut, args, x, [1.0, 10.0], F)
+    desired, damping = _eval(dut, x, [1.0, 10.0], F)
     R_WS = _kinematics(args, x)[0]
     n_S = R_WS.T @ N_W
     p_SC = args.control_point.GetFixedPoseInBodyFrame().translation()
@@ -80,7 +80,7 @@ def test_pressing_damps_the_normal_velocity_and_the_velocity_error_by_the_appare
     R_WS, J, M = _kinematics(args, x)
     v_C = J @ x[n:]
     V_d = np.concatenate([np.zeros(3), [0.02, -0.01, 0.3]])  # the normal part is ignored
-    desired, damping = _eval(dut, args, x, [1.0, 0.0], np.zeros(6), V_d)
+    desired, damping = _eval(dut, x, [1.0, 0.0], np.zeros(6), V_d)
     n_S = R_WS.T @ N_W
     np.testing.assert_allclose(desired[3:], -200.0 * (N_W @ v_C) * n_S, atol=1e-12)
     Lambda = np.linalg.inv(J @ np.linalg.solve(M, J.T))
