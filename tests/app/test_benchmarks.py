@@ -85,6 +85,12 @@ def test_profile_charges_every_microsecond_of_a_tick_to_one_place():
 
 
 @pytest.mark.slow
+def _half_digit(figure: str) -> float:
+    """Half a unit of a printed figure's last digit: how far rounding may have moved it."""
+    decimals = len(figure.split(".")[1]) if "." in figure else 0
+    return 0.5 * 10.0 ** -decimals
+
+
 def test_lcm_faults_prints_the_fault_free_row_and_each_fault_against_it(tmp_path):
     # Real time on a loaded machine may end either run in a stop: the table is checked for
     # its arithmetic and its verdicts, not for the outcomes.
@@ -104,8 +110,12 @@ def test_lcm_faults_prints_the_fault_free_row_and_each_fault_against_it(tmp_path
         assert kind == "tracked" and (near or met == expected), (label, outcome, met)
     (_, _, peak0, final0, one, one_final, *_), (_, _, peak, final, ratio, final_ratio, *_) = rows[:2]
     assert (one, one_final) == ("1.00", "1.00")
-    np.testing.assert_allclose(float(ratio), float(peak) / float(peak0), atol=0.006)
-    np.testing.assert_allclose(float(final_ratio), float(final) / float(final0), atol=0.006)
+    for shown, numerator, denominator in ((ratio, peak, peak0), (final_ratio, final, final0)):
+        # each printed figure is rounded: the quotient of two of them is off the exact ratio
+        # by up to its relative roundings, and the printed ratio by half its last digit
+        quotient = float(numerator) / float(denominator)
+        bound = quotient * (_half_digit(numerator) / float(numerator) + _half_digit(denominator) / float(denominator))
+        np.testing.assert_allclose(float(shown), quotient, atol=bound + _half_digit(shown) + 1e-12)
     assert "<!-- begin lcm_faults -->" in (tmp_path / "results.md").read_text()
 
 
