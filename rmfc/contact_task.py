@@ -69,6 +69,12 @@ def smoothstep(h):
     return h * h * (3 - 2 * h)
 
 
+def smoothstep_rates(h):
+    """The first and second derivatives of ``smoothstep`` in h (0 outside [0, 1])."""
+    inside = (h > 0) & (h < 1)
+    return np.where(inside, 6 * h * (1 - h), 0.0), np.where(inside, 6 - 12 * h, 0.0)
+
+
 class ContactPlan:
     """The phases of a contact task from the start pose ``X_WC0`` (C at rest above the face)."""
 
@@ -116,7 +122,8 @@ class ContactPlan:
         """The plan at times ``t`` with contact found at ``t_c`` (s; None: not yet) at
         ``p_c`` (3, the control point then): (PathSamples, selection (k,), force (k,),
         phase (k,)). The selection is 1 where the normal is under force control; the force
-        is the commanded normal force (N) the face is pressed with."""
+        is the commanded normal force (N) the face is pressed with. An impedance push
+        (``push_depth``) has neither: its target goes ``push_depth`` into the face instead."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         c = self.config
         p, v, a = self.approach(t)
@@ -135,14 +142,27 @@ class ContactPlan:
             a_on = np.outer(sdd, d) + np.outer(liftdd, n)
             p, v, a = (np.where(after[:, None], on, off) for on, off in ((p_on, p), (v_on, v), (a_on, a)))
             pressing = np.isin(phase, [PHASES.index(name) for name in FORCE_PHASES])
-            selection = np.where(pressing, 1.0, 0.0)
-            up = c.threshold + (c.force - c.threshold) * smoothstep(tau / c.ramp_time)
-            down = c.force * (1 - smoothstep((tau - starts[4]) / c.ramp_time))
-            force = np.where(pressing, np.where(tau < starts[4], up, down), 0.0)
+            if c.push_depth > 0:  # the impedance push: the target into the face, no force control
+                depth = self._push(tau)
+                p, v, a = (x - np.outer(pressing * d_k, n) for x, d_k in zip((p, v, a), depth))
+            else:
+                selection = np.where(pressing, 1.0, 0.0)
+                up = c.threshold + (c.force - c.threshold) * smoothstep(tau / c.ramp_time)
+                down = c.force * (1 - smoothstep((tau - starts[4]) / c.ramp_time))
+                force = np.where(pressing, np.where(tau < starts[4], up, down), 0.0)
         k = len(t)
         V = np.hstack([np.zeros((k, 3)), v])
         A = np.hstack([np.zeros((k, 3)), a])
         return PathSamples(R=np.repeat(self.R0[None], k, axis=0), p=p, V=V, A=A), selection, force, phase
+
+    def _push(self, tau) -> tuple:
+        """An impedance push's depth into the face at ``tau`` since contact, and its two
+        rates: ramped in over the first ramp and out over the second, as the force."""
+        c, T = self.config, self.config.ramp_time
+        h_in, h_out = tau / T, (tau - self.starts[4]) / T
+        r_in, r_out = smoothstep_rates(h_in), smoothstep_rates(h_out)
+        depth = c.push_depth * (smoothstep(h_in) - smoothstep(h_out))
+        return depth, c.push_depth * (r_in[0] - r_out[0]) / T, c.push_depth * (r_in[1] - r_out[1]) / T**2
 
     def sample(self, times) -> PathSamples:
         """The nominal plan at ``times``: contact where the controller believes the face."""

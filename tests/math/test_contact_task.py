@@ -78,6 +78,22 @@ def test_the_slide_and_the_lift_go_from_the_contact_point():
     np.testing.assert_allclose(samples.R[1], DOWN.matrix())
 
 
+def test_an_impedance_push_puts_the_target_into_the_face_and_commands_no_force():
+    push = dataclasses.replace(CONFIG, push_depth=0.005)
+    plan, t_c, p_c = ContactPlan(push, X_WC0), 1.0, np.array([0.70, 0.20, 0.01])
+    starts = plan.phase_starts(t_c)
+    t = np.array([starts["press"] + 0.1, starts["ramp_up"] + push.ramp_time / 2, starts["lift"] + 0.1])
+    samples, selection, force, _ = plan.at(t, t_c, p_c)
+    np.testing.assert_allclose(samples.p[:2, 2], p_c[2] - np.array([0.005, 0.0025]), atol=1e-15)
+    assert samples.p[2, 2] > p_c[2]  # the push is out once the lift starts, and C rises
+    np.testing.assert_array_equal(np.concatenate([selection, force]), np.zeros(6))
+    # the depth's rates are its derivatives
+    dt = 1e-6
+    tt = starts["ramp_up"] + np.array([0.2, 0.2 + dt])
+    p = plan.at(tt, t_c, p_c)[0]
+    np.testing.assert_allclose((p.p[1, 2] - p.p[0, 2]) / dt, p.V[0, 5], rtol=1e-4)
+
+
 @pytest.mark.parametrize("change, key", [
     ({"position": [0.75, 0.25, 0.025]}, "contact"),  # the probe's surface 5 mm into the face
     ({"position": [0.75, 0.25, 0.0195]}, "contact.blend"),  # 0.5 mm above: inside the speed-up
