@@ -17,10 +17,14 @@ def _phase_mask(contact, *names) -> np.ndarray:
     return np.isin(contact.phase, [PHASES.index(name) for name in names])
 
 
+def _true_normal(result) -> np.ndarray:
+    """The simulated face's outward normal in W (tilted as the controller was not told)."""
+    return surface_pose(result.scenario.contact, true=True).rotation().matrix()[:, 2]
+
+
 def normal_force(result) -> np.ndarray:
     """The force (N) the face presses the probe with, along the true face's normal, per sample."""
-    n = surface_pose(result.scenario.contact, true=True).rotation().matrix()[:, 2]
-    return n @ result.contact.f_W_contact
+    return _true_normal(result) @ result.contact.f_W_contact
 
 
 def sensed_normal_force(result) -> np.ndarray:
@@ -33,8 +37,7 @@ def sensed_normal_force(result) -> np.ndarray:
 
 def tangential_error(result) -> np.ndarray:
     """|C's position error| in the true face's plane (m), per sample."""
-    n = surface_pose(result.scenario.contact, true=True).rotation().matrix()[:, 2]
-    e = result.p_error
+    n, e = _true_normal(result), result.p_error
     return np.linalg.norm(e - np.outer(n, n @ e), axis=0)
 
 
@@ -74,7 +77,7 @@ def contact_metrics(result) -> dict:
         "force_rms_error_N": _rms(f[slide] - config.force),
         "force_peak_error_N": float(np.max(np.abs(f[slide] - config.force), initial=0.0)),
         "impact_peak_N": float(f[impact].max(initial=0.0)),
-        "settle_time_s": _settle_time(t, f, config.force, t_c, _phase_mask(c, "ramp_up", "press", "slide", "hold")),
+        "settle_time_s": _settle_time(t, f, config.force, t_c, held),
         "contact_lost_ms": float(np.count_nonzero(f[held] < config.lost_below) * dS * 1e3),
         "tangential_peak_mm": float(tangential.max(initial=0.0) * 1e3),
         "tangential_rms_mm": _rms(tangential) * 1e3,
