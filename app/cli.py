@@ -370,7 +370,9 @@ def _execute(sweep, out: Path, args, table=None) -> int:
         check_scheduler(scheduler)  # before anything is written
     with claimed_folder(out, f"rmfc sweep {sweep.name}", args.force):
         records = execute(sweep, out, _workers(args.workers), scheduler)
-    write_sweep_report(records, out)
+    contact = [load_result(sweep.base, o, result_path(out, sweep.base, o))
+               for o, record in zip(sweep.runs, records) if "contact" in record]  # the logs to plot side by side
+    write_sweep_report(records, out, contact)
     write_atomically(out / "table.md", (table or sweep_table)(records).encode())
     failed = [r for r in records if "error" in r]
     diverged = [r for r in records if r.get("diverged")]

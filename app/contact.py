@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rmfc.contact_task import PHASES, ContactPlan, surface_pose
+from rmfc.contact_task import PHASES, ContactPlan, face_normal, pressed_force
 from rmfc.scenario import set_point_pose
 
 # Within this share of the commanded force, the force has settled (settle_time_s).
@@ -19,7 +19,7 @@ def _phase_mask(contact, *names) -> np.ndarray:
 
 def _true_normal(result) -> np.ndarray:
     """The simulated face's outward normal in W (tilted as the controller was not told)."""
-    return surface_pose(result.scenario.contact, true=True).rotation().matrix()[:, 2]
+    return face_normal(result.scenario.contact, true=True)
 
 
 def normal_force(result) -> np.ndarray:
@@ -32,7 +32,7 @@ def sensed_normal_force(result) -> np.ndarray:
     R_WS the start's (the task holds the hand's orientation, to within its angle error)."""
     n = plan_of(result).n
     R_WS = set_point_pose(result.scenario, 0).rotation().matrix()
-    return -(n @ R_WS) @ result.F_S_observed[3:]
+    return pressed_force(n, R_WS, result.F_S_observed)
 
 
 def tangential_error(result) -> np.ndarray:
@@ -46,10 +46,11 @@ def _rms(x) -> float:
 
 
 def _settle_time(t, f, force: float, t_c: float, until: np.ndarray):
-    """From contact, how long until the force stays within the band of ``force`` (s)."""
+    """From contact, how long until the force stays within the band of ``force`` (s);
+    None if it never does (out of the band at the window's end) or there is no window."""
     window = (t >= t_c) & until
     outside = window & (np.abs(f - force) > SETTLE_BAND * force)
-    if not window.any():
+    if not window.any() or outside[np.flatnonzero(window)[-1]]:
         return None
     last_out = t[outside].max() if outside.any() else t_c
     return float(last_out - t_c)

@@ -16,6 +16,7 @@ import numpy as np  # noqa: E402
 from rmfc.app.files import write_atomically  # noqa: E402
 from rmfc.app.contact import normal_force, plan_of, sensed_normal_force, tangential_error  # noqa: E402
 from rmfc.app.simulate import RunResult, metrics  # noqa: E402
+from rmfc.contact_task import PHASES  # noqa: E402
 
 AXES = "XYZ"
 # The paper's figures 2-4 are the no-load X, Y, Z errors.
@@ -114,6 +115,15 @@ def force_figure(results: Sequence[RunResult]) -> bytes:
     return _figure_bytes(fig)
 
 
+def _phase_lines(top, bottom, starts: dict) -> None:
+    """A line at each phase's start (name -> time) across both axes, named on the top one."""
+    for name, start in starts.items():
+        for ax in (top, bottom):
+            ax.axvline(start, color="0.7", lw=0.7)
+        top.text(start, 1.0, f" {name}", rotation=90, va="top", ha="left", fontsize=7,
+                 transform=top.get_xaxis_transform(), color="0.35")
+
+
 def contact_figure(result) -> bytes:
     """Normal force against time (commanded, the face's, the force loop's view) with the
     phases, over the tangential error."""
@@ -125,11 +135,7 @@ def contact_figure(result) -> bytes:
     top.plot(t, normal_force(result), lw=1.0, color="tab:blue", label="face on the probe (simulated)")
     bottom.plot(t, tangential_error(result) * 1e3, lw=1.0, color="tab:red")
     if c.found is not None:
-        for name, start in plan_of(result).phase_starts(c.found[0]).items():
-            for ax in (top, bottom):
-                ax.axvline(start, color="0.7", lw=0.7)
-            top.text(start, 1.0, f" {name}", rotation=90, va="top", ha="left", fontsize=7,
-                     transform=top.get_xaxis_transform(), color="0.35")
+        _phase_lines(top, bottom, plan_of(result).phase_starts(c.found[0]))
     top.set_ylabel("normal force (N)")
     top.legend(fontsize=8, loc="upper right")
     top.grid(alpha=0.3)
@@ -137,6 +143,35 @@ def contact_figure(result) -> bytes:
     bottom.set_xlabel("t (s)")
     bottom.grid(alpha=0.3)
     top.set_title(f"{result.scenario.name}: contact force and phases")
+    fig.tight_layout()
+    return _figure_bytes(fig)
+
+
+def contact_comparison_figure(results) -> bytes:
+    """The contact runs side by side, one row each, against the time since each found the
+    face: the face's normal force with the commanded one (left; the row's title gives its
+    mean over the slide) and the tangential error (right, log), on shared axes."""
+    touched = [r for r in results if r.contact is not None and r.contact.found is not None]
+    fig, axes = plt.subplots(len(touched), 2, figsize=(11, 1.7 * len(touched) + 0.8), sharex=True,
+                             sharey="col", squeeze=False, width_ratios=[3, 2])
+    for (left, right), r in zip(axes, touched):
+        c, tau, force = r.contact, r.t - r.contact.found[0], normal_force(r)
+        left.plot(tau, np.where(c.force_command[0] > 0, c.force_command[1], np.nan), "k--", lw=1.0)
+        left.plot(tau, force, lw=0.9, color="tab:blue")
+        right.semilogy(tau, np.maximum(tangential_error(r) * 1e3, 1e-3), lw=0.9, color="tab:red")
+        sliding = c.phase == PHASES.index("slide")
+        left.set_title(f"{r.scenario.name}: slide mean {np.mean(force[sliding]):.1f} N, "
+                       f"tangential peak {1e3 * np.max(tangential_error(r)[sliding]):.2f} mm", fontsize=8, loc="left")
+        for ax in (left, right):
+            for start in plan_of(r).phase_starts(0.0).values():
+                ax.axvline(start, color="0.8", lw=0.6)
+            ax.grid(alpha=0.3)
+    force = touched[0].scenario.contact.force
+    axes[0, 0].set_ylim(-0.1 * force, 2.5 * force)  # a stiff push's tens of newtons run off the top
+    axes[-1, 0].set_xlabel("t since contact (s); grey: the phases' starts")
+    axes[-1, 1].set_xlabel("t since contact (s)")
+    axes[len(touched) // 2, 0].set_ylabel("face's normal force (N); dashed: commanded")
+    axes[len(touched) // 2, 1].set_ylabel("tangential error (mm)")
     fig.tight_layout()
     return _figure_bytes(fig)
 
@@ -231,19 +266,19 @@ def sweep_table(records: Sequence[dict]) -> str:
 
 def contact_table(records: Sequence[dict]) -> str:
     """One row per contact run: the contact section's metrics (docs/contact.md)."""
-    head = ("| run | force RMS error (N) | impact peak (N) | settle (s) | contact lost (ms) "
-            "| tangential peak / RMS (mm) | diverged |\n|---|---|---|---|---|---|---|\n")
+    head = ("| run | controller | force RMS error (N) | impact peak (N) | settle (s) | contact lost (ms) "
+            "| tangential peak / RMS (mm) | diverged |\n|---|---|---|---|---|---|---|---|\n")
     rows = []
     for r in records:
         label = r.get("overrides", {}).get("name") or r["name"]
         c = r.get("contact")
         if c is None or not c.get("touched"):
             why = r.get("error", "").splitlines()[0] if "error" in r else "never touched the face"
-            rows.append(f"| {label} | {why} ||||||")
+            rows.append(f"| {label} | {why} |||||||")
             continue
         settle = "-" if c["settle_time_s"] is None else f"{c['settle_time_s']:.3f}"
         rows.append(
-            f"| {label} | {c['force_rms_error_N']:.3f} | {c['impact_peak_N']:.2f} | {settle} | "
+            f"| {label} | {r['controller']} | {c['force_rms_error_N']:.3f} | {c['impact_peak_N']:.2f} | {settle} | "
             f"{c['contact_lost_ms']:.0f} | {c['tangential_peak_mm']:.3f} / {c['tangential_rms_mm']:.3f} | "
             f"{'yes' if r['diverged'] else 'no'} |"
         )
@@ -348,13 +383,14 @@ def comparison_figure(records: Sequence[dict]) -> bytes:
     return _figure_bytes(fig)
 
 
-def write_sweep_report(records: Sequence[dict], out: Path) -> None:
+def write_sweep_report(records: Sequence[dict], out: Path, results: Sequence = ()) -> None:
     """The sweep plots, each written atomically (``execute`` keeps results.jsonl).
 
     The caller writes table.md: the sweep table, the paper's or the robustness table.
     A sweep whose runs are all named ``column|row`` also gets comparison.md and
     comparison.png (``comparison_table``, ``comparison_figure``); one of contact tasks,
-    contact.md (``contact_table``).
+    contact.md (``contact_table``) and, from the runs' logs ``results``,
+    contact_comparison.png (``contact_comparison_figure``).
     """
     write_atomically(out / "error_vs_load.png", error_vs_load_figure(records))
     write_atomically(out / "error_vs_N.png", error_vs_N_figure(records))
@@ -363,6 +399,8 @@ def write_sweep_report(records: Sequence[dict], out: Path) -> None:
         write_atomically(out / "comparison.png", comparison_figure(records))
     if any("contact" in r for r in records):
         write_atomically(out / "contact.md", contact_table(records).encode())
+    if any(r.contact is not None for r in results):
+        write_atomically(out / "contact_comparison.png", contact_comparison_figure(results))
 
 
 def robustness_table(records: Sequence[dict]) -> str:

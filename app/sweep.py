@@ -52,7 +52,7 @@ from rmfc.scenario import (
     scenario_record,
     validate,
 )
-from rmfc.app.simulate import RunResult, metrics, simulate
+from rmfc.app.simulate import ContactLogs, RunResult, metrics, simulate
 
 @dataclasses.dataclass
 class SweepConfig:
@@ -164,11 +164,30 @@ def load_sweep(filename, base=None) -> Sweep:
     return sweep
 
 
+def _contact_arrays(contact: Optional[ContactLogs]) -> dict:
+    """A contact task's logs as ``contact_*`` arrays (none without one)."""
+    if contact is None:
+        return {}
+    arrays = {f"contact_{f.name}": getattr(contact, f.name) for f in dataclasses.fields(contact) if f.name != "found"}
+    if contact.found is not None:
+        arrays["contact_found"] = np.concatenate([[contact.found[0]], contact.found[1]])
+    return arrays
+
+
+def _contact_logs(fields: dict) -> Optional[ContactLogs]:
+    """The inverse of ``_contact_arrays``."""
+    if "contact_phase" not in fields:
+        return None
+    found = fields.get("contact_found")
+    return ContactLogs(fields["contact_f_W_contact"], fields["contact_force_command"], fields["contact_phase"],
+                       None if found is None else (float(found[0]), found[1:]))
+
+
 def _save_result(result: RunResult, path: Path) -> None:
     arrays = {
         k: v for k, v in dataclasses.asdict(result).items()
         if isinstance(v, np.ndarray)
-    }
+    } | _contact_arrays(result.contact)
     scalars = {"motion_end": result.motion_end, "dropouts": result.dropouts, "wall_s": result.wall_s}
     buffer = io.BytesIO()
     np.savez_compressed(buffer, **arrays, **scalars, diverged=result.diverged or "")
@@ -188,6 +207,7 @@ def load_result(base: Scenario, overrides: dict, path: Path) -> RunResult:
         motion_end=float(fields["motion_end"]),
         diverged=str(fields["diverged"]) or None,
         wall_s=float(fields["wall_s"]),
+        contact=_contact_logs(fields),
     )
 
 

@@ -25,7 +25,7 @@ from rmfc.controller_config import (
     Weigh,
 )
 from rmfc.contact_config import ContactConfig, Surface
-from rmfc.contact_task import surface_pose
+from rmfc.contact_task import face_normal
 from rmfc.load import LoadModel
 from rmfc.scenario import Scenario, ScenarioError
 from rmfc.systems.robust.delay_tolerant_estimator import DelayTolerantEstimator
@@ -156,8 +156,7 @@ def _tare(a: StageArgs, config: AtRest):
 
 
 def _force_task(a: StageArgs, config: Surface):
-    n_W = surface_pose(config).rotation().matrix()[:, 2]
-    return HybridForceTask(a.plant, a.sensor_frame, a.control_point, n_W,
+    return HybridForceTask(a.plant, a.sensor_frame, a.control_point, face_normal(config),
                            config.normal_damping * a.load.mass, config.damping_time)
 
 
@@ -228,7 +227,7 @@ def StageArgsOf(model: ControllerModel, load: LoadModel) -> StageArgs:
         plant=arm.plant, sensor_frame=arm.sensor_frame,
         control_point=arm.control_point, load=load, hand=arm.hand, arm_mass=arm.arm_mass,
         q0=model.q0, gravity=arm.gravity(), initial_F_S_gravity=arm.gravity_wrench(load, model.q0),
-        compute_offset=0.5 * scenario.plant.time_step,
+        compute_offset=model.compute_offset,
     )
 
 

@@ -53,6 +53,12 @@ class ControllerModel:
         """
         return 0.25 * self.scenario.plant.time_step
 
+    @property
+    def compute_offset(self) -> float:
+        """Delay (s) after a sample instant at which a block that integrates the samples
+        (the compare-add) runs: half a plant step, after the read offset."""
+        return 0.5 * self.scenario.plant.time_step
+
 
 def MakeControllerModel(scenario: Scenario) -> ControllerModel:
     arm = ControlArm(scenario)

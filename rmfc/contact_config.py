@@ -50,7 +50,7 @@ class Surface(ByTag):
     lift: float = param(0.03, "how far C rises off the face at the end", "m", 0, 1.0)
     normal_damping: float = param(400.0, "b: while pressing, the commanded reaction damps C's normal velocity with b m_e (m_e the load's mass)", "1/s", 0, 1e4)
     damping_time: float = param(0.005, "tau_d: while pressing, C's velocity error is damped by its apparent mass over tau_d, after the compare-add", "s", 0, 10, low_open=True)
-    push_depth: float = param(0.0, "0: the normal under force control; > 0: an impedance push, the baseline: no force control, C's target this far into the face, ramped in and out as the force would be", "m", 0, 0.1)
+    push_depth: float = param(0.0, "0: the normal under force control; > 0: an impedance push: no force control, C's target this far into the face, ramped in and out as the force would be (needed by a controller without a force loop: !JtGravity, !JointInverseDynamics)", "m", 0, 0.1)
     lost_below: float = param(0.5, "contact counts as lost while the surface's normal force is below this", "N", 0, MAX_FORCE, low_open=True)
 
 

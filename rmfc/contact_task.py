@@ -35,6 +35,19 @@ def surface_pose(config: Surface, true: bool = False) -> RigidTransform:
     return X_WF @ RigidTransform(RotationMatrix.MakeXRotation(config.tilt)) if true else X_WF
 
 
+def face_normal(config: Surface, true: bool = False) -> np.ndarray:
+    """n, the face's outward normal in W (3): as the controller believes it, or (``true``)
+    as the simulated box has it."""
+    return surface_pose(config, true).rotation().matrix()[:, 2]
+
+
+def pressed_force(n_W, R_WS, F_S_observed):
+    """The normal force (N) the face presses the probe with, as the wrist sensor observes
+    it: ``-n . (R_WS f_o)``, f_o the force of the net wrench F_o = reading - F_gw
+    ([moment; force] in S: 6, or 6 x k for k samples)."""
+    return -(np.asarray(n_W) @ R_WS) @ np.asarray(F_S_observed)[3:]
+
+
 def cruise(t, length: float, speed: float, blend: float):
     """A straight move of ``length`` (m) from rest to rest, at ``speed`` (m/s) between
     cosine speed-ups and slow-downs of ``blend`` (s) each: (s, sd, sdd) at times ``t``
@@ -171,6 +184,12 @@ class ContactPlan:
     def evaluate(self, t: float):
         samples = self.sample([t])
         return samples.pose(0), samples.V[0], samples.A[0]
+
+    def lowest_height(self, p_S, p_SC) -> float:
+        """How far (m) above the face the lowest of the points ``p_S`` (k x 3, in the hand's
+        frame S, C at ``p_SC`` with S's orientation) starts."""
+        p_W = self.p0 + (np.asarray(p_S, float) - np.asarray(p_SC, float)) @ self.R0.T
+        return float(np.min((p_W - self.p_WF) @ self.n))
 
     def problem(self):
         """``(key, what)`` of the first thing that makes this plan impossible, or None:

@@ -195,6 +195,9 @@ class LoadErrorConfig:
 class ControllerCommon:
     """What every controller kind has: its servo period, gain, payload belief and C."""
 
+    #: Whether it closes a force task's force on the sensor (``contact: !Surface``).
+    force_loop: ClassVar[bool] = False
+
     servo_period: float = param(2e-3, "dt, the servo's period, a multiple of sensor.period (open)", "s", 0, MAX_PERIOD, low_open=True)
     # wn = 20 (our choice; the paper gives no wn) leaves the no-load case unstable: with
     # zeta = 42.5 the velocity loop's Kv dt = 2 zeta wn dt = 3.4 > 2. 10 gives Kv dt =
@@ -209,6 +212,7 @@ class Rmfc(ControllerCommon):
     """Resolved motion force control (YAML tag ``!Rmfc``, the default)."""
 
     kind: ClassVar[str] = "rmfc"
+    force_loop: ClassVar[bool] = True
     N: int = param(2, "force-convergent compare-add steps per servo period, 1..servo/sensor", "", 1)
     m_g: float = param(0.0, "drives' reflected mass in zeta = (m_a + m_g + m_e)/m_e (open)", "kg", 0, MAX_MASS)
     servo: ServoConfig = section(Pd, "stage 2: !Pd (the paper's) | !Pid")
@@ -223,6 +227,7 @@ class Osc(ControllerCommon):
     """Baseline: Khatib's operational-space controller on the full model (``!Osc``)."""
 
     kind: ClassVar[str] = "osc"
+    force_loop: ClassVar[bool] = True  # the hybrid OSC, with a force task
 
 
 @dataclasses.dataclass

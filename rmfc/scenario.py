@@ -16,7 +16,7 @@ from typing import Union
 
 import numpy as np
 from pydrake.common.yaml import yaml_load_typed
-from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
 from rmfc.controller_config import (  # noqa: F401 (the controller's configs, re-exported)
     CONTROLLER_KINDS,
@@ -457,7 +457,26 @@ def validate(scenario: Scenario, where: str = "scenario") -> None:
     )
     _validate_mounts(plant, check)
     if isinstance(scenario.contact, Surface):
-        check(scenario.sensor.model == "physical", "sensor.model",
-              f"{scenario.sensor.model}: a contact task needs the physical sensor, which reads the contact")
-        problem = ContactPlan(scenario.contact, set_point_pose(scenario, 0)).problem()
-        check(problem is None, *(problem or ("", "")))
+        _validate_contact(scenario, check)
+
+
+def _validate_contact(scenario: Scenario, check) -> None:
+    check(scenario.sensor.model == "physical", "sensor.model",
+          f"{scenario.sensor.model}: a contact task needs the physical sensor, which reads the contact")
+    ctrl = scenario.controller
+    check(ctrl.force_loop or scenario.contact.push_depth > 0, "contact.push_depth",
+          f"0: controller !{type(ctrl).__name__} has no force loop; with it a contact task is an "
+          "impedance push, whose target goes push_depth (m) into the face")
+    plan = ContactPlan(scenario.contact, set_point_pose(scenario, 0))
+    problem = plan.problem()
+    check(problem is None, *(problem or ("", "")))
+    payload = scenario.payload
+    if payload.mass > 0:  # the cube is on the hand too: the probe must touch first
+        half = 0.5 * payload.edge
+        corners = half * np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
+        R_SP = RotationMatrix(RollPitchYaw(payload.rpy_SP)).matrix()
+        lowest = plan.lowest_height(np.asarray(payload.p_SP) + corners @ R_SP.T, ctrl.p_SC)
+        where = "starts inside the face" if lowest < 0 else f"starts {lowest * 1e3:.1f} mm above the face"
+        check(lowest > plan.gap, "payload.p_SP",
+              f"{payload.p_SP}: the cube (edge {payload.edge} m) would touch the face before the probe: its "
+              f"lowest corner {where}, the probe {plan.gap * 1e3:.1f} mm (against controller.p_SC {ctrl.p_SC})")

@@ -2,7 +2,9 @@
 
     python tests/contact_reference.py     # rewrites tests/reference/contact.json
 
-The shipped ``contact`` scenario, with shorter phases so that the test runs in seconds.
+The shipped ``contact`` scenario, with shorter phases so that the test runs in seconds,
+under RMFC and under the two baselines of ``rmfc sweep contact`` (``BASELINES``: the
+sweep's own variants, by name), and the Panda's wipe (``panda_contact``), as short.
 The reference is the committed code's result on the machine that wrote it (its note
 says which); the test holds every number within 10 % of it. Regenerate it only on
 purpose, and say why in the commit.
@@ -15,6 +17,7 @@ from importlib.metadata import version
 from pathlib import Path
 
 from rmfc.app.simulate import metrics, simulate
+from rmfc.app.sweep import load_sweep
 from rmfc.scenario import load_scenario
 
 REFERENCE = Path(__file__).resolve().parent / "reference" / "contact.json"
@@ -26,17 +29,33 @@ METRICS = ("contact_time_s", "force_rms_error_N", "force_peak_error_N", "impact_
            "contact_lost_ms", "tangential_peak_mm", "tangential_rms_mm")
 
 
-def short_run():
-    """(RunResult, metrics.json record) of the shortened contact task."""
-    result = simulate(load_scenario("contact").with_(**SHORT))
+#: The baselines pinned beside RMFC: the names of their runs in scenarios/sweeps/contact.yaml.
+BASELINES = ("hybrid OSC (baseline)", "impedance push 5 mm, JT PD (baseline)")
+
+
+#: Every run pinned, by its key in the reference.
+RUNS = ("rmfc", *BASELINES, "panda_contact")
+
+
+def short_run(name: str = "rmfc"):
+    """(RunResult, metrics.json record) of the shortened contact task of ``name`` (one of
+    ``RUNS``): under RMFC, a baseline, or the Panda's (its 4 cm wipe along the table's y)."""
+    overrides, scenario = {}, "contact"
+    if name in BASELINES:
+        (overrides,) = [o for o in load_sweep("contact").runs if o["name"] == name]
+    if name == "panda_contact":
+        overrides, scenario = {"contact.slide": [0.0, 0.04]}, name
+    result = simulate(load_scenario(scenario).with_(**{**SHORT, **overrides}))
     return result, metrics(result)
 
 
 def main() -> int:
-    _, record = short_run()
     note = (f"written by tests/contact_reference.py on {platform.machine()}, Python "
             f"{platform.python_version()}, drake {version('drake')}")
-    pinned = {key: record["contact"][key] for key in METRICS}
+    pinned = {}
+    for name in RUNS:
+        record = short_run(name)[1]
+        pinned[name] = {key: record["contact"][key] for key in METRICS}
     REFERENCE.write_text(json.dumps({"note": note, "overrides": SHORT, "contact": pinned}, indent=2) + "\n")
     print(json.dumps(pinned, indent=2))
     return 0

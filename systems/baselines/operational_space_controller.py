@@ -74,7 +74,7 @@ class TaskSpaceController(LeafSystem):
         if with_acceleration:
             self._A_WC_d = desired[2]
         self.DeclareVectorOutputPort(
-            "actuation", plant.num_actuators(), self._calc, {self.all_input_ports_ticket()}
+            "actuation", plant.num_actuators(), self._calc, {self.all_input_ports_ticket(), self.all_state_ticket()}
         )
 
     def _calc(self, context, output):
@@ -148,6 +148,10 @@ class OperationalSpaceController(TaskSpaceController):
         )
         self._Kp_null, self._Kd_null = posture_gain**2, 2.0 * posture_gain
 
+    def _task_wrench(self, context, Lambda, e, V_error) -> np.ndarray:
+        """Lambda a* (6, [moment; force] at C in W), before the bias terms."""
+        return Lambda @ (self._A_WC_d.Eval(context) + self._Kd * V_error + self._Kp * e)
+
     def _generalized_force(self, context):
         plant, plant_context = self._plant, self._plant_context
         J, e, V_error = self._tracking_errors(context)
@@ -159,10 +163,9 @@ class OperationalSpaceController(TaskSpaceController):
         ).get_coeffs()
         Cv = plant.CalcBiasTerm(plant_context)
         tau_g = plant.CalcGravityGeneralizedForces(plant_context)
-        a_star = self._A_WC_d.Eval(context) + self._Kd * V_error + self._Kp * e
         mu = Lambda @ (J @ M_inv @ Cv - Jdot_v)
         p = -Lambda @ (J @ M_inv @ tau_g)
-        tau = J.T @ (Lambda @ a_star + mu + p)
+        tau = J.T @ (self._task_wrench(context, Lambda, e, V_error) + mu + p)
         if self._redundant:
             q, v = plant.GetPositions(plant_context), plant.GetVelocities(plant_context)
             N = np.eye(len(v)) - M_inv @ J.T @ Lambda @ J

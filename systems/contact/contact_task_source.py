@@ -7,7 +7,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector
 
-from rmfc.contact_task import ContactPlan
+from rmfc.contact_task import ContactPlan, pressed_force
 from rmfc.leaf_system import LeafSystem
 
 #: t_c before the contact is found.
@@ -107,7 +107,7 @@ class ContactTaskSource(LeafSystem):
         """(whether the face pushes back past the threshold, C's position in W)."""
         self._plant.SetPositionsAndVelocities(self._plant_context, self._state_in.Eval(context))
         R_WS = self._S.CalcPoseInWorld(self._plant_context).rotation().matrix()
-        normal_force = -self._plan.n @ (R_WS @ self._observed.Eval(context)[3:])
+        normal_force = pressed_force(self._plan.n, R_WS, self._observed.Eval(context))
         return normal_force > self._threshold, self._C.CalcPoseInWorld(self._plant_context).translation()
 
     def _sample(self, context, state):

@@ -70,6 +70,14 @@ CASES.update({
         "contact.force: 300 N at the nominal contact needs 191.7 N m (N) on joint2, beyond its torque limit 150"),
     "a contact task with the paper's sensor": ("sensor:\n  model: paper\n" + CONTACT,
                                                 "sensor.model: paper: a contact task needs the physical sensor"),
+    "a contact task for a controller without a force loop": (
+        CONTACT[:CONTACT.index("controller:")] + "controller: !JtGravity\n  p_SC: [0.0, 0.0, 0.2]\n"
+        + CONTACT[CONTACT.index("contact: !Surface"):],
+        "contact.push_depth: 0: controller !JtGravity has no force loop"),
+    "a payload that would touch the face before the probe": (
+        "payload:\n  mass: 3.0\n  p_SP: [0.0, 0.0, 0.17]\n" + CONTACT,
+        "payload.p_SP: [0.0, 0.0, 0.17]: the cube (edge 0.1016 m) would touch the face before the probe: its "
+        "lowest corner starts 9.2 mm above the face, the probe 20.0 mm"),
     "a contact task with two set points": (CONTACT.replace(
         "      rows: [[0, 1, 0, 0.70], [1, 0, 0, 0.20], [0, 0, -1, 0.03]]\n",
         "      rows: [[0, 1, 0, 0.70], [1, 0, 0, 0.20], [0, 0, -1, 0.03]]\n    - {name: B, rows: [[0, 1, 0, 0.70], [1, 0, 0, 0.20], [0, 0, -1, 0.05]]}\n", 1),

@@ -14,6 +14,7 @@ from rmfc.diagrams.controller_ports import TRAJECTORY_INPUTS
 from rmfc.diagrams.trajectory import InitialPositions, MakePaulPath
 from rmfc.scenario import Scenario, set_point_poses
 from rmfc.spatial import rotation_vector
+from rmfc.systems.baselines.hybrid_operational_space_controller import HybridOperationalSpaceController
 from rmfc.systems.baselines.jacobian_transpose_pd import JacobianTransposePD
 from rmfc.systems.baselines.joint_reference_ik import JointReferenceIK
 from rmfc.systems.baselines.operational_space_controller import (
@@ -104,6 +105,64 @@ def test_osc_null_space_posture_does_not_change_the_task_acceleration(rng):
         vdots.append(plant.vdot(u))
     # The posture loop does move the joints, in the 3 redundant directions only.
     assert np.linalg.norm(vdots[1] - vdots[0]) > 1.0
+
+
+N_W = np.array([0.0, 0.6, 0.8])  # a face's outward normal, in W
+B_N, TAU_D = 200.0, 0.005  # N s/m, s
+
+
+def _hybrid(arm):
+    return HybridOperationalSpaceController(arm.plant, arm.control_point, WN, arm.sensor_frame, N_W, B_N, TAU_D,
+                                            servo_period=2e-3, offset=0.0)
+
+
+def _hybrid_context(dut, plant, x, command, f_o_W=np.zeros(3)):
+    """dut's context at x, tracking C's pose and twist there; F_o's force f_o_W given in W."""
+    context = dut.CreateDefaultContext()
+    for name, value in (("estimated_state", x), ("X_WC_desired", plant.X_WC), ("V_WC_desired", plant.J @ plant.v),
+                        ("A_WC_desired", np.zeros(6)), ("force_command", command),
+                        ("F_S_observed", np.concatenate([np.zeros(3), plant.X_WC.rotation().inverse() @ f_o_W]))):
+        dut.GetInputPort(name).FixValue(context, value)
+    return context
+
+
+def test_hybrid_osc_without_a_force_command_is_the_osc(arm, rng):
+    x = _random_state(arm.plant, rng)
+    plant = _Dynamics(arm.plant, arm.control_point, x)
+    dut = _hybrid(arm)
+    u = dut.GetOutputPort("actuation").Eval(_hybrid_context(dut, plant, x, [0.0, 10.0]))
+    osc = OperationalSpaceController(arm.plant, arm.control_point, WN)
+    np.testing.assert_array_equal(u, _actuation(osc, x, plant.X_WC, plant.J @ plant.v, np.zeros(6)))
+
+
+def test_hybrid_osc_hands_the_normal_to_the_force_and_its_damping(arm, rng):
+    """J vdot + Jdot v = a*' + Lambda^-1 [0; -(f_d + b v_n + z) n], a*' the task
+    acceleration (0 here: on the path) with its normal part -v_n / tau_d."""
+    dut = _hybrid(arm)
+    for _ in range(3):
+        x = _random_state(arm.plant, rng)
+        plant = _Dynamics(arm.plant, arm.control_point, x)
+        context = _hybrid_context(dut, plant, x, [1.0, 10.0])
+        context.SetDiscreteState([2.5])  # z, the force loop's integral
+        u = dut.GetOutputPort("actuation").Eval(context)
+        v_n = N_W @ (plant.J @ plant.v)[3:]
+        Lambda_inv = plant.J @ np.linalg.solve(plant.M, plant.J.T)
+        expected = np.concatenate([np.zeros(3), -v_n / TAU_D * N_W])
+        expected += Lambda_inv @ np.concatenate([np.zeros(3), -(10.0 + B_N * v_n + 2.5) * N_W])
+        np.testing.assert_allclose(plant.task_acceleration(u), expected, atol=1e-8)
+
+
+def test_hybrid_osc_integrates_the_force_error_and_resets_without_a_command(arm, rng):
+    x = _random_state(arm.plant, rng)
+    plant = _Dynamics(arm.plant, arm.control_point, x)
+    dut = _hybrid(arm)
+    # The face pushes the probe with 7 N along n: the arm pushes the sensor with -7 n.
+    context = _hybrid_context(dut, plant, x, [1.0, 10.0], f_o_W=-7.0 * N_W)
+    context.SetDiscreteState([0.5])
+    np.testing.assert_allclose(dut.EvalUniquePeriodicDiscreteUpdate(context).get_vector().get_value(), [3.5],
+                               rtol=1e-12)
+    dut.GetInputPort("force_command").FixValue(context, [0.0, 10.0])
+    np.testing.assert_array_equal(dut.EvalUniquePeriodicDiscreteUpdate(context).get_vector().get_value(), [0.0])
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,94 @@
+"""Baseline: the operational-space controller with the face's normal under force control
+(hybrid OSC), the force closed on the wrist sensor as RMFC closes it (docs/contact.md)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector
+
+from rmfc.contact_task import pressed_force
+from rmfc.systems.baselines.operational_space_controller import OperationalSpaceController
+
+
+class HybridOperationalSpaceController(OperationalSpaceController):
+    """Khatib's hybrid motion/force control of the control point C (a baseline).
+
+    .. pydrake_system::
+
+        name: HybridOperationalSpaceController
+        input_ports:
+        - estimated_state
+        - X_WC_desired
+        - V_WC_desired
+        - A_WC_desired
+        - force_command
+        - F_S_observed
+        output_ports:
+        - actuation
+
+    ``OperationalSpaceController`` with, while the selection s of ``force_command`` =
+    [s; f_d] is 1, the face's outward normal n (in W) handed over from the motion
+    servo to the force (the pattern of ``rmfc.systems.contact.HybridForceTask``, on the
+    full model):
+
+    - the task acceleration's component along n, ``n.a*``, is replaced by the damping
+      ``-v_n / tau_d`` (v_n = n.v_C): through Lambda, C's apparent mass damped over
+      ``damping_time``, as RMFC's force task damps it;
+    - the task force gains ``-(f_d + b_n v_n + z) n``: the arm pushes the probe into
+      the face with f_d, damped by b_n;
+    - z, the force loop's integral, ``z <- z + gain (f_d - f_n)`` once per servo period,
+      f_n the normal force the sensor observes (``F_S_observed``, F_o = reading - F_gw,
+      [moment; force] in S; ``rmfc.contact_task.pressed_force``). It closes the force
+      on the sensor as RMFC's compare-add does, and is reset to 0 while s = 0.
+
+    With s = 0 the block is ``OperationalSpaceController``.
+
+    Args:
+        plant, control_frame, wn, posture_q, posture_gain: as ``OperationalSpaceController``.
+        sensor_frame: S in ``plant``, the frame of ``F_S_observed``.
+        n_W: the face's outward normal in W as the controller believes it, shape (3,).
+        normal_damping: b_n (N s/m).
+        damping_time: tau_d (s), > 0.
+        servo_period: the period (s) of the force loop's integral.
+        offset: the time (s) of its first update, after the servo's samples.
+        gain: the integral's gain per servo period (1: the error of one period is
+            made up in the next).
+
+    State: z (N), the force loop's integral.
+    """
+
+    def __init__(self, plant, control_frame, wn: float, sensor_frame, n_W, normal_damping: float,
+                 damping_time: float, servo_period: float, offset: float, gain: float = 1.0,
+                 posture_q=None, posture_gain=5.0):
+        super().__init__(plant, control_frame, wn, posture_q, posture_gain)
+        self._S = sensor_frame
+        self._n_W = np.asarray(n_W, float) / np.linalg.norm(n_W)
+        self._b, self._tau, self._gain = normal_damping, damping_time, gain
+        self._command = self.DeclareVectorInputPort("force_command", 2)
+        self._observed = self.DeclareVectorInputPort("F_S_observed", 6)
+        self._z = self.DeclareDiscreteState(BasicVector([0.0]))
+        self.DeclarePeriodicDiscreteUpdateEvent(servo_period, offset, self._integrate)
+
+    def _integrate(self, context, state):
+        s, f_d = self._command.Eval(context)
+        z = state.get_mutable_vector(self._z)
+        if s == 0.0:
+            z.SetAtIndex(0, 0.0)
+            return
+        self._plant.SetPositionsAndVelocities(self._plant_context, self._state.Eval(context))
+        R_WS = self._S.CalcPoseInWorld(self._plant_context).rotation().matrix()
+        f_n = pressed_force(self._n_W, R_WS, self._observed.Eval(context))
+        z.SetAtIndex(0, context.get_discrete_state(self._z).GetAtIndex(0) + self._gain * (f_d - f_n))
+
+    def _task_wrench(self, context, Lambda, e, V_error) -> np.ndarray:
+        s, f_d = self._command.Eval(context)
+        a_star = self._A_WC_d.Eval(context) + self._Kd * V_error + self._Kp * e
+        if s == 0.0:
+            return Lambda @ a_star
+        n = self._n_W
+        v_n = n @ (self._V_WC_d.Eval(context) - V_error)[3:]
+        a_star[3:] -= s * (n @ a_star[3:] + v_n / self._tau) * n
+        z = context.get_discrete_state(self._z).GetAtIndex(0)
+        F = Lambda @ a_star
+        F[3:] -= s * (f_d + self._b * v_n + z) * n
+        return F
