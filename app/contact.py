@@ -17,6 +17,11 @@ def _phase_mask(contact, *names) -> np.ndarray:
     return np.isin(contact.phase, [PHASES.index(name) for name in names])
 
 
+def touched_face(result) -> bool:
+    """Whether ``result`` is a contact task's run whose source found the face."""
+    return result.contact is not None and result.contact.found is not None
+
+
 def _true_normal(result) -> np.ndarray:
     """The simulated face's outward normal in W (tilted as the controller was not told)."""
     return face_normal(result.scenario.contact, true=True)
@@ -42,7 +47,7 @@ def tangential_error(result) -> np.ndarray:
 
 
 def _rms(x) -> float:
-    return float(np.sqrt(np.mean(np.square(x)))) if len(x) else 0.0
+    return float(np.sqrt(np.mean(np.square(x))))
 
 
 def _settle_time(t, f, force: float, t_c: float, until: np.ndarray):
@@ -69,19 +74,20 @@ def contact_metrics(result) -> dict:
     touched = np.flatnonzero(f > 0)
     impact = (t >= t[touched[0]] if touched.size else t > t_c) & (t <= t_c + IMPACT_WINDOW)
     tangential = tangential_error(result)[slide]
+    slid = slide.any()  # a run stopped before the slide has no slide's metrics (None)
     return {
         "touched": True,
         "contact_time_s": t_c,
         "contact_point_m": [float(x) for x in p_c],
         "phases": plan_of(result).phase_starts(t_c),
         "force_N": config.force,
-        "force_rms_error_N": _rms(f[slide] - config.force),
-        "force_peak_error_N": float(np.max(np.abs(f[slide] - config.force), initial=0.0)),
+        "force_rms_error_N": _rms(f[slide] - config.force) if slid else None,
+        "force_peak_error_N": float(np.max(np.abs(f[slide] - config.force))) if slid else None,
         "impact_peak_N": float(f[impact].max(initial=0.0)),
         "settle_time_s": _settle_time(t, f, config.force, t_c, held),
         "contact_lost_ms": float(np.count_nonzero(f[held] < config.lost_below) * dS * 1e3),
-        "tangential_peak_mm": float(tangential.max(initial=0.0) * 1e3),
-        "tangential_rms_mm": _rms(tangential) * 1e3,
+        "tangential_peak_mm": float(tangential.max() * 1e3) if slid else None,
+        "tangential_rms_mm": _rms(tangential) * 1e3 if slid else None,
     }
 
 
@@ -93,5 +99,7 @@ def contact_summary(contact: dict) -> str:
     """A contact section in a few words, for a run's summary line."""
     if not contact.get("touched"):
         return "never touched the face"
+    if contact["force_rms_error_N"] is None:
+        return f"impact {contact['impact_peak_N']:.2f} N, stopped before the slide"
     return (f"force RMS {contact['force_rms_error_N']:.3f} N over the slide, impact {contact['impact_peak_N']:.2f} N, "
             f"contact lost {contact['contact_lost_ms']:.0f} ms, tangential peak {contact['tangential_peak_mm']:.3f} mm")

@@ -14,9 +14,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from rmfc.app.files import write_atomically  # noqa: E402
-from rmfc.app.contact import normal_force, plan_of, sensed_normal_force, tangential_error  # noqa: E402
+from rmfc.app.contact import (  # noqa: E402
+    contact_metrics,
+    normal_force,
+    plan_of,
+    sensed_normal_force,
+    tangential_error,
+    touched_face,
+)
 from rmfc.app.simulate import RunResult, metrics  # noqa: E402
-from rmfc.contact_task import PHASES  # noqa: E402
 
 AXES = "XYZ"
 # The paper's figures 2-4 are the no-load X, Y, Z errors.
@@ -115,13 +121,14 @@ def force_figure(results: Sequence[RunResult]) -> bytes:
     return _figure_bytes(fig)
 
 
-def _phase_lines(top, bottom, starts: dict) -> None:
-    """A line at each phase's start (name -> time) across both axes, named on the top one."""
+def _phase_lines(axes, starts: dict, named=None) -> None:
+    """A line at each phase's start (name -> time) across ``axes``, named on ``named``."""
     for name, start in starts.items():
-        for ax in (top, bottom):
+        for ax in axes:
             ax.axvline(start, color="0.7", lw=0.7)
-        top.text(start, 1.0, f" {name}", rotation=90, va="top", ha="left", fontsize=7,
-                 transform=top.get_xaxis_transform(), color="0.35")
+        if named is not None:
+            named.text(start, 1.0, f" {name}", rotation=90, va="top", ha="left", fontsize=7,
+                       transform=named.get_xaxis_transform(), color="0.35")
 
 
 def contact_figure(result) -> bytes:
@@ -135,7 +142,7 @@ def contact_figure(result) -> bytes:
     top.plot(t, normal_force(result), lw=1.0, color="tab:blue", label="face on the probe (simulated)")
     bottom.plot(t, tangential_error(result) * 1e3, lw=1.0, color="tab:red")
     if c.found is not None:
-        _phase_lines(top, bottom, plan_of(result).phase_starts(c.found[0]))
+        _phase_lines((top, bottom), plan_of(result).phase_starts(c.found[0]), named=top)
     top.set_ylabel("normal force (N)")
     top.legend(fontsize=8, loc="upper right")
     top.grid(alpha=0.3)
@@ -148,10 +155,11 @@ def contact_figure(result) -> bytes:
 
 
 def contact_comparison_figure(results) -> bytes:
-    """The contact runs side by side, one row each, against the time since each found the
-    face: the face's normal force with the commanded one (left; the row's title gives its
-    mean over the slide) and the tangential error (right, log), on shared axes."""
-    touched = [r for r in results if r.contact is not None and r.contact.found is not None]
+    """The contact runs that found the face (``touched``) side by side, one row each,
+    against the time since each found it: the face's normal force with the commanded one
+    (left; the row's title gives its metrics) and the tangential error (right, log), on
+    shared axes, with the phases' starts (named on the first row)."""
+    touched = [r for r in results if touched_face(r)]
     fig, axes = plt.subplots(len(touched), 2, figsize=(11, 1.7 * len(touched) + 0.8), sharex=True,
                              sharey="col", squeeze=False, width_ratios=[3, 2])
     for (left, right), r in zip(axes, touched):
@@ -159,12 +167,13 @@ def contact_comparison_figure(results) -> bytes:
         left.plot(tau, np.where(c.force_command[0] > 0, c.force_command[1], np.nan), "k--", lw=1.0)
         left.plot(tau, force, lw=0.9, color="tab:blue")
         right.semilogy(tau, np.maximum(tangential_error(r) * 1e3, 1e-3), lw=0.9, color="tab:red")
-        sliding = c.phase == PHASES.index("slide")
-        left.set_title(f"{r.scenario.name}: slide mean {np.mean(force[sliding]):.1f} N, "
-                       f"tangential peak {1e3 * np.max(tangential_error(r)[sliding]):.2f} mm", fontsize=8, loc="left")
+        m = contact_metrics(r)
+        left.set_title(f"{r.scenario.name}: force RMS error {_or_dash(m['force_rms_error_N'])} N, tangential peak "
+                       f"{_or_dash(m['tangential_peak_mm'])} mm{', diverged' if r.diverged else ''}", fontsize=8, loc="left")
+        t_c = c.found[0]
+        starts = {name: start - t_c for name, start in plan_of(r).phase_starts(t_c).items()}
+        _phase_lines((left, right), starts, named=left if r is touched[0] else None)
         for ax in (left, right):
-            for start in plan_of(r).phase_starts(0.0).values():
-                ax.axvline(start, color="0.8", lw=0.6)
             ax.grid(alpha=0.3)
     force = touched[0].scenario.contact.force
     axes[0, 0].set_ylim(-0.1 * force, 2.5 * force)  # a stiff push's tens of newtons run off the top
@@ -176,8 +185,9 @@ def contact_comparison_figure(results) -> bytes:
     return _figure_bytes(fig)
 
 
-def _ratio(value) -> str:
-    """A force ratio to 3 places; a baseline has none (no force loop)."""
+def _or_dash(value) -> str:
+    """A figure to 3 places, or - where there is none (a baseline's force ratio, a force
+    that never settled, a run stopped before its slide)."""
     return "-" if value is None else f"{value:.3f}"
 
 
@@ -194,7 +204,7 @@ def table_markdown(records: Sequence[dict]) -> str:
             f"| {_load_label(m['load_kg'])} | {m['N'] or m['controller']} | {m['sensor']} | {p['x']:.3f} | "
             f"{p['y']:.3f} | {p['z']:.3f} | {p['norm']:.3f} | {m['rms_error_mm']:.3f} | "
             f"{m['final_error_mm']:.4f} | {m['peak_orientation_error_deg']:.3f} | "
-            f"{_ratio(m['force_tracking_rms_ratio'])} |"
+            f"{_or_dash(m['force_tracking_rms_ratio'])} |"
         )
     note = (
         "\nErrors of the control point against its desired trajectory, in mm "
@@ -253,13 +263,12 @@ def sweep_table(records: Sequence[dict]) -> str:
         if "error" in r:
             rows.append(f"| {label} | failed: {r['error'].splitlines()[0]} |||||||||")
             continue
-        ratio = r["force_tracking_rms_ratio"]
         rows.append(
             f"| {label} | {r['controller']} | {r.get('model_knowledge', '')} | "
             f"{_load_label(r['load_kg'])} | {r['N'] if r['controller'].startswith('rmfc') else '-'} | "
             f"{r['peak_error_mm']['norm']:.3f} | "
             f"{r['rms_error_mm']:.3f} | {r['final_error_mm']:.4f} | "
-            f"{'-' if ratio is None else f'{ratio:.3f}'} | {'yes' if r['diverged'] else 'no'} |"
+            f"{_or_dash(r['force_tracking_rms_ratio'])} | {'yes' if r['diverged'] else 'no'} |"
         )
     return head + "\n".join(rows) + "\n"
 
@@ -276,11 +285,10 @@ def contact_table(records: Sequence[dict]) -> str:
             why = r.get("error", "").splitlines()[0] if "error" in r else "never touched the face"
             rows.append(f"| {label} | {why} |||||||")
             continue
-        settle = "-" if c["settle_time_s"] is None else f"{c['settle_time_s']:.3f}"
         rows.append(
-            f"| {label} | {r['controller']} | {c['force_rms_error_N']:.3f} | {c['impact_peak_N']:.2f} | {settle} | "
-            f"{c['contact_lost_ms']:.0f} | {c['tangential_peak_mm']:.3f} / {c['tangential_rms_mm']:.3f} | "
-            f"{'yes' if r['diverged'] else 'no'} |"
+            f"| {label} | {r['controller']} | {_or_dash(c['force_rms_error_N'])} | {c['impact_peak_N']:.2f} | "
+            f"{_or_dash(c['settle_time_s'])} | {c['contact_lost_ms']:.0f} | {_or_dash(c['tangential_peak_mm'])} / "
+            f"{_or_dash(c['tangential_rms_mm'])} | {'yes' if r['diverged'] else 'no'} |"
         )
     return head + "\n".join(rows) + "\n"
 
@@ -399,7 +407,7 @@ def write_sweep_report(records: Sequence[dict], out: Path, results: Sequence = (
         write_atomically(out / "comparison.png", comparison_figure(records))
     if any("contact" in r for r in records):
         write_atomically(out / "contact.md", contact_table(records).encode())
-    if any(r.contact is not None for r in results):
+    if any(touched_face(r) for r in results):
         write_atomically(out / "contact_comparison.png", contact_comparison_figure(results))
 
 
@@ -421,10 +429,9 @@ def robustness_table(records: Sequence[dict]) -> str:
             if r is None:
                 cols += ["-"] * 4
                 continue
-            ratio = r["force_tracking_rms_ratio"]
             cols += [
                 f"{r['peak_error_mm']['norm']:.3f}", f"{r['final_error_mm']:.4f}",
-                "-" if ratio is None else f"{ratio:.3f}", "yes" if r["diverged"] else "no",
+                _or_dash(r["force_tracking_rms_ratio"]), "yes" if r["diverged"] else "no",
             ]
         lines.append(f"| {fault} | {level} {unit} | " + " | ".join(cols) + " |")
     return "\n".join(lines) + "\n"

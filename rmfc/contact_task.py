@@ -186,10 +186,11 @@ class ContactPlan:
         return samples.pose(0), samples.V[0], samples.A[0]
 
     def lowest_height(self, p_S, p_SC) -> float:
-        """How far (m) above the face the lowest of the points ``p_S`` (k x 3, in the hand's
-        frame S, C at ``p_SC`` with S's orientation) starts."""
+        """How far (m) above the simulated face (tilted) the lowest of the points ``p_S``
+        (k x 3, in the hand's frame S, C at ``p_SC`` with S's orientation) starts."""
+        X_WF = surface_pose(self.config, true=True)
         p_W = self.p0 + (np.asarray(p_S, float) - np.asarray(p_SC, float)) @ self.R0.T
-        return float(np.min((p_W - self.p_WF) @ self.n))
+        return float(np.min((p_W - X_WF.translation()) @ X_WF.rotation().matrix()[:, 2]))
 
     def problem(self):
         """``(key, what)`` of the first thing that makes this plan impossible, or None:

@@ -470,13 +470,16 @@ def _validate_contact(scenario: Scenario, check) -> None:
     plan = ContactPlan(scenario.contact, set_point_pose(scenario, 0))
     problem = plan.problem()
     check(problem is None, *(problem or ("", "")))
-    payload = scenario.payload
-    if payload.mass > 0:  # the cube is on the hand too: the probe must touch first
+    payload, contact = scenario.payload, scenario.contact
+    if payload.mass > 0:  # the cube is on the hand too: it must clear the face while the probe presses
         half = 0.5 * payload.edge
         corners = half * np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
         R_SP = RotationMatrix(RollPitchYaw(payload.rpy_SP)).matrix()
         lowest = plan.lowest_height(np.asarray(payload.p_SP) + corners @ R_SP.T, ctrl.p_SC)
+        probe = plan.lowest_height([ctrl.p_SC], ctrl.p_SC) - contact.probe_radius
+        sinks = contact.force / contact.stiffness + contact.push_depth  # how far the probe goes in
         where = "starts inside the face" if lowest < 0 else f"starts {lowest * 1e3:.1f} mm above the face"
-        check(lowest > plan.gap, "payload.p_SP",
-              f"{payload.p_SP}: the cube (edge {payload.edge} m) would touch the face before the probe: its "
-              f"lowest corner {where}, the probe {plan.gap * 1e3:.1f} mm (against controller.p_SC {ctrl.p_SC})")
+        check(lowest > probe + sinks, "payload.p_SP",
+              f"{payload.p_SP}: the cube (edge {payload.edge} m) would touch the face: its lowest corner {where}, "
+              f"the probe {probe * 1e3:.1f} mm, and the probe goes {sinks * 1e3:.1f} mm in "
+              f"(against controller.p_SC {ctrl.p_SC})")

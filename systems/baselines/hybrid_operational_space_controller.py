@@ -33,13 +33,16 @@ class HybridOperationalSpaceController(OperationalSpaceController):
 
     - the task acceleration's component along n, ``n.a*``, is replaced by the damping
       ``-v_n / tau_d`` (v_n = n.v_C): through Lambda, C's apparent mass damped over
-      ``damping_time``, as RMFC's force task damps it;
+      ``damping_time``, as RMFC's force task damps C's velocity (along the face, OSC's
+      own Kd damps it here);
     - the task force gains ``-(f_d + b_n v_n + z) n``: the arm pushes the probe into
       the face with f_d, damped by b_n;
-    - z, the force loop's integral, ``z <- z + gain (f_d - f_n)`` once per servo period,
-      f_n the normal force the sensor observes (``F_S_observed``, F_o = reading - F_gw,
-      [moment; force] in S; ``rmfc.contact_task.pressed_force``). It closes the force
-      on the sensor as RMFC's compare-add does, and is reset to 0 while s = 0.
+    - z, the force loop's integral, ``z <- z + (f_d - f_n)`` once per servo period, f_n
+      the normal force the sensor observes (``F_S_observed``, F_o = reading - F_gw,
+      [moment; force] in S; ``rmfc.contact_task.pressed_force``): the error of one
+      period made up in the next. It closes the force on the sensor as RMFC's
+      compare-add closes F_mw, but on the normal only and once per servo period (the
+      compare-add runs N times, at the sensor's rate); it is reset to 0 while s = 0.
 
     With s = 0 the block is ``OperationalSpaceController``.
 
@@ -51,19 +54,16 @@ class HybridOperationalSpaceController(OperationalSpaceController):
         damping_time: tau_d (s), > 0.
         servo_period: the period (s) of the force loop's integral.
         offset: the time (s) of its first update, after the servo's samples.
-        gain: the integral's gain per servo period (1: the error of one period is
-            made up in the next).
 
     State: z (N), the force loop's integral.
     """
 
     def __init__(self, plant, control_frame, wn: float, sensor_frame, n_W, normal_damping: float,
-                 damping_time: float, servo_period: float, offset: float, gain: float = 1.0,
-                 posture_q=None, posture_gain=5.0):
+                 damping_time: float, servo_period: float, offset: float, posture_q=None, posture_gain=5.0):
         super().__init__(plant, control_frame, wn, posture_q, posture_gain)
         self._S = sensor_frame
         self._n_W = np.asarray(n_W, float) / np.linalg.norm(n_W)
-        self._b, self._tau, self._gain = normal_damping, damping_time, gain
+        self._b, self._tau = normal_damping, damping_time
         self._command = self.DeclareVectorInputPort("force_command", 2)
         self._observed = self.DeclareVectorInputPort("F_S_observed", 6)
         self._z = self.DeclareDiscreteState(BasicVector([0.0]))
@@ -78,11 +78,11 @@ class HybridOperationalSpaceController(OperationalSpaceController):
         self._plant.SetPositionsAndVelocities(self._plant_context, self._state.Eval(context))
         R_WS = self._S.CalcPoseInWorld(self._plant_context).rotation().matrix()
         f_n = pressed_force(self._n_W, R_WS, self._observed.Eval(context))
-        z.SetAtIndex(0, context.get_discrete_state(self._z).GetAtIndex(0) + self._gain * (f_d - f_n))
+        z.SetAtIndex(0, context.get_discrete_state(self._z).GetAtIndex(0) + f_d - f_n)
 
     def _task_wrench(self, context, Lambda, e, V_error) -> np.ndarray:
         s, f_d = self._command.Eval(context)
-        a_star = self._A_WC_d.Eval(context) + self._Kd * V_error + self._Kp * e
+        a_star = self._task_acceleration(context, e, V_error)
         if s == 0.0:
             return Lambda @ a_star
         n = self._n_W

@@ -148,9 +148,13 @@ class OperationalSpaceController(TaskSpaceController):
         )
         self._Kp_null, self._Kd_null = posture_gain**2, 2.0 * posture_gain
 
+    def _task_acceleration(self, context, e, V_error) -> np.ndarray:
+        """a* = A_WC_desired + Kd (V_WC_desired - V_WC) + Kp e (6, [angular; linear] in W)."""
+        return self._A_WC_d.Eval(context) + self._Kd * V_error + self._Kp * e
+
     def _task_wrench(self, context, Lambda, e, V_error) -> np.ndarray:
         """Lambda a* (6, [moment; force] at C in W), before the bias terms."""
-        return Lambda @ (self._A_WC_d.Eval(context) + self._Kd * V_error + self._Kp * e)
+        return Lambda @ self._task_acceleration(context, e, V_error)
 
     def _generalized_force(self, context):
         plant, plant_context = self._plant, self._plant_context

@@ -76,8 +76,8 @@ CASES.update({
         "contact.push_depth: 0: controller !JtGravity has no force loop"),
     "a payload that would touch the face before the probe": (
         "payload:\n  mass: 3.0\n  p_SP: [0.0, 0.0, 0.17]\n" + CONTACT,
-        "payload.p_SP: [0.0, 0.0, 0.17]: the cube (edge 0.1016 m) would touch the face before the probe: its "
-        "lowest corner starts 9.2 mm above the face, the probe 20.0 mm"),
+        "payload.p_SP: [0.0, 0.0, 0.17]: the cube (edge 0.1016 m) would touch the face: its "
+        "lowest corner starts 9.2 mm above the face, the probe 20.0 mm, and the probe goes 0.5 mm in"),
     "a contact task with two set points": (CONTACT.replace(
         "      rows: [[0, 1, 0, 0.70], [1, 0, 0, 0.20], [0, 0, -1, 0.03]]\n",
         "      rows: [[0, 1, 0, 0.70], [1, 0, 0, 0.20], [0, 0, -1, 0.03]]\n    - {name: B, rows: [[0, 1, 0, 0.70], [1, 0, 0, 0.20], [0, 0, -1, 0.05]]}\n", 1),

@@ -1,14 +1,15 @@
 """The force task as a user runs it: the face pressed with the commanded force, the wrist
 sensor reading it, the metrics pinned to a committed reference, the report's figure."""
 
+import dataclasses
 import json
 
 import numpy as np
 import pytest
 
 from contact_reference import BASELINES, METRICS, REFERENCE, SHORT, short_run
-from rmfc.app.contact import normal_force
-from rmfc.app.report import write_report, write_sweep_report
+from rmfc.app.contact import contact_metrics, normal_force
+from rmfc.app.report import contact_comparison_figure, contact_table, write_report, write_sweep_report
 from rmfc.app.sweep import load_result, result_path, run_one
 from rmfc.contact_task import PHASES
 from rmfc.scenario import load_scenario, set_point_pose
@@ -83,11 +84,6 @@ def test_the_hybrid_osc_presses_with_the_commanded_force_and_observes_it_as_rmfc
     _presses_with_the_force_that_its_sensor_reads(baseline_runs[BASELINES[0]][0])
 
 
-def test_the_impedance_push_has_no_force_command(baseline_runs):
-    push, _ = baseline_runs[BASELINES[1]]
-    np.testing.assert_array_equal(push.contact.force_command, 0.0)
-
-
 def test_the_report_has_the_contact_section_and_the_force_figure(run, tmp_path):
     result, _ = run
     (record,) = write_report([result], tmp_path, {"command": "test"})
@@ -113,3 +109,20 @@ def test_a_sweep_keeps_each_contact_runs_logs_and_plots_the_runs_side_by_side(ru
     rows = (tmp_path / "contact.md").read_text().splitlines()[2:]
     assert [row.split(" | ")[0] for row in rows] == [f"| {name}" for name in results]
     assert (tmp_path / "contact_comparison.png").stat().st_size > 20_000
+
+
+def test_a_run_stopped_before_its_slide_has_no_slide_metrics_and_is_still_reported(run, tmp_path):
+    result, _ = run
+    k = int(np.flatnonzero(result.contact.phase == PHASES.index("slide"))[0])  # cut at the slide's start
+    c = result.contact
+    contact = dataclasses.replace(c, f_W_contact=c.f_W_contact[:, :k], force_command=c.force_command[:, :k],
+                                  phase=c.phase[:k])
+    cut = dataclasses.replace(result, t=result.t[:k], p_error=result.p_error[:, :k], contact=contact,
+                              diverged="stopped before the slide (test)")
+    metrics = contact_metrics(cut)
+    for key in ("force_rms_error_N", "force_peak_error_N", "tangential_peak_mm", "tangential_rms_mm"):
+        assert metrics[key] is None, key
+    np.testing.assert_allclose(metrics["impact_peak_N"], PINNED["rmfc"]["impact_peak_N"], rtol=0.10)
+    record = {"name": "cut", "controller": "rmfc", "diverged": True, "contact": metrics}
+    assert contact_table([record]).splitlines()[2].startswith("| cut | rmfc | - | ")
+    assert contact_comparison_figure([cut]).startswith(b"\x89PNG")

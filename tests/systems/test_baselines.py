@@ -116,12 +116,13 @@ def _hybrid(arm):
                                             servo_period=2e-3, offset=0.0)
 
 
-def _hybrid_context(dut, plant, x, command, f_o_W=np.zeros(3)):
+def _hybrid_context(dut, arm, plant, x, command, f_o_W=np.zeros(3)):
     """dut's context at x, tracking C's pose and twist there; F_o's force f_o_W given in W."""
     context = dut.CreateDefaultContext()
+    R_SW = arm.sensor_frame.CalcPoseInWorld(plant.context).rotation().inverse()
     for name, value in (("estimated_state", x), ("X_WC_desired", plant.X_WC), ("V_WC_desired", plant.J @ plant.v),
                         ("A_WC_desired", np.zeros(6)), ("force_command", command),
-                        ("F_S_observed", np.concatenate([np.zeros(3), plant.X_WC.rotation().inverse() @ f_o_W]))):
+                        ("F_S_observed", np.concatenate([np.zeros(3), R_SW @ f_o_W]))):
         dut.GetInputPort(name).FixValue(context, value)
     return context
 
@@ -130,7 +131,7 @@ def test_hybrid_osc_without_a_force_command_is_the_osc(arm, rng):
     x = _random_state(arm.plant, rng)
     plant = _Dynamics(arm.plant, arm.control_point, x)
     dut = _hybrid(arm)
-    u = dut.GetOutputPort("actuation").Eval(_hybrid_context(dut, plant, x, [0.0, 10.0]))
+    u = dut.GetOutputPort("actuation").Eval(_hybrid_context(dut, arm, plant, x, [0.0, 10.0]))
     osc = OperationalSpaceController(arm.plant, arm.control_point, WN)
     np.testing.assert_array_equal(u, _actuation(osc, x, plant.X_WC, plant.J @ plant.v, np.zeros(6)))
 
@@ -142,7 +143,7 @@ def test_hybrid_osc_hands_the_normal_to_the_force_and_its_damping(arm, rng):
     for _ in range(3):
         x = _random_state(arm.plant, rng)
         plant = _Dynamics(arm.plant, arm.control_point, x)
-        context = _hybrid_context(dut, plant, x, [1.0, 10.0])
+        context = _hybrid_context(dut, arm, plant, x, [1.0, 10.0])
         context.SetDiscreteState([2.5])  # z, the force loop's integral
         u = dut.GetOutputPort("actuation").Eval(context)
         v_n = N_W @ (plant.J @ plant.v)[3:]
@@ -157,7 +158,7 @@ def test_hybrid_osc_integrates_the_force_error_and_resets_without_a_command(arm,
     plant = _Dynamics(arm.plant, arm.control_point, x)
     dut = _hybrid(arm)
     # The face pushes the probe with 7 N along n: the arm pushes the sensor with -7 n.
-    context = _hybrid_context(dut, plant, x, [1.0, 10.0], f_o_W=-7.0 * N_W)
+    context = _hybrid_context(dut, arm, plant, x, [1.0, 10.0], f_o_W=-7.0 * N_W)
     context.SetDiscreteState([0.5])
     np.testing.assert_allclose(dut.EvalUniquePeriodicDiscreteUpdate(context).get_vector().get_value(), [3.5],
                                rtol=1e-12)
