@@ -13,7 +13,7 @@ from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.analysis import Simulator
 
 from rmfc.diagrams import LoggedSignals, MakeRmfcDiagram
-from rmfc.scenario import Scenario
+from rmfc.scenario import Scenario, load_scenario
 from rmfc.app.simulate import simulate
 from rmfc.systems.monitoring.meshcat_overlay import F_MW_SLIDER, F_O_SLIDER, MeshcatOverlay
 from rmfc.app.viewer import (
@@ -143,6 +143,23 @@ def test_overlay_draws_frames_path_and_wrenches_and_records_them():
     for track in (b"/rmfc/C_desired", b"/rmfc/C_actual", b"/rmfc/F_mw/shaft", b"/rmfc/F_o/head"):
         assert track in animation, track
     assert b".scale" in animation and b".visible" in animation
+
+
+def test_a_contact_task_draws_the_face_the_probe_and_the_contact_force_live_and_recorded():
+    meshcat = start_meshcat(0)
+    diagram = MakeRmfcDiagram(load_scenario("contact"), meshcat)
+    visualizer = diagram.GetSubsystemByName("station").GetSubsystemByName("meshcat_visualizer")
+    simulator = Simulator(diagram)
+    visualizer.StartRecording()
+    simulator.AdvanceTo(1.3)  # the probe touches at 1.1 s
+    visualizer.StopRecording()
+    visualizer.PublishRecording()
+    force = "/drake/contact_forces/point/world+hand"  # Drake's ContactVisualizer: the face on the hand
+    for path in ("/drake/visualizer/surface_visual", "/drake/visualizer/stanford_arm/hand/stanford_arm/probe_visual",
+                 force):
+        assert meshcat.HasPath(path), path
+    (animation,) = [c for c in packed_commands(meshcat.StaticHtml()) if b"set_animation" in c]
+    assert force.encode() in animation
 
 
 def test_stop_button_ends_the_run_cleanly_with_its_logs():
