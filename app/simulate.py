@@ -11,7 +11,7 @@ from pydrake.systems.analysis import Simulator, SimulatorStatus
 from pydrake.systems.framework import DiagramBuilder
 
 from rmfc.app.contact import contact_metrics
-from rmfc.diagrams.baselines import MODEL_KNOWLEDGE
+from rmfc.diagrams.baselines import ModelKnowledge
 from rmfc.diagrams.slots import SLOTS, BlockName
 from rmfc.diagrams.rmfc_diagram import MakeRmfcDiagram
 from rmfc.diagrams.signal_log import LoggedSignals
@@ -322,7 +322,7 @@ def metrics(result: RunResult) -> dict:
         "sensor": s.sensor.model,
         "controller": controller_label(s, result.blocks, result.swapped),
         "blocks": result.blocks,
-        "model_knowledge": MODEL_KNOWLEDGE[s.controller.kind],
+        "model_knowledge": ModelKnowledge(s),
         "peak_error_mm": {
             "x": float(peak[0]), "y": float(peak[1]), "z": float(peak[2]),
             "norm": float(np.max(norm) * 1e3),

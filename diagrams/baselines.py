@@ -125,3 +125,12 @@ MODEL_KNOWLEDGE = {
     "jt_gravity": JacobianTransposePD.MODEL_KNOWLEDGE,
     "joint_inverse_dynamics": JointReferenceIK.MODEL_KNOWLEDGE,
 }
+
+
+def ModelKnowledge(scenario: Scenario) -> str:
+    """What the controller of ``scenario`` knows and reads of the arm (metrics.json's
+    ``model_knowledge``): its kind's, or in a force task the hybrid OSC's."""
+    kind = scenario.controller.kind
+    if kind == "osc" and isinstance(scenario.contact, Surface):
+        return HybridOperationalSpaceController.MODEL_KNOWLEDGE
+    return MODEL_KNOWLEDGE[kind]

@@ -58,6 +58,8 @@ class HybridOperationalSpaceController(OperationalSpaceController):
     State: z (N), the force loop's integral.
     """
 
+    MODEL_KNOWLEDGE = OperationalSpaceController.MODEL_KNOWLEDGE + " + the wrist sensor (the normal force)"
+
     def __init__(self, plant, control_frame, wn: float, sensor_frame, n_W, normal_damping: float,
                  damping_time: float, servo_period: float, offset: float, posture_q=None, posture_gain=5.0):
         super().__init__(plant, control_frame, wn, posture_q, posture_gain)

@@ -80,8 +80,11 @@ def test_the_panda_presses_the_table_with_the_commanded_force_and_its_sensor_rea
 
 
 def test_the_hybrid_osc_presses_with_the_commanded_force_and_observes_it_as_rmfc_does(baseline_runs):
-    """Its force loop closes on F_S_observed = reading - F_gw, the baselines' own."""
-    _presses_with_the_force_that_its_sensor_reads(baseline_runs[BASELINES[0]][0])
+    """Its force loop closes on F_S_observed = reading - F_gw, the baselines' own, and its
+    record says that it reads the sensor."""
+    result, record = baseline_runs[BASELINES[0]]
+    _presses_with_the_force_that_its_sensor_reads(result)
+    assert record["model_knowledge"].endswith("+ the wrist sensor (the normal force)")
 
 
 def test_the_report_has_the_contact_section_and_the_force_figure(run, tmp_path):
