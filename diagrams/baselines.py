@@ -26,6 +26,7 @@ from rmfc.diagrams.controller_ports import (
     MakeControllerModel,
 )
 
+
 def _observed_wrench(builder: DiagramBuilder, model: ControllerModel, readers: dict) -> dict:
     """With a force task, ``F_S_observed`` = reading - F_gw (``wrist_gravity``, the
     controller's load): the net wrench that the task's guard reads, and a force loop,
