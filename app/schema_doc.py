@@ -12,8 +12,9 @@ from rmfc.schema import interval, is_union_of_sections
 
 INTRO = """# The scenario schema
 
-*Written by `python -m rmfc.app.schema_doc` from the dataclasses of `rmfc.scenario` and
-`rmfc.controller_config`; do not edit by hand.*
+*Written by `python -m rmfc.app.schema_doc` from the dataclasses of `rmfc.scenario`,
+`rmfc.controller_config` and the block modules, where each block's config lives; do not
+edit by hand.*
 
 A scenario is the `rmfc.scenario.Scenario` dataclass, loaded strictly with Drake's
 `yaml_load_typed` after a check that names the key's path, refuses a key given twice and

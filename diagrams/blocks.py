@@ -1,4 +1,4 @@
-"""The block registry: which block the scenario puts in each slot, and what it is built from."""
+"""Which block the scenario puts in each slot (each config's ``build``), and what it is built from."""
 
 from __future__ import annotations
 
@@ -9,38 +9,17 @@ from typing import Callable, Dict, Optional
 import numpy as np
 from pydrake.systems.framework import System
 
-from rmfc.controller_config import (
-    AtRest,
-    CappedZeta,
-    DelayTolerant,
-    Feedforward,
-    ForceConvergent,
-    LoadMatched,
-    NoEstimator,
-    PaperZeta,
-    Pd,
-    Pid,
-    Rmfc,
-    UnitDamping,
-    Weigh,
-)
+from rmfc.controller_config import SLOT_CONFIGS, Rmfc
 from rmfc.contact_config import ContactConfig, Surface
 from rmfc.contact_task import face_normal
 from rmfc.load import LoadModel
 from rmfc.scenario import Scenario, ScenarioError
-from rmfc.systems.robust.delay_tolerant_estimator import DelayTolerantEstimator
-from rmfc.systems.stages.force_convergent_estimator import ForceConvergentEstimator
-from rmfc.systems.stages.jacobian_transpose_map import JacobianTransposeMap
-from rmfc.systems.robust.load_matched_estimator import LoadMatchedEstimator
-from rmfc.systems.stages.mass_centre_error import MassCentreError
-from rmfc.systems.robust.mass_centre_pid_servo import MassCentrePidServo
-from rmfc.systems.stages.mass_centre_servo import MassCentreServo, paper_zeta
 from rmfc.systems.contact.hybrid_force_task import HybridForceTask
-from rmfc.systems.robust.sensor_tare import SensorTare
+from rmfc.systems.stages.jacobian_transpose_map import JacobianTransposeMap
+from rmfc.systems.stages.mass_centre_error import MassCentreError
 from rmfc.systems.stages.wrist_gravity_model import WristGravityModel
-from rmfc.systems.stages.wrist_wrench_feedforward import WristWrenchFeedforward
 from rmfc.diagrams.controller_ports import ControllerModel, MakeControllerModel
-from rmfc.diagrams.slots import SLOTS, BlockError
+from rmfc.diagrams.slots import SLOTS
 
 
 @dataclasses.dataclass
@@ -78,81 +57,18 @@ class StageArgs:
             raise ScenarioError(f"{why}: the hand has no mass to leave out")
         return self.hand
 
-
-def servo_load(a: StageArgs):
-    """The load as stages 1 and 2 servo it: at its mass centre M (the paper's) or, with a
-    force task, at the control point C, where the probe touches (``LoadModel.at``): a
-    servo at M would let the hand pivot about a probe that friction holds."""
-    if isinstance(a.contact, Surface):
-        return a.load.at(a.control_point.GetFixedPoseInBodyFrame())
-    return a.load
+    def servo_load(self) -> LoadModel:
+        """The load as stages 1 and 2 servo it: at its mass centre M (the paper's) or,
+        with a force task, at the control point C, where the probe touches
+        (``LoadModel.at``): a servo at M would let the hand pivot about a probe that
+        friction holds."""
+        if isinstance(self.contact, Surface):
+            return self.load.at(self.control_point.GetFixedPoseInBodyFrame())
+        return self.load
 
 
 def _mass_centre_error(a: StageArgs):
-    return MassCentreError(a.plant, a.sensor_frame, servo_load(a).X_SM, a.control_point.GetFixedPoseInBodyFrame())
-
-
-def _paper_zeta(a: StageArgs) -> float:
-    return paper_zeta(a.arm_mass, a.controller.m_g, a.load.mass)
-
-
-def zeta(a: StageArgs, rule) -> float:
-    """The servo's damping ratio by its rule (a servo config's ``damping``)."""
-    return {
-        PaperZeta: _paper_zeta,
-        UnitDamping: lambda a: 1.0,
-        CappedZeta: lambda a: min(_paper_zeta(a), rule.zeta_max),
-    }[type(rule)](a)
-
-
-def _servo(a: StageArgs, config: Pd):
-    return MassCentreServo(servo_load(a), a.controller.wn, zeta(a, config.damping))
-
-
-def _pid_servo(a: StageArgs, config: Pid):
-    def zeta_of_mass(m_e: float) -> float:  # the damping rule for a weighed load
-        return zeta(dataclasses.replace(a, load=dataclasses.replace(a.load, mass=m_e)), config.damping)
-
-    # The mass (kg) the integral leaves out: none (full), or the hand's (the integral
-    # scales with the payload's share of m_e).
-    hand_mass = a.hand_load("controller.servo.integral_scaling payload_share").mass if config.integral_scaling == "payload_share" else 0.0
-    ctrl = a.controller
-    return MassCentrePidServo(
-        servo_load(a), ctrl.wn, zeta(a, config.damping), ctrl.servo_period, config.integral_time,
-        config.integral_limit, offset=a.compute_offset, zeta_of_mass=zeta_of_mass, hand_mass=hand_mass,
-    )
-
-
-def _compare_add(block):
-    """The factory of a compare-add block of the paper's signature (fixed gain g)."""
-
-    def make(a: StageArgs, config: ForceConvergent):
-        ctrl = a.controller
-        return block(ctrl.servo_period, a.sensor_period, ctrl.N, a.initial_F_S_gravity,
-                     config.add_gain, compute_offset=a.compute_offset)
-
-    return make
-
-
-def _load_matched(a: StageArgs, config: LoadMatched):
-    ctrl = a.controller
-    # The ratio is per sensor sample: with N < dt/dS each step follows a longer hold,
-    # and the ratio per step shrinks in proportion (docs/algorithm.md, section 16).
-    ratio = config.ratio * ctrl.N * a.sensor_period / ctrl.servo_period
-    return LoadMatchedEstimator(
-        ctrl.servo_period, a.sensor_period, ctrl.N, a.initial_F_S_gravity,
-        a.arm_mass + ctrl.m_g, a.load.mass, ratio, min_gain=config.min_gain,
-        compute_offset=a.compute_offset, skip_stale=config.skip_stale,
-    )
-
-
-def _tare(a: StageArgs, config: AtRest):
-    weigh = isinstance(config, Weigh)
-    return SensorTare(
-        a.plant, a.sensor_frame, a.load, a.sensor_period, config.samples, weigh=weigh,
-        hand=a.hand_load("controller.tare !Weigh") if weigh else None, gravity=a.gravity,
-        offset=0.5 * a.compute_offset,  # after the sensor's sample, before the compare-add
-    )
+    return MassCentreError(a.plant, a.sensor_frame, a.servo_load().X_SM, a.control_point.GetFixedPoseInBodyFrame())
 
 
 def _force_task(a: StageArgs, config: Surface):
@@ -160,30 +76,16 @@ def _force_task(a: StageArgs, config: Surface):
                            config.normal_damping * a.load.mass, config.damping_time)
 
 
-#: config class -> factory(StageArgs, config) of its block: one line per block kind.
-#: A config without an entry (NoTare, NoNullSpace) leaves its slot out.
-FACTORIES = {
-    Pd: _servo,
-    Pid: _pid_servo,
-    ForceConvergent: _compare_add(ForceConvergentEstimator),
-    LoadMatched: _load_matched,
-    DelayTolerant: _compare_add(DelayTolerantEstimator),
-    Feedforward: lambda a, config: WristWrenchFeedforward(gravity_gain=1.0),
-    NoEstimator: lambda a, config: WristWrenchFeedforward(gravity_gain=0.0),
-    AtRest: _tare,
-    Weigh: _tare,
-    Surface: _force_task,
-}
-
-#: scenario slot key -> the controller slot its block fills.
-SLOT_OF_KEY = {"servo": "servo", "estimator": "estimator", "tare": "sensor_tare"}
+#: scenario slot key -> the controller slot its block fills. The factory is the config's
+#: ``build``; a config with none (NoTare, NoNullSpace) leaves its slot out.
+SLOT_OF_KEY = {key: {"tare": "sensor_tare"}.get(key, key) for key in SLOT_CONFIGS}
 
 
-def Factory(config):
-    """The block factory of a slot's config, taking StageArgs only."""
-    if type(config) not in FACTORIES:
-        raise BlockError(f"{type(config).__name__}: no block to build (it leaves its slot out)")
-    return functools.partial(FACTORIES[type(config)], config=config)
+def ForceTaskFactory(config: Surface):
+    """The force task's block factory, taking StageArgs only (``contact: !Surface``). The
+    one slot whose block no config of its own chooses: ``contact`` is the task (the face,
+    the force), and with a face there is one force task."""
+    return functools.partial(_force_task, config=config)
 
 
 def DefaultBlocks(scenario: Scenario) -> Dict[str, Callable[[StageArgs], System]]:
@@ -196,10 +98,10 @@ def DefaultBlocks(scenario: Scenario) -> Dict[str, Callable[[StageArgs], System]
     }
     for key, slot in SLOT_OF_KEY.items():
         config = getattr(ctrl, key)
-        if type(config) in FACTORIES:
-            blocks[slot] = Factory(config)
-    if type(scenario.contact) in FACTORIES:
-        blocks["force_task"] = Factory(scenario.contact)
+        if hasattr(config, "build"):
+            blocks[slot] = config.build
+    if isinstance(scenario.contact, Surface):
+        blocks["force_task"] = ForceTaskFactory(scenario.contact)
     return {slot: blocks[slot] for slot in SLOTS if slot in blocks}
 
 

@@ -8,10 +8,8 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Adder
 
 from rmfc.contact_config import Surface
-from rmfc.controller_config import NoNullSpace, Weigh
 from rmfc.load import LoadModel
 from rmfc.scenario import Scenario
-from rmfc.systems.extensions.null_space_posture import NullSpacePosture
 from rmfc.systems.extensions.online_payload_estimator import OnlinePayloadEstimator
 from rmfc.systems.robust.applied_wrench_model import AppliedWrenchModel
 from rmfc.systems.robust.sample_aligner import SampleAligner
@@ -44,19 +42,16 @@ def _add_stages(builder, model: ControllerModel, load: LoadModel, blocks: Option
     }
 
 
-def _add_null_space(builder, model: ControllerModel, actuation, readers):
-    """J^T F_aw, plus the null-space posture term unless controller.null_space is !NoNullSpace."""
-    config, plant = model.scenario.controller.null_space, model.arm.plant
-    if isinstance(config, NoNullSpace):
+def _add_null_space(builder, model: ControllerModel, stage: dict, readers):
+    """J^T F_aw, plus the ``null_space`` block's torques when there is one."""
+    actuation = stage["jacobian_transpose"].GetOutputPort("actuation")
+    if "null_space" not in stage:
         return actuation
-    term = builder.AddNamedSystem(
-        "null_space",
-        NullSpacePosture(plant, model.arm.sensor_frame, model.q0, config.stiffness, config.damping, config.projector),
-    )
-    readers["estimated_state"].append(term.get_input_port())
-    total = builder.AddNamedSystem("actuation_sum", Adder(2, plant.num_actuators()))
+    term = stage["null_space"]
+    readers["estimated_state"].append(term.GetInputPort("estimated_state"))
+    total = builder.AddNamedSystem("actuation_sum", Adder(2, model.arm.plant.num_actuators()))
     builder.Connect(actuation, total.get_input_port(0))
-    builder.Connect(term.get_output_port(), total.get_input_port(1))
+    builder.Connect(term.GetOutputPort("actuation"), total.get_input_port(1))
     return total.get_output_port()
 
 
@@ -125,7 +120,7 @@ def _connect_tare(builder, model: ControllerModel, stage: dict, readers: dict) -
     readers["wrist_wrench"] = [tare.GetInputPort("F_S_raw")]
     readers["estimated_state"].append(tare.GetInputPort("estimated_state"))
     builder.Connect(tare.GetOutputPort("F_S_measured"), stage["estimator"].GetInputPort("F_S_measured"))
-    if isinstance(model.scenario.controller.tare, Weigh):  # its mass replaces the model's
+    if model.scenario.controller.tare.weigh:  # its mass replaces the model's
         if not tare.HasOutputPort("load_mass_com"):
             raise BlockError(f"blocks['sensor_tare'] ({BlockName(tare)}): controller.tare !Weigh reads "
                              "its optional output 'load_mass_com', which it lacks")
@@ -173,8 +168,9 @@ def MakeRmfcController(scenario: Optional[Scenario] = None, blocks: Optional[dic
     name: ``servo_encoders`` (the state sampled every servo period), the slots
     ``mass_centre_error``, ``servo``, ``wrist_gravity``, ``estimator``,
     ``jacobian_transpose``, with ``controller.tare`` ``sensor_tare`` and with
-    ``contact: !Surface`` ``force_task`` (between the servo and the estimator); when
-    configured ``null_space`` and ``actuation_sum``, ``payload_estimator``
+    ``contact: !Surface`` ``force_task`` (between the servo and the estimator), with
+    ``controller.null_space`` ``null_space`` and ``actuation_sum``; when configured
+    ``payload_estimator``
     (``payload.source: online``), ``aligner`` and ``applied_wrench`` (an estimator that
     reads the wrench in flight); an ``unused_<input>`` sink for each input this
     controller does not read. ``docs/algorithm.md`` gives each stage's formulas.
@@ -236,7 +232,7 @@ def MakeRmfcController(scenario: Optional[Scenario] = None, blocks: Optional[dic
         _connect_tare(builder, model, stage, readers)
     if stage["estimator"].HasInputPort("F_S_reported"):  # it compares against the wrench in flight
         _add_in_flight_model(builder, model, stage, readers)
-    actuation = _add_null_space(builder, model, stage["jacobian_transpose"].GetOutputPort("actuation"), readers)
+    actuation = _add_null_space(builder, model, stage, readers)
     outputs = {
         "actuation": actuation,
         "F_S_desired": desired,

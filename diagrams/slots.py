@@ -1,7 +1,7 @@
 """The slot contract: each slot of the RMFC controller declares its ports once.
 
 A slot is a place in the controller's Diagram that one block fills: the five stages of
-the paper, and the optional ``sensor_tare``. ``rmfc_controller`` wires the blocks by
+the paper, and the optional ``sensor_tare``, ``force_task`` and ``null_space``. ``rmfc_controller`` wires the blocks by
 these names, and ``CheckBlock`` refuses a block that lacks a required port, has one of
 the wrong size, or has a port its slot does not declare.
 """
@@ -63,7 +63,8 @@ STAGE_SLOTS = {
 
 #: Slots that exist only when the scenario (or ``blocks=``) asks for them.
 #: ``sensor_tare`` sits between the controller's ``wrist_wrench`` and the estimator;
-#: ``force_task`` (a contact task) between the servo and the estimator.
+#: ``force_task`` (a contact task) between the servo and the estimator; ``null_space``
+#: (an arm with n > 6) beside ``jacobian_transpose``, its torques added to J^T's.
 OPTIONAL_SLOTS = {
     "sensor_tare": Slot(
         inputs={"estimated_state": "2n", "F_S_raw": 6}, outputs={"F_S_measured": 6},
@@ -73,6 +74,7 @@ OPTIONAL_SLOTS = {
         inputs={"F_S_motion": 6, "estimated_state": "2n", "force_command": 2, "V_WC_desired": 6, "F_S_applied": 6},
         outputs={"F_S_desired": 6, "F_S_damped": 6},
     ),
+    "null_space": Slot(inputs={"estimated_state": "2n"}, outputs={"actuation": "n"}),
 }
 
 SLOTS = {**STAGE_SLOTS, **OPTIONAL_SLOTS}

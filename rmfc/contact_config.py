@@ -10,8 +10,7 @@ face holding it, a ramp down and a lift off.
 import dataclasses
 from typing import Union
 
-from rmfc.controller_config import ByTag
-from rmfc.schema import param
+from rmfc.schema import ByTag, param
 
 MAX_FORCE = 1000.0  # N, of a commanded or a threshold force
 MAX_EXTENT = 10.0  # m, of the surface's position and size

@@ -225,7 +225,7 @@ class Scenario:
             if is_union_of_sections(kind) and isinstance(value, dict):  # untagged: the current config's keys
                 value = _merged(getattr(node, leaf), value, path)
             elif is_union_of_sections(kind) and dataclasses.is_dataclass(value) and not isinstance(value, Tagged):
-                if not isinstance(value, kind.__args__):
+                if type(value) not in kind.__args__:  # a subclass is a kind of its own
                     raise ScenarioError(f"override {path}: {type(value).__name__} is not one of "
                                         f"{', '.join(m.__name__ for m in kind.__args__)}")
                 value = copy.deepcopy(value)
@@ -438,14 +438,14 @@ def validate(scenario: Scenario, where: str = "scenario") -> None:
     _validate_trajectory(scenario.trajectory, scenario.contact, check)
     _validate_payload(scenario.payload, check)
     _validate_controller(scenario.controller, scenario.sensor, check)
-    source, tare = scenario.payload.source, type(getattr(scenario.controller, "tare", None)).__name__
+    source, weighs = scenario.payload.source, getattr(getattr(scenario.controller, "tare", None), "weigh", False)
     check(
         source == "configured" or scenario.controller.kind == "rmfc",
         "payload.source",
         f"{source} needs controller.kind rmfc (the baselines take the configured model)",
     )
     check(
-        source != "online" or tare != "Weigh",
+        source != "online" or not weighs,
         "controller.tare",
         "!Weigh and payload.source online both set the gravity model's load; choose one",
     )

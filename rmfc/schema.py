@@ -40,6 +40,18 @@ def section(factory, doc: str = ""):
     return dataclasses.field(default_factory=factory, metadata=dict(doc=doc))
 
 
+class ByTag:
+    """A config chosen by its YAML tag, which ``tag`` gives (a sweep's run_name can use it:
+    ``{s.controller.estimator.tag}``)."""
+
+    @property
+    def tag(self) -> str:
+        return type(self).__name__
+
+    def __format__(self, spec: str) -> str:  # "{s.controller.estimator}" names the tag
+        return format(self.tag, spec)
+
+
 def interval(m: dict) -> str:
     """A param's bounds as an interval, e.g. ``(0, 1]``."""
     low = "(" if m["low_open"] else "["
@@ -110,18 +122,28 @@ class Tagged:
 
 
 class _StrictLoader(yaml.SafeLoader):
-    """PyYAML's safe loader, keeping ``!Tag`` values, and refusing a key given twice in
-    one mapping (PyYAML and Drake keep the last)."""
+    """PyYAML's safe loader, keeping ``!Tag`` values."""
 
-    def construct_mapping(self, node, deep=False):
+
+def _refuse_duplicate_keys(node, path: str = "", seen=None) -> None:
+    """ScenarioError naming the key path of a key given twice in one mapping (PyYAML and
+    Drake keep the last). A node an alias repeats is checked once."""
+    seen = set() if seen is None else seen
+    if id(node) in seen:
+        return
+    seen.add(id(node))
+    if isinstance(node, yaml.MappingNode):
         lines = {}
-        for key_node, _ in node.value:
-            key = self.construct_object(key_node, deep=True)
+        for key_node, value_node in node.value:
+            where = f"{path}.{key_node.value}" if path else str(key_node.value)
             line = key_node.start_mark.line + 1
-            if key in lines:
-                raise ScenarioError(f"{key}: duplicate key (lines {lines[key]} and {line})")
-            lines[key] = line
-        return super().construct_mapping(node, deep)
+            if key_node.value in lines:
+                raise ScenarioError(f"{where}: duplicate key (lines {lines[key_node.value]} and {line})")
+            lines[key_node.value] = line
+            _refuse_duplicate_keys(value_node, where, seen)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            _refuse_duplicate_keys(item, f"{path}[{i}]", seen)
 
 
 def _construct_tagged(loader, suffix, node):
@@ -148,9 +170,17 @@ _StrictLoader.add_implicit_resolver(
 def read_yaml(text: str):
     """YAML data, ``!Tag`` values kept; ScenarioError for a duplicate key or bad YAML."""
     try:
-        return yaml.load(text, Loader=_StrictLoader)
+        loader = _StrictLoader(text)
+    except yaml.YAMLError as e:  # a character YAML does not allow
+        raise ScenarioError(" ".join(str(e).split())) from None
+    try:
+        node = loader.get_single_node()
+        _refuse_duplicate_keys(node)
+        return loader.construct_document(node) if node is not None else None
     except yaml.YAMLError as e:
         raise ScenarioError(" ".join(str(e).split())) from None
+    finally:
+        loader.dispose()
 
 
 _SCALARS = (int, float, str, bool)

@@ -1,5 +1,5 @@
-"""What several tests share: the repository's paths, the paper's arm, and the guard for
-a dependency that `make test` installs."""
+"""What several tests share: the repository's paths, the paper's arm, a run's state log,
+and the guard for a dependency that `make test` installs."""
 
 import importlib
 import os
@@ -10,6 +10,7 @@ import pytest
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import FixedOffsetFrame, RevoluteJoint, SpatialInertia
+from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from rmfc.diagrams.arm_plant import AddArmPlant
@@ -92,3 +93,10 @@ def check_power_balance(plant, S, rng, q_sampler=None):
         R_SW = S.CalcPoseInWorld(plant_context).rotation().inverse()
         V_S = np.concatenate([R_SW @ V_WS_W.rotational(), R_SW @ V_WS_W.translational()])
         np.testing.assert_allclose(tau @ v, F @ V_S, rtol=1e-10, atol=1e-12)
+
+
+def state_log(diagram, seconds):
+    """The ``state_log`` of a diagram of ``MakeRmfcDiagram``, simulated for ``seconds``."""
+    simulator = Simulator(diagram)
+    simulator.AdvanceTo(seconds)
+    return diagram.GetSubsystemByName("state_log").FindLog(simulator.get_context()).data()

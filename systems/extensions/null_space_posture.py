@@ -1,11 +1,13 @@
 """Redundancy: a joint posture and damping term acting only in the null space of J_S."""
 
-from __future__ import annotations
+import dataclasses
+from typing import ClassVar
 
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from rmfc.leaf_system import LeafSystem
+from rmfc.schema import ByTag, param
 
 
 def _simple_projector(plant, context, J):
@@ -73,3 +75,31 @@ class NullSpacePosture(LeafSystem):
         )
         tau_0 = self._K * (self._posture - q) - self._D * v
         output.SetFromVector(self._B_T @ (self._projector(plant, pc, J) @ tau_0))
+
+
+# --- its configs (``null_space: !SimpleNullSpace {}``) ------------------------------
+
+@dataclasses.dataclass
+class NoNullSpace(ByTag):
+    """Nothing beyond J^T F_aw (the paper's scheme)."""
+
+
+@dataclasses.dataclass
+class SimpleNullSpace(ByTag):
+    """A posture + damping term projected by I - J^+ J."""
+
+    block: ClassVar[type] = NullSpacePosture
+    projector: ClassVar[str] = "simple"
+    stiffness: float = param(20.0, "towards the start posture", "N m/rad", 0, 1e6)
+    damping: float = param(4.0, "joint damping", "N m s/rad", 0, 1e6)
+
+    def build(self, a) -> NullSpacePosture:
+        """The block, from ``a`` (``rmfc.diagrams.blocks.StageArgs``): towards ``a.q0``."""
+        return NullSpacePosture(a.plant, a.sensor_frame, a.q0, self.stiffness, self.damping, self.projector)
+
+
+@dataclasses.dataclass
+class DynamicNullSpace(SimpleNullSpace):
+    """The same term, projected dynamically consistently (with the model's M)."""
+
+    projector: ClassVar[str] = "dynamic"

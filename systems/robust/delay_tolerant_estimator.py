@@ -1,8 +1,9 @@
 """Stage 4 for a link with delays: the compare-add against the wrench still in flight."""
 
-from __future__ import annotations
+import dataclasses
+from typing import ClassVar
 
-from rmfc.systems.stages.force_convergent_estimator import ForceConvergentEstimator
+from rmfc.systems.stages.force_convergent_estimator import ForceConvergent, ForceConvergentEstimator
 
 
 class DelayTolerantEstimator(ForceConvergentEstimator):
@@ -53,3 +54,10 @@ class DelayTolerantEstimator(ForceConvergentEstimator):
         in_flight = F_aw - self._F_rep.Eval(context)
         predicted = self._observed(context) + self._share.Eval(context).reshape(6, 6) @ in_flight
         F_aw += self._gain * (self._F_mw.Eval(context) - predicted)
+
+
+@dataclasses.dataclass
+class DelayTolerant(ForceConvergent):
+    """The compare-add against the wrench in flight (docs/algorithm.md, section 20)."""
+
+    block: ClassVar[type] = DelayTolerantEstimator

@@ -1,10 +1,12 @@
 """Stage 4 with a loop gain matched to the load (docs/algorithm.md, section 16)."""
 
-from __future__ import annotations
+import dataclasses
+from typing import ClassVar
 
 import numpy as np
 from pydrake.systems.framework import BasicVector
 
+from rmfc.schema import ByTag, param
 from rmfc.systems.stages.force_convergent_estimator import ForceConvergentEstimator
 
 
@@ -75,3 +77,25 @@ class LoadMatchedEstimator(ForceConvergentEstimator):
         F_aw = context.get_discrete_state(0).value()  # the base's F_aw
         error = self._F_mw.Eval(context) - self._observed(context)
         discrete_state.get_mutable_vector(0).set_value(F_aw + self.gain(max(m_e, 1e-3)) * error)
+
+
+@dataclasses.dataclass
+class LoadMatched(ByTag):
+    """g = max(min_gain, ratio zeta_paper), for light loads (docs/algorithm.md, section 16)."""
+
+    block: ClassVar[type] = LoadMatchedEstimator
+    ratio: float = param(0.14, "g s_hat per sensor sample, s_hat = m_e/(m_a + m_e)", "", 0, 1, low_open=True)
+    min_gain: float = param(1.0, "the least gain", "", 0, 2, low_open=True, high_open=True)
+    skip_stale: bool = param(False, "skip a compare-add on a held (lost) sensor sample")
+
+    def build(self, a) -> LoadMatchedEstimator:
+        """The block, from ``a`` (``rmfc.diagrams.blocks.StageArgs``)."""
+        ctrl = a.controller
+        # The ratio is per sensor sample: with N < dt/dS each step follows a longer hold,
+        # and the ratio per step shrinks in proportion (docs/algorithm.md, section 16).
+        ratio = self.ratio * ctrl.N * a.sensor_period / ctrl.servo_period
+        return LoadMatchedEstimator(
+            ctrl.servo_period, a.sensor_period, ctrl.N, a.initial_F_S_gravity,
+            a.arm_mass + ctrl.m_g, a.load.mass, ratio, min_gain=self.min_gain,
+            compute_offset=a.compute_offset, skip_stale=self.skip_stale,
+        )

@@ -1,14 +1,17 @@
 """Stage 2 with integral action: the servo at the mass centre plus a clamped integral of
 the pose error (docs/algorithm.md, section 15)."""
 
-from __future__ import annotations
+import dataclasses
+from typing import ClassVar
 
 import numpy as np
 from pydrake.systems.framework import BasicVector
 
 from rmfc.leaf_system import LeafSystem
 from rmfc.load import LoadModel
+from rmfc.schema import ByTag, param, section
 from rmfc.spatial import wrench_transfer_matrix
+from rmfc.systems.stages.mass_centre_servo import DampingConfig, PaperZeta, paper_zeta, servo_zeta
 
 
 class MassCentrePidServo(LeafSystem):
@@ -112,3 +115,30 @@ class MassCentrePidServo(LeafSystem):
             + self._Xddot_md.Eval(context)
         )
         output.SetFromVector(WM @ Xddot_ma)
+
+
+@dataclasses.dataclass
+class Pid(ByTag):
+    """The servo plus Ki z, z the clamped integral of X_me (docs/algorithm.md, section 15)."""
+
+    block: ClassVar[type] = MassCentrePidServo
+    damping: DampingConfig = section(PaperZeta, "the servo's damping ratio rule")
+    integral_time: float = param(0.5, "Ti: Ki = Kp / Ti", "s", 0, 1e3, low_open=True)
+    integral_scaling: str = param("full", "full | payload_share: Ki times (m_e - m_hand)/m_e", choices=("full", "payload_share"))
+    integral_limit: list[float] = param(
+        [200.0, 5.0], "anti-windup bound on |Ki z| per axis [rotational, translational]",
+        "rad/s^2, m/s^2", 0, 1e6, low_open=True, size=2)
+
+    def build(self, a) -> MassCentrePidServo:
+        """The block, from ``a`` (``rmfc.diagrams.blocks.StageArgs``)."""
+        def zeta_of_mass(m_e: float) -> float:  # the damping rule for a weighed load
+            return self.damping.zeta(paper_zeta(a.arm_mass, a.controller.m_g, m_e))
+
+        # The mass (kg) the integral leaves out: none (full), or the hand's (the integral
+        # scales with the payload's share of m_e).
+        hand_mass = a.hand_load("controller.servo.integral_scaling payload_share").mass if self.integral_scaling == "payload_share" else 0.0
+        ctrl = a.controller
+        return MassCentrePidServo(
+            a.servo_load(), ctrl.wn, servo_zeta(a, self.damping), ctrl.servo_period, self.integral_time,
+            self.integral_limit, offset=a.compute_offset, zeta_of_mass=zeta_of_mass, hand_mass=hand_mass,
+        )

@@ -34,7 +34,8 @@ class SampleAligner(LeafSystem):
     twice. A stamp one channel lost is replaced by its newest sample before it.
     ``loop_age`` is how old that instant is (s, whole ticks) at the update: the part of
     the loop's delay that the stamps show. The histories are discrete state, one group per
-    channel: [stamp, sample] rows, oldest first.
+    channel: [stamp, sample] rows, oldest first. Each output is latched in a group of its
+    own, set at the update.
 
     Args:
         period: dS (s), the samples' period.
@@ -58,19 +59,18 @@ class SampleAligner(LeafSystem):
         # The start values stand before any stamp, so that the first sample is filed.
         self._wrenches = self.DeclareDiscreteState(BasicVector(np.tile(np.r_[-1.0, F0], depth)))
         self._statuses = self.DeclareDiscreteState(BasicVector(np.tile(np.r_[-1.0, x0, tau0], depth)))
-        self._paired = self.DeclareDiscreteState(BasicVector(np.r_[F0, x0, tau0, 0.0]))
+        paired = {"F_S_measured": F0, "estimated_state": x0, "actuation_reported_aligned": tau0, "loop_age": [0.0]}
+        self._paired = []
+        for name, value in paired.items():  # each output latched in its own group
+            group = self.DeclareDiscreteState(BasicVector(value))
+            self._paired.append(group)
+            self.DeclareVectorOutputPort(name, len(value), self._latched(group), {self.discrete_state_ticket(group)})
         self._widths, self._offset = (7, 1 + len(x0) + len(tau0)), offset
         self.DeclarePeriodicDiscreteUpdateEvent(period, offset, self._file)
-        sizes = (("F_S_measured", 6), ("estimated_state", len(x0)), ("actuation_reported_aligned", len(tau0)),
-                 ("loop_age", 1))
-        start = 0
-        for name, size in sizes:
-            self.DeclareVectorOutputPort(name, size, self._slice(start, size), {self.xd_ticket()})
-            start += size
 
-    def _slice(self, start: int, size: int):
+    def _latched(self, group: int):
         def calc(context, output):
-            output.SetFromVector(context.get_discrete_state(self._paired).value()[start:start + size])
+            output.SetFromVector(context.get_discrete_state(group).value())
         return calc
 
     @staticmethod
@@ -100,6 +100,7 @@ class SampleAligner(LeafSystem):
         discrete_state.get_mutable_vector(self._wrenches).set_value(wrenches.ravel())
         discrete_state.get_mutable_vector(self._statuses).set_value(statuses.ravel())
         age = max(0.0, context.get_time() - self._offset - stamp)
-        discrete_state.get_mutable_vector(self._paired).set_value(
-            np.concatenate([self._at(wrenches, stamp), self._at(statuses, stamp), [age]])
-        )
+        status = self._at(statuses, stamp)
+        paired = (self._at(wrenches, stamp), status[:self._split], status[self._split:], [age])
+        for group, value in zip(self._paired, paired):
+            discrete_state.get_mutable_vector(group).set_value(value)

@@ -1,12 +1,14 @@
 """Tare of the wrist sensor at the start (docs/algorithm.md, section 14)."""
 
-from __future__ import annotations
+import dataclasses
+from typing import ClassVar
 
 import numpy as np
 from pydrake.systems.framework import BasicVector
 
 from rmfc.leaf_system import LeafSystem
 from rmfc.load import LoadModel
+from rmfc.schema import ByTag, param
 from rmfc.spatial import cross, gravity_holding_map
 
 
@@ -150,3 +152,36 @@ class SensorTare(LeafSystem):
         x["ticks"] = np.array([k + 1.0])
         for name, value in x.items():
             discrete_state.get_mutable_vector(self._groups[name]).set_value(value)
+
+
+# --- its configs (``tare: !AtRest {}``) ------------------------------------------
+
+@dataclasses.dataclass
+class NoTare(ByTag):
+    """No tare: the estimator reads the raw sensor (the paper's scheme)."""
+
+    weigh: ClassVar[bool] = False
+
+
+@dataclasses.dataclass
+class AtRest(ByTag):
+    """offset = reading - F_gw, averaged over the start (impulse-corrected), then held."""
+
+    block: ClassVar[type] = SensorTare
+    weigh: ClassVar[bool] = False
+    samples: int = param(100, "sensor ticks averaged, from t = 0", "sensor ticks", 1, 100000)
+
+    def build(self, a) -> SensorTare:
+        """The block, from ``a`` (``rmfc.diagrams.blocks.StageArgs``)."""
+        return SensorTare(
+            a.plant, a.sensor_frame, a.load, a.sensor_period, self.samples, weigh=self.weigh,
+            hand=a.hand_load("controller.tare !Weigh") if self.weigh else None, gravity=a.gravity,
+            offset=0.5 * a.compute_offset,  # after the sensor's sample, before the compare-add
+        )
+
+
+@dataclasses.dataclass
+class Weigh(AtRest):
+    """AtRest, and the mass m_e from the same readings feeds stages 2-4."""
+
+    weigh: ClassVar[bool] = True

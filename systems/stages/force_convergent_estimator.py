@@ -1,12 +1,14 @@
 """Stage 4: the force-convergent estimator (docs/algorithm.md, section 5;
 the paper's eq. 17, algorithm step 9)."""
 
-from __future__ import annotations
+import dataclasses
+from typing import ClassVar
 
 import numpy as np
 from pydrake.systems.framework import BasicVector
 
 from rmfc.leaf_system import LeafSystem
+from rmfc.schema import ByTag, param
 
 
 class ForceConvergentEstimator(LeafSystem):
@@ -77,3 +79,17 @@ class ForceConvergentEstimator(LeafSystem):
         error = self._F_mw.Eval(context) - self._observed(context)
         F_aw = discrete_state.get_mutable_value()  # the update starts from the held F_aw
         F_aw += self._gain * error
+
+
+@dataclasses.dataclass
+class ForceConvergent(ByTag):
+    """The paper's force-convergent compare-add: F_aw += g (F_mw - F_o)."""
+
+    block: ClassVar[type] = ForceConvergentEstimator
+    add_gain: float = param(1.0, "g, the compare-add's gain (not in the paper)", "", 0, 2, low_open=True, high_open=True)
+
+    def build(self, a) -> ForceConvergentEstimator:
+        """The block, from ``a`` (``rmfc.diagrams.blocks.StageArgs``)."""
+        ctrl = a.controller
+        return self.block(ctrl.servo_period, a.sensor_period, ctrl.N, a.initial_F_S_gravity,
+                          self.add_gain, compute_offset=a.compute_offset)

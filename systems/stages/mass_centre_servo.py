@@ -1,12 +1,14 @@
 """Stage 2: the servo at the mass centre (docs/algorithm.md, section 3;
 the paper's eqs. 8-12, 18-19)."""
 
-from __future__ import annotations
+import dataclasses
+from typing import ClassVar, Union
 
 import numpy as np
 
 from rmfc.leaf_system import LeafSystem
 from rmfc.load import LoadModel
+from rmfc.schema import ByTag, param, section
 from rmfc.spatial import wrench_transfer_matrix
 
 
@@ -57,3 +59,51 @@ class MassCentreServo(LeafSystem):
     def _calc(self, context, output):
         errors = (self._X_me.Eval(context), self._Xdot_me.Eval(context), self._Xddot_md.Eval(context))
         output.SetFromVector(self._servo @ np.concatenate(errors))
+
+
+# --- its configs: the damping rule, and the servo (``servo: !Pd {}``) ---------------
+
+@dataclasses.dataclass
+class PaperZeta(ByTag):
+    """zeta = (m_a + m_g + m_e)/m_e, the paper's eq. 18."""
+
+    def zeta(self, paper: float) -> float:
+        return paper
+
+
+@dataclasses.dataclass
+class UnitDamping(ByTag):
+    """zeta = 1 (an ablation)."""
+
+    def zeta(self, paper: float) -> float:
+        return 1.0
+
+
+@dataclasses.dataclass
+class CappedZeta(ByTag):
+    """zeta = min((m_a + m_g + m_e)/m_e, zeta_max) (docs/algorithm.md, section 17)."""
+
+    zeta_max: float = param(20.0, "the cap on the paper's zeta", "", 1, 1e3)
+
+    def zeta(self, paper: float) -> float:
+        return min(paper, self.zeta_max)
+
+
+DampingConfig = Union[PaperZeta, UnitDamping, CappedZeta]
+
+
+def servo_zeta(a, rule) -> float:
+    """The damping ratio of the servo of ``a`` (StageArgs) by its rule, from the paper's."""
+    return rule.zeta(paper_zeta(a.arm_mass, a.controller.m_g, a.load.mass))
+
+
+@dataclasses.dataclass
+class Pd(ByTag):
+    """The paper's servo at the mass centre."""
+
+    block: ClassVar[type] = MassCentreServo
+    damping: DampingConfig = section(PaperZeta, "the servo's damping ratio rule")
+
+    def build(self, a) -> MassCentreServo:
+        """The block, from ``a`` (``rmfc.diagrams.blocks.StageArgs``)."""
+        return MassCentreServo(a.servo_load(), a.controller.wn, servo_zeta(a, self.damping))

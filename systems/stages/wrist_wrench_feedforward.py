@@ -1,8 +1,10 @@
 """Ablation of stage 4: apply the desired wrench open loop, with no force loop."""
 
-from __future__ import annotations
+import dataclasses
+from typing import ClassVar
 
 from rmfc.leaf_system import LeafSystem
+from rmfc.schema import ByTag
 
 
 
@@ -45,3 +47,28 @@ class WristWrenchFeedforward(LeafSystem):
 
     def _calc_observed(self, context, output):
         output.SetFromVector(self._F_meas.Eval(context) - self._F_gw.Eval(context))
+
+
+class _OpenLoop(ByTag):
+    """The configs of this block, which differ in their ``gravity_gain`` only."""
+
+    block: ClassVar[type] = WristWrenchFeedforward
+    gravity_gain: ClassVar[float]
+
+    def build(self, a) -> WristWrenchFeedforward:
+        """The block (it needs nothing from ``a``)."""
+        return WristWrenchFeedforward(self.gravity_gain)
+
+
+@dataclasses.dataclass
+class Feedforward(_OpenLoop):
+    """F_aw = F_mw + F_gw: no compare-add (an ablation)."""
+
+    gravity_gain: ClassVar[float] = 1.0
+
+
+@dataclasses.dataclass
+class NoEstimator(_OpenLoop):
+    """F_aw = F_mw: neither gravity nor compare-add (an ablation)."""
+
+    gravity_gain: ClassVar[float] = 0.0

@@ -1,21 +1,21 @@
-"""Each block choice has one config and one factory, the factory builds the block its
-config names, and swapped estimators share their ports."""
+"""Each block choice has one config, which lives with its block and builds the block it
+names, and swapped estimators share their ports."""
 
 import dataclasses
-import importlib
 from typing import get_args
 
 import numpy as np
 import pytest
 
 from rmfc.controller_config import CONTROLLER_KINDS, SLOT_CONFIGS, DampingConfig, Pd
-from rmfc.diagrams.blocks import FACTORIES, Factory, MakeStageArgs, zeta
+from rmfc.diagrams.blocks import MakeStageArgs
 from rmfc.diagrams.rmfc_diagram import CONTROLLERS
 from rmfc.diagrams.station import SENSOR_MODELS
 from rmfc.scenario import Scenario, SensorConfig
 from rmfc.systems.extensions.null_space_posture import PROJECTORS
+from rmfc.systems.stages.mass_centre_servo import servo_zeta
 
-#: Configs that leave their slot out: no block, so no factory.
+#: Configs that leave their slot out: no block to build.
 EMPTY = {"NoTare", "NoNullSpace"}
 MEMBERS = [(slot, member) for slot, union in SLOT_CONFIGS.items() for member in get_args(union)]
 
@@ -29,23 +29,22 @@ def test_each_kind_and_model_maps_to_one_builder():
 @pytest.mark.parametrize("slot, config", MEMBERS, ids=[m.__name__ for _, m in MEMBERS])
 def test_each_config_of_a_slot_builds_the_block_it_names(slot, config):
     if config.__name__ in EMPTY:
-        assert config not in FACTORIES and not hasattr(config, "block")
+        assert not hasattr(config, "build") and not hasattr(config, "block")
         return
-    if slot == "null_space":  # wired by the controller itself, after J^T
+    assert config.__module__ == config.block.__module__  # one module: the block and its config
+    if slot == "null_space":
         assert config.projector in PROJECTORS
-        return
     scenario = Scenario().with_(**{"payload.mass": 3.0})
-    block = Factory(config())(MakeStageArgs(scenario))
-    module, name = config.block.rsplit(".", 1)
-    assert type(block) is getattr(importlib.import_module(module), name)
+    block = config().build(MakeStageArgs(scenario))
+    assert type(block) is config.block
 
 
 @pytest.mark.parametrize("rule", get_args(DampingConfig))
 def test_each_damping_rule_gives_a_damping_ratio_and_the_servo_built_with_it_uses_it(rule):
     args = MakeStageArgs(Scenario().with_(**{"payload.mass": 3.0}))  # the paper's servo: !Pd {!PaperZeta}
-    value = zeta(args, rule())
+    value = servo_zeta(args, rule())
     assert 1.0 <= value <= 100.0, (rule, value)
-    servo = Factory(Pd(damping=rule()))(args)  # the config's own rule, not the scenario's
+    servo = Pd(damping=rule()).build(args)  # the config's own rule, not the scenario's
     context = servo.CreateDefaultContext()
     for name, v in (("X_me", np.zeros(6)), ("Xdot_me", [0, 0, 0, 1.0, 0, 0]), ("Xddot_md", np.zeros(6))):
         servo.GetInputPort(name).FixValue(context, v)
@@ -69,7 +68,7 @@ LOAD_INPUT = {"load_mass_com"}
 def test_estimator_swaps_have_the_same_ports():
     args = MakeStageArgs(Scenario())
     estimators = [m for s, m in MEMBERS if s == "estimator"]
-    ports = {m.__name__: _ports(Factory(m())(args)) for m in estimators}
+    ports = {m.__name__: _ports(m().build(args)) for m in estimators}
     extra = {"DelayTolerant": IN_FLIGHT_INPUTS, "LoadMatched": LOAD_INPUT}
     for name, inputs in extra.items():
         assert ports[name][0] - ports["ForceConvergent"][0] == inputs

@@ -11,7 +11,7 @@ from pydrake.systems.analysis import Simulator
 from closed_loop_reference import METRICS, REFERENCE, RUNS, measure
 from rmfc import MakeRmfcController, MakeRmfcDiagram, Scenario
 from rmfc.controller_config import Feedforward, NoEstimator
-from rmfc.diagrams.blocks import Factory, MakeStageArgs
+from rmfc.diagrams.blocks import MakeStageArgs
 from rmfc.systems.stages.mass_centre_servo import paper_zeta
 
 PINNED = json.loads(REFERENCE.read_text())["runs"]
@@ -112,7 +112,7 @@ def test_the_servo_in_the_controller_has_the_damping_rules_gain(load, damping, z
 
 @pytest.mark.parametrize("estimator, gravity_gain", [(Feedforward(), 1.0), (NoEstimator(), 0.0)])
 def test_the_feedforward_ablations_apply_F_mw_plus_their_share_of_F_gw(estimator, gravity_gain):
-    dut = Factory(estimator)(MakeStageArgs(Scenario()))
+    dut = estimator.build(MakeStageArgs(Scenario()))
     context = dut.CreateDefaultContext()
     F_mw, F_meas, F_gw = np.arange(6.0), np.full(6, 10.0), np.array([0.1, -0.2, 0.3, 0.0, 0.0, 4.905])
     for name, value in (("F_S_desired", F_mw), ("F_S_measured", F_meas), ("F_S_gravity", F_gw)):

@@ -1,13 +1,14 @@
 """Arms with more joints than the task: serial chains only, and the null-space block."""
 
-from pathlib import Path
-
+import numpy as np
 import pytest
 
 from rmfc.app.cli import main
+from rmfc.diagrams import MakeRmfcDiagram
 from rmfc.scenario import load_scenario
 from rmfc.app.simulate import metrics, simulate
-from helpers import REPO
+from rmfc.systems.extensions.null_space_posture import NullSpacePosture, SimpleNullSpace
+from helpers import REPO, state_log
 
 SCENARIOS = REPO / "scenarios"
 
@@ -50,3 +51,12 @@ def test_iiwa_like_tracks_with_the_null_space_block_and_drifts_without():
 def test_a_24_joint_chain_tracks_with_the_dynamically_consistent_projector():
     run = _run("chain24", **{"controller.null_space": "!DynamicNullSpace {}"})
     assert not run["diverged"] and run["final_error_mm"] < 0.1, run
+
+
+def test_the_null_space_is_a_slot_that_blocks_can_fill():
+    scenario = load_scenario(SCENARIOS / "iiwa_like.yaml")
+    configured = MakeRmfcDiagram(scenario.with_(**{"controller.null_space": SimpleNullSpace(stiffness=30.0)}))
+    swapped = MakeRmfcDiagram(scenario, blocks={"null_space": SimpleNullSpace(stiffness=30.0).build})
+    block = swapped.GetSubsystemByName("controller").GetSubsystemByName("null_space")
+    assert type(block) is NullSpacePosture
+    np.testing.assert_array_equal(state_log(swapped, 0.1), state_log(configured, 0.1))

@@ -8,17 +8,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import LeafSystem, PortDataType
 
 from rmfc import MakeArmStation, MakeRmfcController, MakeRmfcDiagram, MakeTrajectorySource, Scenario, metrics, simulate
 from rmfc.diagrams import BlockError, MakeController, StagePorts
 from rmfc.diagrams.controller_ports import CONTROLLER_INPUTS, REPORT_INPUTS, ReadsReports
 from rmfc.controller_config import DelayTolerant, ForceConvergent
-from rmfc.diagrams.blocks import Factory
+from rmfc.diagrams.blocks import ForceTaskFactory
 from rmfc.scenario import CONTROLLER_KINDS, load_scenario
 
-from helpers import REPO
+from helpers import REPO, state_log
 G = 9.81
 HAND = 0.5  # kg
 
@@ -96,25 +95,19 @@ def test_controller_holds_the_load_it_believes_in_not_the_true_one():
     np.testing.assert_allclose(np.linalg.norm(F_aw[3:]), (1.5 + HAND) * G, rtol=1e-12)
 
 
-def _state_log(diagram, seconds):
-    simulator = Simulator(diagram)
-    simulator.AdvanceTo(seconds)
-    return diagram.GetSubsystemByName("state_log").FindLog(simulator.get_context()).data()
-
-
 def test_hand_wiring_gives_the_same_state_as_MakeRmfcDiagram():
     scenario = Scenario().with_(**{"payload.mass": 8.0})
-    by_hand = _state_log(_load_example("station_and_controller").build(scenario), 0.4)
-    built = _state_log(MakeRmfcDiagram(scenario), 0.4)
+    by_hand = state_log(_load_example("station_and_controller").build(scenario), 0.4)
+    built = state_log(MakeRmfcDiagram(scenario), 0.4)
     assert by_hand.shape == built.shape
     np.testing.assert_allclose(by_hand, built, rtol=0, atol=1e-9)
 
 
 def test_a_swapped_block_that_equals_the_builtin_gives_the_same_state_and_is_named():
     scenario = Scenario().with_(**{"payload.mass": 8.0})
-    blocks = {"estimator": lambda args: Factory(ForceConvergent())(args)}
-    swapped = _state_log(MakeRmfcDiagram(scenario, blocks=blocks), 0.3)
-    builtin = _state_log(MakeRmfcDiagram(scenario), 0.3)
+    blocks = {"estimator": ForceConvergent().build}
+    swapped = state_log(MakeRmfcDiagram(scenario, blocks=blocks), 0.3)
+    builtin = state_log(MakeRmfcDiagram(scenario), 0.3)
     np.testing.assert_allclose(swapped, builtin, rtol=0, atol=0)
 
 
@@ -165,7 +158,7 @@ def test_a_block_with_a_missing_or_missized_port_is_refused_at_build_time(blocks
 def test_a_force_task_block_is_refused_without_a_contact_task():
     surface = load_scenario("contact").contact
     with pytest.raises(BlockError, match=r"blocks\['force_task'\] \(.*HybridForceTask\): needs contact: !Surface"):
-        MakeRmfcController(Scenario(), {"force_task": Factory(surface)})
+        MakeRmfcController(Scenario(), {"force_task": ForceTaskFactory(surface)})
 
 
 def test_blocks_are_refused_for_a_baseline():

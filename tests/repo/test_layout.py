@@ -18,6 +18,9 @@ FOLDERS = {
     "app": ("rmfc.app", 4),
 }
 FACADE = ("rmfc", 5)
+#: The scenario's schema: each slot's configs live with their blocks in systems/, and the
+#: schema gathers them, so it sits above systems/ and below the diagrams built from it.
+SCHEMA = {"rmfc.controller_config": 2.5, "rmfc.scenario": 2.5}
 
 
 def _modules() -> dict:
@@ -27,7 +30,7 @@ def _modules() -> dict:
         for path in sorted((REPO / folder).rglob("*.py")):
             parts = path.relative_to(REPO / folder).with_suffix("").parts
             name = ".".join((package, *parts[:-1], *([] if parts[-1] == "__init__" else parts[-1:])))
-            modules[name] = (path, FACADE[1] if name == FACADE[0] else layer)
+            modules[name] = (path, FACADE[1] if name == FACADE[0] else SCHEMA.get(name, layer))
     return modules
 
 

@@ -48,6 +48,9 @@ def test_the_aligner_pairs_the_wrench_and_the_status_of_one_instant():
     n = 2
     dut = SampleAligner(1e-3, 1e-4, 8, np.zeros(2 * n), np.zeros(n), np.zeros(6))
     context = dut.CreateDefaultContext()
+    # Two histories of [stamp, sample] rows, then one latched group per output.
+    assert [context.get_discrete_state(i).size() for i in range(context.num_discrete_state_groups())] == [
+        8 * 7, 8 * (1 + 3 * n), 6, 2 * n, n, 1]
     for k in range(6):  # the wrench arrives on time, the status two ticks late
         stamp_s = max(k - 2, 0) * 1e-3
         _update(dut, context, k * 1e-3 + 1e-4, wrist_wrench=np.full(6, float(k)), wrench_time=[k * 1e-3],

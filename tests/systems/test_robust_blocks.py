@@ -5,12 +5,12 @@ import pytest
 
 from rmfc.diagrams import BlockError, MakeRmfcController
 from rmfc.controller_config import CappedZeta, ForceConvergent, LoadMatched
-from rmfc.diagrams.blocks import Factory, MakeStageArgs, zeta
+from rmfc.diagrams.blocks import MakeStageArgs
 from rmfc.load import LoadModel
 from rmfc.scenario import Scenario, ScenarioError, validate
 from rmfc.spatial import wrench_transfer_matrix
 from rmfc.systems.robust.mass_centre_pid_servo import MassCentrePidServo
-from rmfc.systems.stages.mass_centre_servo import paper_zeta
+from rmfc.systems.stages.mass_centre_servo import paper_zeta, servo_zeta
 from pydrake.math import RigidTransform
 
 
@@ -70,12 +70,12 @@ def test_capped_zeta_and_load_matched_gain():
         args = MakeStageArgs(scenario)
         zeta_of_paper = paper_zeta(args.arm_mass, 0.0, args.load.mass)
         np.testing.assert_allclose(zeta_of_paper, zeta_paper, rtol=2e-3)
-        np.testing.assert_allclose(zeta(args, CappedZeta(zeta_max=20.0)), min(zeta_of_paper, 20.0), rtol=1e-12)
-        load_matched = Factory(LoadMatched(ratio=0.14))
+        np.testing.assert_allclose(servo_zeta(args, CappedZeta(zeta_max=20.0)), min(zeta_of_paper, 20.0), rtol=1e-12)
+        load_matched = LoadMatched(ratio=0.14).build
         np.testing.assert_allclose(load_matched(args).gain(args.load.mass), max(1.0, 0.14 * zeta_of_paper), rtol=1e-12)
         half = MakeStageArgs(scenario.with_(**{"controller.N": 1}))  # half the samples compared
         np.testing.assert_allclose(load_matched(half).gain(args.load.mass), max(1.0, 0.07 * zeta_of_paper), rtol=1e-12)
-        assert type(Factory(ForceConvergent())(args)).__name__ == "ForceConvergentEstimator"
+        assert type(ForceConvergent().build(args)).__name__ == "ForceConvergentEstimator"
 
 
 @pytest.mark.parametrize("key, value, message", [
