@@ -28,7 +28,7 @@ from rmfc.app.simulate import metrics, simulate
 from rmfc.app.teleop import run_teleop
 from rmfc.app.sweep import SweepBroken, check_scheduler, execute, load_result, load_sweep, result_path
 from rmfc.app.viewer import RunControls, SimulateRecording, hold, replay_name, start_meshcat, write_replay
-from rmfc.diagrams.over_lcm import COMMAND_TIMEOUT, Channels
+from rmfc.diagrams.lcm_wire import COMMAND_TIMEOUT, PROTOCOLS, Channels, DefaultChannels
 from rmfc.diagrams.payload_experiment import identify_payload
 from rmfc.diagrams.rmfc_diagram import CheckScenario, MakeRmfcDiagram
 from rmfc.scenario import Scenario, ScenarioError, load_scenario, read_yaml, require_free_space, validate
@@ -94,8 +94,13 @@ def _parser() -> argparse.ArgumentParser:
     link = argparse.ArgumentParser(add_help=False)
     link.add_argument("scenario", type=Path, help="a scenario file, or the name of a shipped one")
     link.add_argument("--lcm", default=DEFAULT_URL, metavar="URL", help=f"LCM URL (default {DEFAULT_URL})")
+    link.add_argument("--protocol", choices=PROTOCOLS, default="rmfc",
+                      help="rmfc (the command echoes the status's stamp; default) or franka (Drake's Franka "
+                           "driver's: wall-clock utime, robot_utime, torques without gravity; docs/lcm.md)")
     for name, default in dataclasses.asdict(Channels()).items():
-        link.add_argument(f"--{name}-channel", default=default, help=f"default {default}")
+        franka = getattr(DefaultChannels("franka"), name)
+        also = f"; {franka} with --protocol franka" if franka != default else ""
+        link.add_argument(f"--{name}-channel", help=f"default {default}{also}")
     link.add_argument("--faults", type=Path, metavar="FILE", help="YAML: loss and delay_ms per channel, seed")
     robot = commands.add_parser(
         "robot", help="the station alone, in real time, on LCM (a stand-in for hardware)",
@@ -103,7 +108,8 @@ def _parser() -> argparse.ArgumentParser:
     )
     robot.add_argument("--out", type=Path, help="default: out/robot/<scenario name>")
     robot.add_argument("--timeout", type=float, default=COMMAND_TIMEOUT * 1e3, metavar="MS",
-                       help=f"oldest command followed; older ones make the arm hold (default {COMMAND_TIMEOUT * 1e3:g} ms)")
+                       help=f"oldest command followed; older ones make the arm hold (default {COMMAND_TIMEOUT * 1e3:g} ms); "
+                            "with --protocol franka its wall-clock age, as the driver's --expire_sec")
     robot.add_argument("--wait", type=float, default=60.0, metavar="S", help="for the first command (default 60 s)")
     robot.add_argument("--rate", type=float, default=1.0, metavar="FACTOR",
                        help="wall-clock pace: 1 real time (default); 0.5 a 1 ms tick every 2 ms, for a machine "
@@ -240,7 +246,9 @@ def _run(args) -> int:
 
 
 def _channels(args) -> Channels:
-    return Channels(args.status_channel, args.wrench_channel, args.command_channel)
+    """The channels given, the protocol's for the others."""
+    given = {name: getattr(args, f"{name}_channel") for name in dataclasses.asdict(Channels())}
+    return dataclasses.replace(DefaultChannels(args.protocol), **{k: v for k, v in given.items() if v is not None})
 
 
 def _robot(args) -> int:
@@ -252,10 +260,10 @@ def _robot(args) -> int:
         raise ScenarioError(f"--rate {args.rate:g}: must be in [0.01, 1]")
     check_url(args.lcm)
     options = RobotOptions(args.lcm, _channels(args), args.timeout * 1e-3, args.wait, load_faults(args.faults),
-                           args.lockstep, args.rate)
+                           args.lockstep, args.rate, args.protocol)
     out = args.out or _default_out("robot", args.scenario, scenario.name)
     with claimed_folder(out, f"rmfc robot {scenario.name}", args.force):
-        print(f"rmfc: robot: {scenario.name} on {args.lcm}, holding until a command on {args.command_channel}",
+        print(f"rmfc: robot: {scenario.name} on {args.lcm}, holding until a command on {options.channels.command}",
               flush=True)
         run = run_robot(scenario, options)
     extra = {"command": f"rmfc robot {args.scenario}", "lcm": run.lcm, "interrupted": run.interrupted,
@@ -281,7 +289,7 @@ def _control(args) -> int:
     if not args.startup_timeout > 0:
         raise ScenarioError(f"--startup-timeout: must be > 0 s, got {args.startup_timeout:g}")
     check_url(args.lcm)
-    options = ControlOptions(args.lcm, _channels(args), args.startup_timeout, load_faults(args.faults))
+    options = ControlOptions(args.lcm, _channels(args), args.startup_timeout, load_faults(args.faults), args.protocol)
     claim = claimed_folder(args.out, f"rmfc control {scenario.name}", args.force) if args.out else nullcontext()
     with claim:
         record = run_control(scenario, options)

@@ -12,10 +12,12 @@ from pydrake.systems.analysis import Simulator
 
 from rmfc.scenario import Scenario
 from rmfc.diagrams.controller_ports import MakeControllerModel
-from rmfc.diagrams.over_lcm import Channels, MakeLcmController, StartBumpless
+from rmfc.diagrams.lcm_wire import STAMP_FIELD, Channels
+from rmfc.diagrams.over_lcm import MakeLcmController, StartBumpless
 from rmfc.diagrams.trajectory import MakePaulPath
 from rmfc.app.lcm_link import (
     DEFAULT_URL, Link, LinkFaults, check_interrupt, deferred_interrupts, open_bus, percentiles_ms, request_realtime,
+    restamped,
 )
 
 #: s without a status, once running, after which the robot counts as gone.
@@ -35,28 +37,32 @@ class ControlOptions:
     channels: Channels = dataclasses.field(default_factory=Channels)
     startup_timeout: float = 3.0  # s, for statuses whose stamp advances
     faults: LinkFaults = dataclasses.field(default_factory=LinkFaults)
+    protocol: str = "rmfc"  # or franka: Drake's Franka driver's (rmfc.diagrams.lcm_wire.PROTOCOLS)
 
 
 class _Statuses:
-    """Each status's stamp (us) and arrival, as LCM hands them over; the first stamp at
-    which the robot reported a stop (robot_mode kReflex), and the stamp at which the hold
-    it reports now (kIdle) began, or None while it follows."""
+    """Each status's stamp (us, its ``clock`` field: utime, or robot_utime over Drake's
+    Franka protocol) and arrival, as LCM hands them over; the first stamp at which the
+    robot reported a stop (robot_mode kReflex), and the stamp at which the hold it reports
+    now (kIdle) began, or None while it follows."""
 
-    def __init__(self):
-        self.received = []  # (arrival, utime, num_joints)
+    def __init__(self, clock: str = "utime"):
+        self.received = []  # (arrival, stamp, num_joints, utime)
         self.reflex_us = self.idle_us = self.latest = None
+        self._clock = clock
 
     def handler(self, data: bytes) -> None:  # called from LCM: never raises
         try:
             status = lcmt_panda_status.decode(data)
         except ValueError:
             return
-        self.received.append((time.perf_counter(), status.utime, status.num_joints))
+        stamp = getattr(status, self._clock)
+        self.received.append((time.perf_counter(), stamp, status.num_joints, status.utime))
         self.latest = status
         if status.robot_mode == status.kReflex and self.reflex_us is None:
-            self.reflex_us = status.utime
+            self.reflex_us = stamp
         idle = status.robot_mode == status.kIdle
-        self.idle_us = (status.utime if self.idle_us is None else self.idle_us) if idle else None
+        self.idle_us = (stamp if self.idle_us is None else self.idle_us) if idle else None
 
 
 def _wait_for_start(bus, statuses: _Statuses, options: ControlOptions, servo_us: int, n: int) -> int:
@@ -67,7 +73,7 @@ def _wait_for_start(bus, statuses: _Statuses, options: ControlOptions, servo_us:
         bus.HandleSubscriptions(1)
         if statuses.received and statuses.received[-1][2] != n:
             raise NoRobot(f"{channel}: the status has {statuses.received[-1][2]} joints, the scenario's arm {n}")
-        stamps = [utime for _, utime, _ in statuses.received]
+        stamps = [stamp for _, stamp, _, _ in statuses.received]
         if len(stamps) > 1 and stamps[-1] > stamps[0] and stamps[-1] % servo_us == 0:
             return stamps[-1]
     if not statuses.received:
@@ -93,15 +99,16 @@ def run_control(scenario: Scenario, options: ControlOptions, say=print) -> dict:
 def _run_control(scenario: Scenario, options: ControlOptions, say) -> dict:
     scheduler = request_realtime()  # first: LCM's receive thread inherits it
     bus = open_bus(options.url)
-    diagram = MakeLcmController(scenario, bus, options.channels)
+    franka = options.protocol == "franka"
+    diagram = MakeLcmController(scenario, bus, options.channels, options.protocol)
     command_port = diagram.GetOutputPort("lcmt_panda_command")
-    statuses = _Statuses()
+    statuses = _Statuses(STAMP_FIELD[options.protocol])
     bus.Subscribe(options.channels.status, statuses.handler)
     link = Link(bus, options.channels.command, options.faults.command, options.faults.seed, 2)
     n = diagram.GetSubsystemByName("controller").GetOutputPort("actuation").size()
     servo_us, dS_us = (round(p * 1e6) for p in (scenario.controller.servo_period, scenario.sensor.period))
     end_us = round((MakePaulPath(scenario).duration + scenario.trajectory.settle_time) * 1e6)
-    record = {"url": options.url, "channels": dataclasses.asdict(options.channels),
+    record = {"url": options.url, "channels": dataclasses.asdict(options.channels), "protocol": options.protocol,
               "faults": dataclasses.asdict(options.faults), "scheduler": scheduler}
     compute, gaps, interrupted, s0_us = [], 0, False, None
     arm = MakeControllerModel(scenario).arm  # for the bumpless start: built before it
@@ -113,8 +120,8 @@ def _run_control(scenario: Scenario, options: ControlOptions, say) -> dict:
         context.SetTime(s0_us * 1e-6)
         trajectory = diagram.GetSubsystemByName("trajectory")
         trajectory.SetStartTime(trajectory.GetMyMutableContextFromRoot(context), s0_us * 1e-6)
-        start = statuses.latest
-        StartBumpless(arm, diagram, context, np.asarray(start.joint_position), np.asarray(start.joint_torque_desired))
+        q, tau = np.asarray(statuses.latest.joint_position), np.asarray(statuses.latest.joint_torque_desired)
+        StartBumpless(arm, diagram, context, q, tau + arm.holding_torque(q) if franka else tau)  # FCI's tau_J_d: no g
         simulator.Initialize()
         gc.disable()  # a collection can take milliseconds: none in the loop
         say(f"rmfc: control: started at the robot's t = {s0_us * 1e-6:.3f} s", flush=True)
@@ -127,6 +134,8 @@ def _run_control(scenario: Scenario, options: ControlOptions, say) -> dict:
                 gaps += (stamp - last_us) // dS_us - 1 if last_us >= s0_us else 0
                 simulator.AdvanceTo((stamp + dS_us / 2) * 1e-6)
                 command = command_port.Eval(context)
+                if franka:  # the status's utime, the driver's own clock: it expires on the loop's age
+                    command = restamped(command, newest[3])
                 now = time.perf_counter()
                 link.send(command, now)
                 compute.append(now - arrival)

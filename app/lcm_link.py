@@ -7,6 +7,7 @@ import ipaddress
 import math
 import os
 import signal
+import struct
 import threading
 import time
 import urllib.parse
@@ -168,6 +169,20 @@ class Link:
         while self._queue and self._queue[0][0] <= now:
             self._bus.Publish(self.channel, self._queue.popleft()[1])
             self.sent += 1
+
+
+def wall_utime() -> int:
+    """Now on the wall clock, in us since the epoch: how Drake's Franka driver stamps."""
+    return time.time_ns() // 1000
+
+
+def restamped(data: bytes, utime: int) -> bytes:
+    """An encoded ``lcmt_panda_status`` or ``lcmt_panda_command`` with its ``utime`` set
+    (us): the first field, a big-endian int64 after LCM's 8-byte fingerprint. Written in
+    place of a decode and an encode, which cost 25 times as much, in every tick."""
+    stamped = bytearray(data)
+    struct.pack_into(">q", stamped, 8, utime)
+    return bytes(stamped)
 
 
 def percentiles_ms(values) -> dict:

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
 import gc
+import math
 import sys
 import time
 from typing import Callable, Optional
@@ -15,10 +17,12 @@ from pydrake.manipulation import PandaControlMode
 from pydrake.systems.analysis import Simulator
 
 from rmfc.scenario import Scenario
-from rmfc.diagrams.over_lcm import COMMAND_TIMEOUT, Channels, MakeLcmRobot, TickOffsets
+from rmfc.diagrams.lcm_wire import COMMAND_TIMEOUT, Channels, TickOffsets
+from rmfc.diagrams.over_lcm import MakeLcmRobot
 from rmfc.diagrams.trajectory import MakePaulPath
 from rmfc.app.lcm_link import (
     DEFAULT_URL, Link, LinkFaults, check_interrupt, deferred_interrupts, open_bus, percentiles_ms, request_realtime,
+    restamped, wall_utime,
 )
 from rmfc.app.simulate import RunResult, checked_divergence, run_result, tracked_until
 from rmfc.systems.lcm.command_watchdog import REFLEXES
@@ -48,6 +52,7 @@ class RobotOptions:
     faults: LinkFaults = dataclasses.field(default_factory=LinkFaults)
     lockstep: bool = False  # each tick waits for the command that answers its status
     rate: float = 1.0  # wall-clock pace: a tick of dS every dS / rate s (1: real time)
+    protocol: str = "rmfc"  # or franka: as Drake's Franka driver (rmfc.diagrams.lcm_wire.PROTOCOLS)
 
 
 @dataclasses.dataclass
@@ -77,6 +82,16 @@ class _Commands:
     def __init__(self, n: int):
         self._n, self._raw = n, []
         self.latest, self.latest_data, self.arrivals, self.rejected, self.duplicates = None, None, {}, 0, 0
+        self.latest_stamp = None  # the stamp (us) of the status the newest answers
+        self._latest_order = None
+
+    def _accepted(self, command, data: bytes):
+        """(the stamp of the status it answers, the command as the driver follows it, its
+        bytes, what orders it among the others), or None for one already taken: this
+        protocol's command echoes the stamp."""
+        if command.utime in self.arrivals:
+            return None
+        return command.utime, command, data, command.utime
 
     def handler(self, data: bytes) -> None:  # called from LCM: never raises
         self._raw.append((time.perf_counter(), data))
@@ -96,14 +111,48 @@ class _Commands:
                     say(f"rmfc: robot: refused a command that is not {self._n} torques (counted)")
                 self.rejected += 1
                 continue
-            if command.utime in self.arrivals:
+            accepted = self._accepted(command, data)
+            if accepted is None:
                 self.duplicates += 1
                 continue
-            self.arrivals[command.utime] = arrival
-            if self.latest is None or command.utime > self.latest.utime:
-                self.latest, self.latest_data, newer = command, data, True
+            stamp, command, data, order = accepted
+            self.arrivals.setdefault(stamp, arrival)
+            if self.latest is None or order > self._latest_order:
+                self.latest, self.latest_data, self.latest_stamp, newer = command, data, stamp, True
+                self._latest_order = order
         self._raw.clear()
         return newer
+
+
+class _FrankaCommands(_Commands):
+    """The commands of Drake's Franka protocol, as the driver follows them.
+
+    Its ``utime`` is on the driver's wall clock: ``rmfc control`` sends the ``utime`` of
+    the status it answers, and another client its own clock's now. So it answers the
+    newest status sent at or before that stamp (``status_sent`` records each). It ages on
+    the wall clock, ``|now - utime|`` as the driver's ``--expire_sec`` has it, from the
+    robot's time when it arrives; in lock-step, which waits for each command, it does not
+    age. Its torques lack gravity, which the watchdog adds, as FCI does."""
+
+    def __init__(self, n: int, lockstep: bool):
+        super().__init__(n)
+        self._lockstep, self._taken = lockstep, set()
+        self._sent = []  # (wall-clock utime, sample stamp) of each status sent, in order (us)
+        self._robot_us = 0
+
+    def status_sent(self, wall_us: int, stamp_us: int, robot_us: int) -> None:
+        self._sent.append((wall_us, stamp_us))
+        self._robot_us = robot_us
+
+    def _accepted(self, command, data: bytes):
+        if command.utime in self._taken:  # sent again: the same wall-clock stamp
+            return None
+        self._taken.add(command.utime)
+        sent_us = command.utime  # the controller's clock orders its commands
+        i = max(bisect.bisect_right(self._sent, (sent_us, math.inf)) - 1, 0)
+        answered = self._sent[i][1] if self._sent else 0
+        command.utime = self._robot_us - (0 if self._lockstep else abs(wall_utime() - sent_us))
+        return answered, command, command.encode(), sent_us
 
 
 def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -> RobotRun:
@@ -120,15 +169,16 @@ def _run_robot(scenario: Scenario, options: RobotOptions, say: Callable) -> Robo
     wall_start = time.perf_counter()
     scheduler = request_realtime()  # first: LCM's receive thread inherits it
     bus = open_bus(options.url)
-    robot = MakeLcmRobot(scenario, options.timeout)
+    franka = options.protocol == "franka"
+    robot = MakeLcmRobot(scenario, options.timeout, protocol=options.protocol)
     n = robot.GetSubsystemByName("station").GetOutputPort("actuation_applied").size()
     faults, channels = options.faults, options.channels
     status_link = Link(bus, channels.status, faults.status, faults.seed, 0)
     wrench_link = Link(bus, channels.wrench, faults.wrench, faults.seed, 1)
-    commands = _Commands(n)
-    bus.Subscribe(channels.command, commands.handler)
     simulator = Simulator(robot)
     context = simulator.get_mutable_context()
+    commands = _FrankaCommands(n, options.lockstep) if franka else _Commands(n)
+    bus.Subscribe(channels.command, commands.handler)
     command_input = robot.GetInputPort("lcmt_panda_command")
     command_input.FixValue(context, AbstractValue.Make(lcmt_panda_command().encode()))
     ports = {name: robot.GetOutputPort(name)
@@ -145,11 +195,13 @@ def _run_robot(scenario: Scenario, options: RobotOptions, say: Callable) -> Robo
     slot = dS / options.rate  # wall s per tick
     slot_end = time.perf_counter() + slot
     k = 0
+    servo_us = round(scenario.controller.servo_period * 1e6)
 
     def take():  # a newer command: the driver follows it from its next tick
         nonlocal s0_us
         command_input.FixValue(context, AbstractValue.Make(commands.latest_data))
-        s0_us = commands.latest.utime if s0_us is None else s0_us
+        if s0_us is None:  # the controller starts on a servo tick; Franka's command names none
+            s0_us = commands.latest_stamp // servo_us * servo_us if franka else commands.latest_stamp
 
     try:
         while s0_us is None or k * dS_us < s0_us + duration_us:
@@ -158,7 +210,13 @@ def _run_robot(scenario: Scenario, options: RobotOptions, say: Callable) -> Robo
             simulator.AdvanceTo(k * dS + read)
             now = time.perf_counter()
             wrench_link.send(ports["lcmt_force_torque"].Eval(context), now)
-            status_link.send(ports["lcmt_panda_status"].Eval(context), now)
+            status = ports["lcmt_panda_status"].Eval(context)
+            stamp_us = (k - scenario.delays.state_ticks) * dS_us  # the status's own sample
+            if franka:  # its driver stamps a status with its wall clock
+                wall_us = wall_utime()
+                status = restamped(status, wall_us)
+                commands.status_sent(wall_us, stamp_us, k * dS_us)
+            status_link.send(status, now)
             sent_at[k * dS_us] = now
             count = int(ports["timeouts"].Eval(context)[0])
             if count > timeouts:
@@ -174,7 +232,6 @@ def _run_robot(scenario: Scenario, options: RobotOptions, say: Callable) -> Robo
                 s0_us is None or k * dS_us < s0_us + duration_us and not ports["stop"].Eval(context)[0]
             )
             started = s0_us is not None  # before the first command, a tick waits only briefly
-            stamp_us = (k - scenario.delays.state_ticks) * dS_us  # the status's own sample
             answered = _collect(bus, (status_link, wrench_link), commands, take, slot_end, say,
                                 (stamp_us, LOCKSTEP_WAIT if started else LOCKSTEP_START) if lockstep else None)
             if not answered and started:
@@ -269,6 +326,7 @@ def _lcm_record(options, status_link, wrench_link, commands, sent_at, slot_ends,
     return {
         "url": options.url,
         "channels": dataclasses.asdict(options.channels),
+        "protocol": options.protocol,
         "faults": dataclasses.asdict(options.faults),
         "timeout_ms": options.timeout * 1e3,
         "start_stamp_s": None if s0_us is None else s0_us * 1e-6,

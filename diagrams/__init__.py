@@ -11,7 +11,8 @@ from rmfc.diagrams.payload_experiment import IdentifiedLoad  # noqa: F401
 from rmfc.diagrams.rmfc_controller import MakeRmfcController  # noqa: F401
 from rmfc.diagrams.slots import SLOTS, BlockError, StagePorts  # noqa: F401
 from rmfc.diagrams.rmfc_diagram import CheckScenario, MakeController, MakeRmfcDiagram  # noqa: F401
-from rmfc.diagrams.over_lcm import Channels, MakeLcmController, MakeLcmRobot  # noqa: F401
+from rmfc.diagrams.lcm_wire import Channels  # noqa: F401
+from rmfc.diagrams.over_lcm import MakeLcmController, MakeLcmRobot  # noqa: F401
 from rmfc.diagrams.station import MakeArmStation  # noqa: F401
 from rmfc.diagrams.trajectory import MakePaulPath, MakeTrajectorySource  # noqa: F401
 from rmfc.diagrams.signal_log import LogSignals, LoggedSignals  # noqa: F401

@@ -20,6 +20,7 @@ from rmfc.models.payload import AddCubePayload
 from rmfc.contact_config import NoContact, Surface
 from rmfc.contact_task import surface_pose
 from rmfc.scenario import PayloadConfig, Scenario, ScenarioError
+from rmfc.systems.lcm.joint_gravity import gravity_torque
 from rmfc.diagrams.arm_model import DriveJoints, JointToParent, MountHand, ParseModel, WeldBase
 
 
@@ -51,10 +52,7 @@ class ArmPlant:
     def holding_torque(self, q) -> np.ndarray:
         """The actuator torques that hold the arm and what it carries still at ``q``:
         what a robot applies before its first command arrives (N m, N)."""
-        context = self.plant.CreateDefaultContext()
-        self.plant.SetPositions(context, q)
-        tau = -self.plant.CalcGravityGeneralizedForces(context)
-        return self.plant.MakeActuationMatrix().T @ tau
+        return gravity_torque(self.plant, self.plant.CreateDefaultContext(), self.plant.MakeActuationMatrix().T, q)
 
     def effort_limits(self) -> np.ndarray:
         """Each actuator's effort limit from the model (N m or N)."""

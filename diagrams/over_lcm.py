@@ -8,8 +8,7 @@ import math
 import numpy as np
 from drake import lcmt_force_torque, lcmt_panda_status
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.common.value import AbstractValue
-from pydrake.systems.lcm import LcmSubscriberSystem, SerializerInterface
+from pydrake.systems.lcm import LcmSubscriberSystem
 from pydrake.systems.primitives import LogVectorOutput
 
 from rmfc.scenario import Scenario, ScenarioError, require_free_space
@@ -20,6 +19,7 @@ from rmfc.systems.lcm.command_watchdog import CommandWatchdog, ReflexBounds
 from rmfc.systems.stages.force_convergent_estimator import ForceConvergentEstimator
 from rmfc.systems.lcm.force_torque_receiver import ForceTorqueReceiver
 from rmfc.systems.lcm.force_torque_sender import ForceTorqueSender
+from rmfc.systems.lcm.joint_gravity import JointGravity
 from rmfc.systems.lcm.torque_command_sender import TorqueCommandSender
 from rmfc.diagrams.arm_plant import AddArmPlant
 from rmfc.diagrams.controller_ports import TRAJECTORY_INPUTS, MakeControllerModel
@@ -27,62 +27,13 @@ from rmfc.diagrams.rmfc_diagram import LOGGED_STATION_OUTPUTS, CheckScenario, Ma
 from rmfc.diagrams.signal_log import LogSignals
 from rmfc.diagrams.station import MakeArmStation, TorqueLimits
 from rmfc.diagrams.trajectory import MakePaulPath, MakeTrajectorySource
+from rmfc.diagrams.lcm_wire import (
+    COMMAND_TIMEOUT, STAMP_FIELD, Channels, EncodedMessage, HoldGains, TickOffsets, check_protocol, gravity_shifted,
+)
 
 
-@dataclasses.dataclass
-class Channels:
-    """The LCM channel names of a run."""
-
-    status: str = "RMFC_STATUS"  # drake.lcmt_panda_status, robot -> controller
-    wrench: str = "RMFC_WRENCH"  # drake.lcmt_force_torque, robot -> controller
-    command: str = "RMFC_COMMAND"  # drake.lcmt_panda_command, controller -> robot
-
-
-@dataclasses.dataclass
-class HoldGains:
-    """The robot's hold PD, per joint on the diagonal of M(q0): kp = wn^2 M_ii,
-    kd = 2 zeta wn M_ii."""
-
-    wn: float = 20.0  # rad/s
-    zeta: float = 1.0
-
-
-class EncodedMessage(SerializerInterface):
-    """A serializer that keeps LCM messages of ``lcm_type`` encoded (bytes, as on the
-    wire): copying a message object between systems (a deep copy) costs more than the
-    rest of a tick, bytes cost nothing. The systems that read them decode."""
-
-    def __init__(self, lcm_type):
-        SerializerInterface.__init__(self)
-        self._default = lcm_type().encode()
-
-    def CreateDefaultValue(self):
-        return AbstractValue.Make(self._default)
-
-    def Deserialize(self, buffer, abstract_value):
-        abstract_value.set_value(bytes(buffer))
-
-    def Serialize(self, abstract_value):
-        return abstract_value.get_value()
-
-
-#: s, the oldest command the robot's driver follows; an older one makes it hold. Drake's
-#: Franka driver lets a command live 50 to 100 ms (``--expire_sec``); 20 ms rides out the
-#: stalls of a loaded machine, which the delay-tolerant force loop takes as delay.
-COMMAND_TIMEOUT = 0.02
-
-
-def TickOffsets(scenario: Scenario) -> tuple:
-    """(read, driver) offsets (s) after each robot tick k dS: the robot publishes its
-    samples of k dS once it reached k dS + read (a quarter plant step, as a controller
-    reads them in one process), and its driver takes the answering command at k dS +
-    driver (half a plant step, as the compare-add): the torque acts from the next plant
-    step, with no more delay than in one process."""
-    h = scenario.plant.time_step
-    return 0.25 * h, 0.5 * h
-
-
-def MakeLcmRobot(scenario: Scenario, timeout: float = COMMAND_TIMEOUT, gains: HoldGains = HoldGains()) -> Diagram:
+def MakeLcmRobot(scenario: Scenario, timeout: float = COMMAND_TIMEOUT, gains: HoldGains = HoldGains(),
+                 protocol: str = "rmfc") -> Diagram:
     """The robot side: the station behind a driver, named ``robot`` (free space only).
 
     .. pydrake_system::
@@ -106,8 +57,12 @@ def MakeLcmRobot(scenario: Scenario, timeout: float = COMMAND_TIMEOUT, gains: Ho
     (the encoders' and the wrist sensor's samples as LCM messages), and the loggers
     every dS, as in ``MakeRmfcDiagram``: ``state_log`` and ``signals_log`` with the
     driver's ``actuation`` and the station's ``actuation_applied`` and
-    ``sensor_dropouts``.
+    ``sensor_dropouts``. With ``protocol`` ``franka`` the driver adds g(q) to each
+    command's torques at each tick, as FCI does, and the status reports the applied
+    torques without it as ``joint_torque_desired`` (``gravity``, a ``JointGravity`` of
+    the robot's plant, and ``torque_desired``).
     """
+    check_protocol(protocol)
     require_free_space(scenario, "rmfc robot")
     q0 = CheckScenario(scenario)
     arm = AddArmPlant(DiagramBuilder(), scenario)
@@ -125,6 +80,7 @@ def MakeLcmRobot(scenario: Scenario, timeout: float = COMMAND_TIMEOUT, gains: Ho
         plant, plant.GetFrameByName("control_point"), path.sample(dS * np.arange(math.ceil(horizon / dS) + 1)).p,
         dS, TickOffsets(scenario)[1], timeout, gains.wn**2 * M, 2 * gains.zeta * gains.wn * M,
         TorqueLimits(scenario, arm), q0, ReflexBounds(**dataclasses.asdict(scenario.reflexes)),
+        adds_gravity=protocol == "franka",  # FCI adds g(q) to the torques it is sent
     ))
     n = len(q0)
     status = builder.AddNamedSystem("status_sender", ArmStatusSender(n, dS))
@@ -140,6 +96,11 @@ def MakeLcmRobot(scenario: Scenario, timeout: float = COMMAND_TIMEOUT, gains: Ho
     builder.Connect(station.GetOutputPort("wrist_wrench"), wrench.GetInputPort("wrist_wrench"))
     for sender, name in ((status, "state_time"), (wrench, "wrench_time")) if delayed else ():
         builder.Connect(station.GetOutputPort(name), sender.GetInputPort(name))
+    if protocol == "franka":  # FCI reports tau_J_d, without the gravity it adds itself
+        gravity = builder.AddNamedSystem("gravity", JointGravity(plant))
+        builder.Connect(station.GetOutputPort("estimated_state"), gravity.get_input_port())
+        desired = gravity_shifted(builder, "torque_desired", applied, gravity.get_output_port(), -1.0)
+        builder.Connect(desired, status.GetInputPort("actuation_desired"))
     LogVectorOutput(station.GetOutputPort("state"), builder, dS).set_name("state_log")
     LogSignals(builder, [watchdog.GetOutputPort("actuation")] + [
         station.GetOutputPort(name) for name in LOGGED_STATION_OUTPUTS
@@ -176,7 +137,7 @@ def StartBumpless(arm, diagram: Diagram, context, q, tau) -> bool:
     return True
 
 
-def MakeLcmController(scenario: Scenario, lcm, channels: Channels = Channels()) -> Diagram:
+def MakeLcmController(scenario: Scenario, lcm, channels: Channels = Channels(), protocol: str = "rmfc") -> Diagram:
     """The controller side: the controller Diagram on LCM, named ``lcm_controller`` (free
     space only).
 
@@ -195,7 +156,14 @@ def MakeLcmController(scenario: Scenario, lcm, channels: Channels = Channels()) 
     the first command, ``SetStartTime``), ``controller`` (``MakeController``) and
     ``command_sender`` (``TorqueCommandSender``: the torques, stamped with the status
     they answer). The caller publishes ``lcmt_panda_command`` (encoded).
+
+    With ``protocol`` ``franka`` the status's stamp is its ``robot_utime``, and
+    ``gravity`` (a ``JointGravity`` of the controller's model) adds the model's g(q) to
+    the torques the robot reports (``reported_with_gravity``) and leaves it out of the
+    command (``command_torque``), as FCI adds it. The caller sets the command's ``utime``
+    to the answered status's, on the driver's wall clock.
     """
+    check_protocol(protocol)
     require_free_space(scenario, "rmfc control")
     CheckScenario(scenario)
     if scenario.payload.source == "identified":  # its experiment would run on a simulated arm
@@ -211,7 +179,9 @@ def MakeLcmController(scenario: Scenario, lcm, channels: Channels = Channels()) 
     wrench_sub = builder.AddNamedSystem(
         "wrench_subscriber", LcmSubscriberSystem(channels.wrench, EncodedMessage(lcmt_force_torque), lcm)
     )
-    status = builder.AddNamedSystem("status_receiver", ArmStatusReceiver(model.x0, model.arm.holding_torque(model.q0)))
+    # Before the first status, the torques that hold the start: FCI's report them without g.
+    tau0 = np.zeros(len(model.q0)) if protocol == "franka" else model.arm.holding_torque(model.q0)
+    status = builder.AddNamedSystem("status_receiver", ArmStatusReceiver(model.x0, tau0, STAMP_FIELD[protocol]))
     F0 = model.arm.gravity_wrench(model.arm.load, model.q0)
     wrench = builder.AddNamedSystem("wrench_receiver", ForceTorqueReceiver(F0))
     trajectory = builder.AddNamedSystem("trajectory", MakeTrajectorySource(scenario))
@@ -222,11 +192,17 @@ def MakeLcmController(scenario: Scenario, lcm, channels: Channels = Channels()) 
     builder.Connect(status.GetOutputPort("estimated_state"), controller.GetInputPort("estimated_state"))
     builder.Connect(wrench.GetOutputPort("wrist_wrench"), controller.GetInputPort("wrist_wrench"))
     builder.Connect(wrench.GetOutputPort("wrench_time"), controller.GetInputPort("wrench_time"))
-    builder.Connect(status.GetOutputPort("actuation_reported"), controller.GetInputPort("actuation_reported"))
+    reported, actuation = status.GetOutputPort("actuation_reported"), controller.GetOutputPort("actuation")
+    if protocol == "franka":
+        gravity = builder.AddNamedSystem("gravity", JointGravity(model.arm.plant))
+        builder.Connect(status.GetOutputPort("estimated_state"), gravity.get_input_port())
+        reported = gravity_shifted(builder, "reported_with_gravity", reported, gravity.get_output_port(), 1.0)
+        actuation = gravity_shifted(builder, "command_torque", actuation, gravity.get_output_port(), -1.0)
+    builder.Connect(reported, controller.GetInputPort("actuation_reported"))
     builder.Connect(status.GetOutputPort("status_time"), controller.GetInputPort("state_time"))
     for name in TRAJECTORY_INPUTS:
         builder.Connect(trajectory.GetOutputPort(name), controller.GetInputPort(name))
-    builder.Connect(controller.GetOutputPort("actuation"), sender.GetInputPort("actuation"))
+    builder.Connect(actuation, sender.GetInputPort("actuation"))
     builder.Connect(status.GetOutputPort("status_time"), sender.GetInputPort("status_time"))
     builder.ExportOutput(sender.get_output_port(), "lcmt_panda_command")
     diagram = builder.Build()

@@ -25,18 +25,23 @@ class ArmStatusReceiver(LeafSystem):
 
     ``estimated_state`` = [joint_position; joint_velocity] (2n; rad, m, rad/s, m/s),
     ``actuation_reported`` = joint_torque_desired, the torques the robot applied up to
-    the sample (n; N m, N), ``status_time`` = utime (s, the robot's clock): the stamp a
-    command answering this status echoes. Before the first message (no joints in it),
-    ``x0``, ``tau0`` and 0. A message with another number of joints is an error that
-    says so.
+    the sample (n; N m, N), ``status_time`` = the stamp (s, the robot's clock): ``utime``,
+    which a command answering this status echoes, or over Drake's Franka protocol
+    ``robot_utime`` (its driver stamps ``utime`` with its wall clock). Before the first
+    message (no joints in it), ``x0``, ``tau0`` and 0. A message with another number of
+    joints is an error that says so.
 
     Args:
         x0: [q; v] until the first message (2n).
         tau0: the torques until the first message (n; default zeros).
+        clock: the field that stamps the sample, ``utime`` or ``robot_utime``.
     """
 
-    def __init__(self, x0, tau0=None):
+    def __init__(self, x0, tau0=None, clock: str = "utime"):
         super().__init__()
+        if clock not in ("utime", "robot_utime"):
+            raise ValueError(f"clock: {clock!r} is not utime or robot_utime")
+        self._clock = clock
         self._x0 = np.asarray(x0, dtype=float)
         self._n = len(self._x0) // 2
         self._tau0 = np.zeros(self._n) if tau0 is None else np.asarray(tau0, dtype=float)
@@ -69,4 +74,4 @@ class ArmStatusReceiver(LeafSystem):
         output.SetFromVector(self._tau0 if status.num_joints == 0 else status.joint_torque_desired)
 
     def _calc_time(self, context, output):
-        output.SetAtIndex(0, self._message(context).utime * 1e-6)
+        output.SetAtIndex(0, getattr(self._message(context), self._clock) * 1e-6)

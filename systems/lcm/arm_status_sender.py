@@ -33,6 +33,7 @@ class ArmStatusSender(LeafSystem):
         - actuation_applied
         - robot_mode (optional)
         - state_time (optional)
+        - actuation_desired (optional)
         output_ports:
         - lcmt_panda_status
 
@@ -42,7 +43,9 @@ class ArmStatusSender(LeafSystem):
     come from ``estimated_state`` = [q; v] (2n; rad, m, rad/s, m/s), ``joint_torque``
     and ``joint_torque_desired`` from ``actuation_applied`` (n; N m, N): the torques
     that acted up to the sample, whether the command's, a hold's or clamped, which the
-    delay-tolerant estimator integrates on. The fields a torque-controlled stand-in
+    delay-tolerant estimator integrates on; ``joint_torque_desired`` comes from
+    ``actuation_desired`` (n) instead when it is connected: over Drake's Franka protocol,
+    those torques without gravity (FCI's tau_J_d). ``robot_utime`` is the stamp too. The fields a torque-controlled stand-in
     has no value for (desired motion, external torque) are zeros. ``robot_mode`` is the
     driver's (kMove, kIdle while holding, kReflex once stopped; 1), kMove when not
     connected. The output is the
@@ -62,6 +65,7 @@ class ArmStatusSender(LeafSystem):
         self._torque = self.DeclareVectorInputPort("actuation_applied", num_joints)
         self._mode = self.DeclareVectorInputPort("robot_mode", 1)
         self._stamp = self.DeclareVectorInputPort("state_time", 1)
+        self._desired = self.DeclareVectorInputPort("actuation_desired", num_joints)
         self.DeclareAbstractOutputPort(
             "lcmt_panda_status", lambda: AbstractValue.Make(lcmt_panda_status().encode()), self._calc
         )
@@ -73,7 +77,9 @@ class ArmStatusSender(LeafSystem):
         status.utime = sample_stamp(context, self._stamp, self._period)
         status.num_joints = self._n
         status.joint_position, status.joint_velocity = q.tolist(), v.tolist()
-        status.joint_torque = status.joint_torque_desired = self._torque.Eval(context).tolist()
+        status.joint_torque = self._torque.Eval(context).tolist()
+        desired = self._desired if self._desired.HasValue(context) else self._torque
+        status.joint_torque_desired = desired.Eval(context).tolist()
         for name in ("joint_position_desired", "joint_velocity_desired", "joint_acceleration_desired",
                      "joint_torque_external"):
             setattr(status, name, zeros)

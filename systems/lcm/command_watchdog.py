@@ -64,6 +64,10 @@ class CommandWatchdog(LeafSystem):
       no command is followed again until the driver is restarted (a new context), so
       the arm never resumes into a command that wound up meanwhile.
 
+    With ``adds_gravity`` (Franka's FCI, which Drake's Franka protocol sends torques
+    without gravity for) a command's torques get g(q) added at each tick, before the
+    torque-rate reflex and the clamp.
+
     The torque is then clamped to ``limits``; a tick with any joint clamped counts in
     ``clamped_ticks``. The torque is held between ticks (``actuation``); the counts,
     the hold and when it began, the path's start, the last fresh command's tick and the
@@ -99,11 +103,13 @@ class CommandWatchdog(LeafSystem):
         limits: torque limit per joint (n; N m, N).
         q_start: the pose held before the first command (n; rad, m).
         bounds: the reflexes' bounds (``ReflexBounds``).
+        adds_gravity: whether a command's torques lack g(q), which the driver adds.
     """
 
     def __init__(self, plant, control_point, path_positions, period: float, offset: float, timeout: float,
-                 kp, kd, limits, q_start, bounds: ReflexBounds):
+                 kp, kd, limits, q_start, bounds: ReflexBounds, adds_gravity: bool = False):
         super().__init__()
+        self._adds_gravity = adds_gravity
         n = plant.num_velocities()
         self._plant, self._C = plant, control_point
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only
@@ -138,10 +144,13 @@ class CommandWatchdog(LeafSystem):
         self.DeclareStateOutputPort("stop", self._stop)
         self.DeclareStateOutputPort("robot_mode", self._mode)
 
-    def _hold_torque(self, q, v, q_hold):
+    def _gravity(self, q):
+        """g(q), the torques that hold the arm and what it carries still at q."""
         self._plant.SetPositions(self._plant_context, q)
-        g = -self._plant.CalcGravityGeneralizedForces(self._plant_context)
-        return self._kp * (q_hold - q) - self._kd * v + g
+        return -self._plant.CalcGravityGeneralizedForces(self._plant_context)
+
+    def _hold_torque(self, q, v, q_hold):
+        return self._kp * (q_hold - q) - self._kd * v + self._gravity(q)
 
     def _path_error(self, t: float, start: float) -> float:
         """|p_WC - p_WC(path)| at t, the plant context already at q."""
@@ -184,6 +193,8 @@ class CommandWatchdog(LeafSystem):
         stop = context.get_discrete_state(self._stop).get_value().copy()
         received = command.num_joint_torque > 0
         tau_command = np.asarray(command.joint_torque)
+        if received and self._adds_gravity:
+            tau_command = tau_command + self._gravity(q)
         fresh = received and t - command.utime * 1e-6 <= self._timeout + 1e-9
         if received and start < 0:  # the path starts at the first command's stamp
             start, last_fresh = command.utime * 1e-6, t

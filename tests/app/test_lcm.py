@@ -13,13 +13,16 @@ import numpy as np
 import pytest
 from drake import lcmt_force_torque, lcmt_panda_command, lcmt_panda_status
 from pydrake.lcm import DrakeLcm
+from pydrake.manipulation import PandaControlMode
 from pydrake.systems.analysis import Simulator
 
 from lcm_pair import ROBOT_FIRST, run_pair, start_rmfc
-from rmfc.app.robot import EXIT_HELD, EXIT_STOPPED
+from rmfc.app.lcm_link import wall_utime
+from rmfc.app.robot import EXIT_HELD, EXIT_STOPPED, _FrankaCommands
 from rmfc.app.simulate import metrics, run_result
 from rmfc.diagrams.controller_ports import MakeControllerModel
-from rmfc.diagrams.over_lcm import StartBumpless
+from rmfc.diagrams.lcm_wire import DefaultChannels
+from rmfc.diagrams.over_lcm import MakeLcmController, MakeLcmRobot, StartBumpless
 from rmfc.diagrams.rmfc_diagram import MakeRmfcDiagram
 from rmfc.diagrams.trajectory import MakePaulPath
 from rmfc.scenario import load_scenario
@@ -27,6 +30,7 @@ from rmfc.systems.lcm.arm_status_receiver import ArmStatusReceiver
 from rmfc.systems.lcm.arm_status_sender import ArmStatusSender
 from rmfc.systems.lcm.force_torque_receiver import ForceTorqueReceiver
 from rmfc.systems.lcm.force_torque_sender import ForceTorqueSender
+from rmfc.systems.lcm.joint_gravity import JointGravity
 from rmfc.systems.lcm.torque_command_sender import TorqueCommandSender
 
 SHORT = """name: short8
@@ -97,6 +101,114 @@ def test_the_messages_carry_state_wrench_and_the_echoed_stamp():
     unpack.get_input_port().FixValue(ucontext, encoded)
     np.testing.assert_array_equal(unpack.GetOutputPort("wrist_wrench").Eval(ucontext), F)
     assert unpack.GetOutputPort("wrench_time").Eval(ucontext)[0] == pytest.approx(0.042, abs=1e-12)
+
+
+def test_over_drakes_franka_protocol_the_status_reports_torques_without_gravity_on_the_robots_clock():
+    n, dS = 6, 1e-3
+    model = MakeControllerModel(load_scenario("paper_8kg"))
+    q = model.q0 + 0.1
+    gravity = JointGravity(model.arm.plant)
+    gcontext = gravity.CreateDefaultContext()
+    gravity.get_input_port().FixValue(gcontext, np.concatenate([q, np.ones(n)]))
+    g = gravity.get_output_port().Eval(gcontext)
+    np.testing.assert_allclose(g, model.arm.holding_torque(q), rtol=1e-12)  # what holds the arm and load
+    sender = ArmStatusSender(n, dS)
+    context = sender.CreateDefaultContext()
+    context.SetTime(0.0420625)
+    sender.GetInputPort("estimated_state").FixValue(context, np.concatenate([q, np.zeros(n)]))
+    sender.GetInputPort("actuation_applied").FixValue(context, g + 1.0)
+    sender.GetInputPort("actuation_desired").FixValue(context, np.ones(n))  # FCI's tau_J_d: without g
+    wire = lcmt_panda_status.decode(sender.get_output_port().Eval(context))
+    np.testing.assert_array_equal(wire.joint_torque, g + 1.0)
+    np.testing.assert_array_equal(wire.joint_torque_desired, np.ones(n))
+    wire.utime = wall_utime()  # as the driver stamps it
+    receiver = ArmStatusReceiver(np.zeros(2 * n), clock="robot_utime")
+    rcontext = receiver.CreateDefaultContext()
+    receiver.get_input_port().FixValue(rcontext, wire.encode())
+    assert receiver.GetOutputPort("status_time").Eval(rcontext)[0] == pytest.approx(0.042, abs=1e-12)
+
+
+def _first_status(protocol):
+    """The robot's first status, holding the start before any command."""
+    robot = MakeLcmRobot(load_scenario("paper_8kg"), protocol=protocol)
+    simulator = Simulator(robot)
+    robot.GetInputPort("lcmt_panda_command").FixValue(simulator.get_mutable_context(), lcmt_panda_command().encode())
+    simulator.AdvanceTo(1.25e-3)
+    return lcmt_panda_status.decode(robot.GetOutputPort("lcmt_panda_status").Eval(simulator.get_context()))
+
+
+def test_over_drakes_franka_protocol_the_robot_reports_tau_J_d_without_the_gravity_it_holds():
+    ours, franka = _first_status("rmfc"), _first_status("franka")
+    np.testing.assert_array_equal(franka.joint_torque, ours.joint_torque)  # the hold: about g(q0)
+    assert np.linalg.norm(ours.joint_torque) > 10.0
+    np.testing.assert_allclose(franka.joint_torque_desired, np.asarray(ours.joint_torque) - _gravity_at(franka),
+                               atol=1e-9)
+    np.testing.assert_array_equal(ours.joint_torque_desired, ours.joint_torque)
+    assert franka.robot_utime == franka.utime == 1000  # the app stamps utime with the wall clock
+
+
+def _gravity_at(status):
+    model = MakeControllerModel(load_scenario("paper_8kg"))  # the same arm and load as the robot's
+    return model.arm.holding_torque(np.asarray(status.joint_position))
+
+
+def _command_for(protocol, status):
+    """The command the controller answers ``status`` with (on an in-memory bus), and the
+    torques it takes the robot to have applied."""
+    bus = DrakeLcm("memq://")
+    diagram = MakeLcmController(load_scenario("paper_8kg"), bus, DefaultChannels(protocol), protocol)
+    simulator = Simulator(diagram)
+    bus.Publish(DefaultChannels(protocol).status, status.encode())
+    bus.HandleSubscriptions(0)
+    simulator.AdvanceTo(2e-3)
+    context, controller = simulator.get_context(), diagram.GetSubsystemByName("controller")
+    reported = controller.GetInputPort("actuation_reported").Eval(controller.GetMyContextFromRoot(context))
+    return lcmt_panda_command.decode(diagram.GetOutputPort("lcmt_panda_command").Eval(context)), reported
+
+
+def test_over_drakes_franka_protocol_the_controller_leaves_gravity_out_of_its_command():
+    status = _first_status("rmfc")
+    ours, ours_reported = _command_for("rmfc", status)
+    status.joint_torque_desired = [0.0] * status.num_joints  # FCI's tau_J_d of the same hold
+    status.robot_utime, status.utime = status.utime, wall_utime()
+    franka, franka_reported = _command_for("franka", status)
+    g = _gravity_at(status)
+    np.testing.assert_allclose(franka.joint_torque, np.asarray(ours.joint_torque) - g, atol=1e-9)
+    np.testing.assert_allclose(franka_reported, g, atol=1e-12)  # what it reads: tau_J_d + g
+    np.testing.assert_allclose(ours_reported, status.joint_torque, atol=1e-9)
+
+
+def _franka_command(torques, utime):
+    command = lcmt_panda_command()
+    command.utime, command.num_joint_torque, command.joint_torque = utime, len(torques), list(torques)
+    command.num_joint_position = command.num_joint_velocity = 0
+    command.control_mode_expected = int(PandaControlMode.kTorque)
+    return command.encode()
+
+
+def test_a_franka_command_answers_the_status_it_stamps_and_ages_on_the_wall_clock():
+    now = wall_utime()
+    lockstep = _FrankaCommands(6, lockstep=True)
+    lockstep.status_sent(now - 3_000, 40_000, 40_000)
+    lockstep.status_sent(now - 2_000, 41_000, 41_000)
+    lockstep.status_sent(now + 5_000, 42_000, 42_000)
+    data = _franka_command(-np.ones(6), now - 2_000)  # rmfc control echoes the status's utime
+    lockstep.handler(data)
+    lockstep.handler(data)  # sent again: the same stamp
+    assert lockstep.take(print) and lockstep.duplicates == 1
+    assert lockstep.latest_stamp == 41_000 and set(lockstep.arrivals) == {41_000}
+    assert lockstep.latest.utime == 42_000  # lock-step does not age it: the robot's time
+    np.testing.assert_array_equal(lockstep.latest.joint_torque, -np.ones(6))  # the watchdog adds g
+    real_time = _FrankaCommands(6, lockstep=False)
+    real_time.status_sent(now - 40_000, 41_000, 42_000)  # a client on its own clock: the status before
+    real_time.handler(_franka_command(np.zeros(6), wall_utime() - 30_000))  # stamped 30 ms ago
+    assert real_time.take(print)
+    age_us = 42_000 - real_time.latest.utime  # the watchdog's age: t - utime
+    assert 30_000 <= age_us < 30_000 + 1_000_000, age_us  # so a 20 ms timeout holds the arm
+    future = _FrankaCommands(6, lockstep=False)
+    future.status_sent(now, 41_000, 42_000)
+    future.handler(_franka_command(np.zeros(6), wall_utime() + 30_000))  # as the driver: |now - utime|
+    assert future.take(print) and 42_000 - future.latest.utime >= 30_000 - 1_000
 
 
 def _rmfc(*args):
@@ -228,6 +340,22 @@ def test_robot_and_controller_in_lockstep_track_as_one_process_from_the_hold(tmp
     np.testing.assert_allclose(record["peak_error_mm"]["norm"], in_process["peak_error_mm"]["norm"], rtol=1e-3)
     np.testing.assert_allclose(record["final_error_mm"], in_process["final_error_mm"], rtol=1e-3)
     assert record["sim_s"] == pytest.approx(1.4, abs=2e-3) and not record["diverged"]
+
+
+@pytest.mark.slow
+def test_over_drakes_franka_protocol_the_pair_tracks_as_over_this_projects(tmp_path):
+    franka = ("--protocol", "franka")
+    pair = _run_pair(tmp_path, 9, robot_args=("--lockstep", *franka), control_args=franka)
+    assert pair.codes == (0, 0), (pair.robot["outcome"], pair.robot_stderr)
+    lcm, record = pair.robot["lcm"], pair.robot["runs"][0]
+    assert lcm["protocol"] == pair.control["protocol"] == "franka"
+    assert (lcm["channels"]["status"], lcm["channels"]["command"]) == ("PANDA_STATUS", "PANDA_COMMAND")
+    assert lcm["commands_lost"] == 0 and lcm["ticks_after_start"] == 1400, lcm
+    # The controller leaves its model's gravity out and the robot adds its own: with the
+    # load known, the arm moves as over this project's protocol and as in one process.
+    in_process = _from_the_hold(load_scenario(tmp_path / "short8.yaml"))
+    np.testing.assert_allclose(record["peak_error_mm"]["norm"], in_process["peak_error_mm"]["norm"], rtol=1e-3)
+    np.testing.assert_allclose(record["final_error_mm"], in_process["final_error_mm"], rtol=1e-3)
 
 
 @pytest.mark.slow

@@ -26,7 +26,7 @@ class Driver:
     """A watchdog at 1 ms ticks (offset 1.25e-4 s, timeout 5 ms) whose path is the
     control point held at ``q_start``."""
 
-    def __init__(self, bounds=LOOSE, limits=None):
+    def __init__(self, bounds=LOOSE, limits=None, adds_gravity=False):
         arm, _ = make_arm(payload_mass=3.0, time_step=2.5e-4)
         self.plant = arm.plant
         n = self.plant.num_velocities()
@@ -38,7 +38,7 @@ class Driver:
         frame = self.plant.GetFrameByName("control_point")
         path = np.tile(frame.CalcPoseInWorld(context).translation(), (100, 1))
         self.dut = CommandWatchdog(self.plant, frame, path, 1e-3, 1.25e-4, 5e-3, self.kp, self.kd, limits,
-                                   self.q_start, bounds)
+                                   self.q_start, bounds, adds_gravity)
         self.context = self.dut.CreateDefaultContext()
         self.wrench = np.zeros(6)
 
@@ -94,6 +94,16 @@ def test_a_stale_command_holds_with_pd_and_gravity_once_per_event(driver):
     edge = driver.tick(1.013, command(1_008_000, -tau), q2, v2)
     np.testing.assert_allclose(edge["actuation"], -tau, rtol=0, atol=0)
     assert edge["holding"][0] == 0 and edge["timeouts"][0] == 1 and edge["stop"][0] == 0
+
+
+def test_as_fcis_driver_it_adds_gravity_at_each_tick_to_the_torques_it_is_sent():
+    driver = Driver(dataclasses.replace(LOOSE, max_torque_rate=2e5), adds_gravity=True)
+    n = len(driver.q_start)
+    tau = np.linspace(-5.0, 5.0, n)  # without gravity, as Drake's Franka protocol sends them
+    for t, q in ((1.000125, driver.q_start), (1.001125, driver.q_start + 0.05)):  # the same command, two q
+        out = driver.tick(t, command(1_000_000, tau), q)
+        np.testing.assert_allclose(out["actuation"], tau + driver.gravity(q), rtol=1e-12)
+        assert out["holding"][0] == 0 and out["stop"][0] == 0  # g is no torque jump
 
 
 def test_torques_past_the_limits_are_clamped_and_counted(driver):
