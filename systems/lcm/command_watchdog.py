@@ -10,6 +10,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector
 
 from rmfc.leaf_system import LeafSystem
+from rmfc.systems.lcm.joint_gravity import gravity_torque
 
 #: The reflexes, by the code the ``stop`` output gives (0: none).
 REFLEXES = ("path_error", "joint_velocity", "torque_rate", "wrench", "command_silence")
@@ -113,6 +114,7 @@ class CommandWatchdog(LeafSystem):
         n = plant.num_velocities()
         self._plant, self._C = plant, control_point
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only
+        self._B_T = plant.MakeActuationMatrix().T
         self._path = np.asarray(path_positions, dtype=float)
         self._period, self._timeout, self._bounds = period, timeout, bounds
         self._kp, self._kd = np.asarray(kp, dtype=float), np.asarray(kd, dtype=float)
@@ -146,8 +148,7 @@ class CommandWatchdog(LeafSystem):
 
     def _gravity(self, q):
         """g(q), the torques that hold the arm and what it carries still at q."""
-        self._plant.SetPositions(self._plant_context, q)
-        return -self._plant.CalcGravityGeneralizedForces(self._plant_context)
+        return gravity_torque(self._plant, self._plant_context, self._B_T, q)
 
     def _hold_torque(self, q, v, q_hold):
         return self._kp * (q_hold - q) - self._kd * v + self._gravity(q)
