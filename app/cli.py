@@ -16,7 +16,7 @@ from rmfc.app.contact import contact_summary
 from rmfc.app.control import ControlOptions, NoRobot, run_control
 from rmfc.app.files import FolderTaken, claim_folder, claimed_folder, write_atomically
 from rmfc.app.lcm_link import DEFAULT_URL, check_url, load_faults
-from rmfc.app.robot import exit_code, NoController, RobotOptions, run_robot
+from rmfc.app.robot import TIMINGS, exit_code, NoController, RobotOptions, run_robot
 from rmfc.app.report import (
     identification_report,
     robustness_table,
@@ -26,7 +26,9 @@ from rmfc.app.report import (
 )
 from rmfc.app.simulate import metrics, simulate
 from rmfc.app.teleop import run_teleop
-from rmfc.app.sweep import SweepBroken, check_scheduler, execute, load_result, load_sweep, result_path
+from rmfc.app.sweep import (
+    SweepBroken, check_scheduler, execute, load_result, load_sweep, result_path, resumed_files,
+)
 from rmfc.app.viewer import RunControls, SimulateRecording, hold, replay_name, start_meshcat, write_replay
 from rmfc.diagrams.lcm_wire import COMMAND_TIMEOUT, PROTOCOLS, Channels, DefaultChannels
 from rmfc.diagrams.payload_experiment import identify_payload
@@ -116,6 +118,10 @@ def _parser() -> argparse.ArgumentParser:
                             "too slow for real time (the faults' delays stay in wall ms)")
     robot.add_argument("--lockstep", action="store_true",
                        help="each tick waits for the command answering its status: deterministic, not real time")
+    robot.add_argument("--timing", choices=TIMINGS, default=TIMINGS[0],
+                       help="driver (default): each tick publishes the status, polls once and follows the newest "
+                            "command, as Drake's Franka driver; same-tick: follows the command answering a status "
+                            "within its own tick, a tick sooner than a driver can")
     control = commands.add_parser(
         "control", help="the controller against a robot's LCM channels, in real time", parents=[writes, link, sets]
     )
@@ -173,6 +179,11 @@ def _paper_replays(args, scenarios) -> dict:
     return {name: paths for name, paths in replays.items() if paths}
 
 
+def _inside(out: Path, paths) -> frozenset:
+    """Those of ``paths`` that lie in ``out``, relative to it."""
+    return frozenset(p.relative_to(out).as_posix() for p in paths if out in p.parents)
+
+
 def _paper_live(scenarios, replays, meshcat, controls, rate):
     """Runs the grid one by one through one Meshcat; stops early on its Stop button."""
     results = []
@@ -203,7 +214,9 @@ def _paper(args) -> int:
     scenarios = [_checked(sweep.base.with_(**o), args.scenario or "paper grid") for o in sweep.runs]
     replays = _paper_replays(args, scenarios)
     meshcat, controls = _live_meshcat(args)
-    with claimed_folder(args.out, "rmfc paper", args.force):
+    # A resumed grid reuses its finished runs and their replays (the others are rewritten).
+    keep = resumed_files(sweep) | _inside(args.out, [p for paths in replays.values() for p in paths])
+    with claimed_folder(args.out, "rmfc paper", args.force, keep):
         start = time.perf_counter()
         if meshcat is None:
             results = _paper_sweep(sweep, args.out, replays, args.workers)
@@ -260,7 +273,7 @@ def _robot(args) -> int:
         raise ScenarioError(f"--rate {args.rate:g}: must be in [0.01, 1]")
     check_url(args.lcm)
     options = RobotOptions(args.lcm, _channels(args), args.timeout * 1e-3, args.wait, load_faults(args.faults),
-                           args.lockstep, args.rate, args.protocol)
+                           args.lockstep, args.rate, args.protocol, args.timing)
     out = args.out or _default_out("robot", args.scenario, scenario.name)
     with claimed_folder(out, f"rmfc robot {scenario.name}", args.force):
         print(f"rmfc: robot: {scenario.name} on {args.lcm}, holding until a command on {options.channels.command}",
@@ -317,14 +330,19 @@ def _default_out(command: str, where, name: str) -> Path:
 
 
 def _overrides(args) -> dict:
-    """``--set KEY=VALUE`` in order, each value read as YAML (a tag picks a section's config)."""
-    overrides = {}
+    """``--set KEY=VALUE`` in order, each value read as YAML (a tag picks a section's config).
+    A key given twice is refused, as a duplicate key in a file is: which one was meant?"""
+    overrides, given = {}, {}
     for text in getattr(args, "set", None) or []:
         key, sep, value = text.partition("=")
-        if not sep or not key.strip():
+        key = key.strip()
+        if not sep or not key:
             raise ScenarioError(f"--set {text}: needs KEY=VALUE, e.g. --set payload.mass=3")
+        if key in given:
+            raise ScenarioError(f"--set {key}: duplicate key (--set {given[key]} and --set {text})")
+        given[key] = text
         try:
-            overrides[key.strip()] = read_yaml(value)
+            overrides[key] = read_yaml(value)
         except ScenarioError as e:
             raise ScenarioError(f"--set {text}: {e}") from None
     return overrides
@@ -376,7 +394,7 @@ def _execute(sweep, out: Path, args, table=None) -> int:
     scheduler = getattr(args, "scheduler", None)
     if scheduler:
         check_scheduler(scheduler)  # before anything is written
-    with claimed_folder(out, f"rmfc sweep {sweep.name}", args.force):
+    with claimed_folder(out, f"rmfc sweep {sweep.name}", args.force, resumed_files(sweep)):
         records = execute(sweep, out, _workers(args.workers), scheduler)
     contact = [load_result(sweep.base, o, result_path(out, sweep.base, o))
                for o, record in zip(sweep.runs, records) if "contact" in record]  # the logs to plot side by side

@@ -7,7 +7,7 @@ import gc
 import time
 
 import numpy as np
-from drake import lcmt_panda_status
+from drake import lcmt_panda_command, lcmt_panda_status
 from pydrake.systems.analysis import Simulator
 
 from rmfc.scenario import Scenario
@@ -15,6 +15,8 @@ from rmfc.diagrams.controller_ports import MakeControllerModel
 from rmfc.diagrams.lcm_wire import STAMP_FIELD, Channels
 from rmfc.diagrams.over_lcm import MakeLcmController, StartBumpless
 from rmfc.diagrams.trajectory import MakePaulPath
+from rmfc.systems.lcm.torque_command_sender import torque_command
+from rmfc.app.guard import BRAKE_TIME, REST, ControlGuard
 from rmfc.app.lcm_link import (
     DEFAULT_URL, Link, LinkFaults, check_interrupt, deferred_interrupts, open_bus, percentiles_ms, request_realtime,
     restamped,
@@ -50,6 +52,10 @@ class _Statuses:
         self.received = []  # (arrival, stamp, num_joints, utime)
         self.reflex_us = self.idle_us = self.latest = None
         self._clock = clock
+
+    def state(self):
+        """(q, v) of the newest status."""
+        return np.asarray(self.latest.joint_position), np.asarray(self.latest.joint_velocity)
 
     def handler(self, data: bytes) -> None:  # called from LCM: never raises
         try:
@@ -89,8 +95,10 @@ def _wait_for_start(bus, statuses: _Statuses, options: ControlOptions, servo_us:
 
 def run_control(scenario: Scenario, options: ControlOptions, say=print) -> dict:
     """Follows the robot: for each new status, advances the controller to its stamp
-    and publishes one command that echoes it. Returns the controller's record; raises
-    NoRobot when there is no robot to follow. Ctrl-C ends it with its record so far.
+    and publishes one command that echoes it. A status past the scenario's ``guard``
+    (``ControlGuard``) ends it without a command: the outcome says which bound, when and
+    by how much. Returns the controller's record; raises NoRobot when there is no robot
+    to follow. Ctrl-C ends it with its record so far.
     """
     with deferred_interrupts():
         return _run_control(scenario, options, say)
@@ -111,7 +119,8 @@ def _run_control(scenario: Scenario, options: ControlOptions, say) -> dict:
     record = {"url": options.url, "channels": dataclasses.asdict(options.channels), "protocol": options.protocol,
               "faults": dataclasses.asdict(options.faults), "scheduler": scheduler}
     compute, gaps, interrupted, s0_us = [], 0, False, None
-    arm = MakeControllerModel(scenario).arm  # for the bumpless start: built before it
+    arm = MakeControllerModel(scenario).arm  # for the bumpless start and the guard: built before it
+    guard, breach = ControlGuard(scenario, arm), None
     _warm_up(diagram)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
@@ -120,7 +129,7 @@ def _run_control(scenario: Scenario, options: ControlOptions, say) -> dict:
         context.SetTime(s0_us * 1e-6)
         trajectory = diagram.GetSubsystemByName("trajectory")
         trajectory.SetStartTime(trajectory.GetMyMutableContextFromRoot(context), s0_us * 1e-6)
-        q, tau = np.asarray(statuses.latest.joint_position), np.asarray(statuses.latest.joint_torque_desired)
+        (q, _), tau = statuses.state(), np.asarray(statuses.latest.joint_torque_desired)
         StartBumpless(arm, diagram, context, q, tau + arm.holding_torque(q) if franka else tau)  # FCI's tau_J_d: no g
         simulator.Initialize()
         gc.disable()  # a collection can take milliseconds: none in the loop
@@ -131,6 +140,10 @@ def _run_control(scenario: Scenario, options: ControlOptions, say) -> dict:
             newest = statuses.received[-1]
             if newest[1] > last_us:
                 arrival, stamp = newest[0], newest[1]
+                breach = guard.breach((stamp - s0_us) * 1e-6, *statuses.state())
+                if breach:  # the path's commands end here: the guard brakes the arm
+                    breach += "; " + _brake(bus, statuses, link, guard, franka, stamp - 1)
+                    break
                 gaps += (stamp - last_us) // dS_us - 1 if last_us >= s0_us else 0
                 simulator.AdvanceTo((stamp + dS_us / 2) * 1e-6)
                 command = command_port.Eval(context)
@@ -157,7 +170,7 @@ def _run_control(scenario: Scenario, options: ControlOptions, say) -> dict:
     finally:
         gc.enable()
     record |= {
-        "outcome": _outcome(statuses, s0_us),
+        "outcome": f"stopped: {breach}" if breach else _outcome(statuses, s0_us),
         "start_stamp_s": None if s0_us is None else s0_us * 1e-6,
         "status_received": 0 if s0_us is None else sum(1 for r in statuses.received if r[1] >= s0_us),
         "status_lost": int(gaps),
@@ -167,6 +180,38 @@ def _run_control(scenario: Scenario, options: ControlOptions, say) -> dict:
         "interrupted": interrupted,
     }
     return record
+
+
+def _brake(bus, statuses: _Statuses, link: Link, guard: ControlGuard, franka: bool, last_us: int) -> str:
+    """Answers each status newer than ``last_us`` with the guard's brake, until the arm
+    is at rest (``REST``), ``BRAKE_TIME`` has passed, or the robot stopped it; then
+    sends nothing more, so that the driver holds the arm (or damps it, as Drake's Franka
+    driver does) once the last command goes stale. Says what it did, and how far (mm)
+    the control point moved from where the bound was passed."""
+    start_us, torque = None, np.asarray(lcmt_panda_command.decode(link.last).joint_torque)
+    moved = lambda: f"{np.linalg.norm(guard.position(statuses.state()[0]) - p_breach) * 1e3:.1f} mm from where it passed the bound"
+    p_breach = guard.position(statuses.state()[0])
+    while True:
+        check_interrupt()
+        newest = statuses.received[-1]
+        if statuses.reflex_us is not None:
+            return f"the robot then reported a reflex, {moved()}"
+        if newest[1] > last_us:
+            start_us = newest[1] if start_us is None else start_us
+            q, v = statuses.state()
+            speed, elapsed = float(np.max(np.abs(v))), (newest[1] - start_us) * 1e-6
+            if speed < REST:
+                return f"braked to rest in {elapsed:.3f} s, {moved()}"
+            if elapsed >= BRAKE_TIME:
+                return f"braked for {elapsed:.3f} s, still at {speed:.3g} rad/s, {moved()}"
+            utime = newest[3] if franka else newest[1]  # as the path's commands are stamped
+            torque = guard.brake(q, v, not franka, torque)
+            link.send(torque_command(utime, torque), time.perf_counter())
+            last_us = newest[1]
+        bus.HandleSubscriptions(1)
+        link.flush(time.perf_counter())
+        if time.perf_counter() - statuses.received[-1][0] > SILENCE:
+            return "the robot then went quiet"
 
 
 def _warm_up(diagram) -> None:

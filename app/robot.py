@@ -38,6 +38,13 @@ LOCKSTEP_WAIT, LOCKSTEP_START, RESEND = 2.0, 0.1, 0.02
 #: Exit codes of ``rmfc robot`` (and ``rmfc control``) for a run that did not complete.
 EXIT_STOPPED, EXIT_HELD = 4, 5
 
+#: When the robot follows a command, ``--timing``: ``driver``, as Drake's Franka driver
+#: does in each tick of FCI's 1 kHz loop, publishes the status, polls LCM once and follows
+#: the newest command received, which answers the previous tick's status at best;
+#: ``same-tick`` follows the command that answers a status within that status's own
+#: tick, a tick sooner than a driver can (as the controller and station do in one process).
+TIMINGS = ("driver", "same-tick")
+
 
 class NoController(RuntimeError):
     """No command came within the robot's wait."""
@@ -53,6 +60,7 @@ class RobotOptions:
     lockstep: bool = False  # each tick waits for the command that answers its status
     rate: float = 1.0  # wall-clock pace: a tick of dS every dS / rate s (1: real time)
     protocol: str = "rmfc"  # or franka: as Drake's Franka driver (rmfc.diagrams.lcm_wire.PROTOCOLS)
+    timing: str = "driver"  # or same-tick (TIMINGS)
 
 
 @dataclasses.dataclass
@@ -76,14 +84,44 @@ def exit_code(outcome: str, interrupted: bool) -> int:
     return {"stopped": EXIT_STOPPED, "held": EXIT_HELD}.get(outcome.split(":")[0], 0)
 
 
-class _Commands:
-    """The commands that arrive: the newest one, and each stamp's first arrival."""
+#: us: a command stamped this far from the robot's clock carries another clock's stamp.
+OTHER_CLOCK = 3600e6
+#: us: how early an echoed wall-clock stamp may come back and still name its status: a
+#: client that carries it through seconds in a double (Drake's PandaCommandSender stamps
+#: its context's time) truncates it a microsecond early about one time in twenty.
+STAMP_SLACK = 10
 
-    def __init__(self, n: int):
-        self._n, self._raw = n, []
+
+def _clock_note(age_us: int) -> str:
+    return f": its utime is a stamp from another clock" if abs(age_us) > OTHER_CLOCK else ""
+
+
+class _Commands:
+    """The commands that arrive: the newest one, each stamp's first arrival, and those
+    that were too old to follow when they arrived (``expired``, the age of the last)."""
+
+    def __init__(self, n: int, timeout: float):
+        self._n, self._raw, self._timeout_us = n, [], round(timeout * 1e6)
         self.latest, self.latest_data, self.arrivals, self.rejected, self.duplicates = None, None, {}, 0, 0
         self.latest_stamp = None  # the stamp (us) of the status the newest answers
         self._latest_order = None
+        self.expired, self.expired_age_us = 0, None
+        self._robot_us = 0  # the robot's time (us) at the last status sent
+
+    def status_sent(self, wall_us: int, stamp_us: int, robot_us: int) -> None:
+        self._robot_us = robot_us
+
+    def _age_us(self, command) -> int:
+        """How old ``command`` is on arrival (us), as the driver ages it: this protocol's
+        echoes a stamp of the robot's clock."""
+        return self._robot_us - command.utime
+
+    def expired_why(self) -> Optional[str]:
+        """Why commands were not followed on arrival, or None."""
+        if not self.expired:
+            return None
+        return (f"{self.expired} commands were older than {self._timeout_us * 1e-3:g} ms on arrival, the last "
+                f"{self.expired_age_us * 1e-6:.6g} s old{_clock_note(self.expired_age_us)}")
 
     def _accepted(self, command, data: bytes):
         """(the stamp of the status it answers, the command as the driver follows it, its
@@ -116,6 +154,12 @@ class _Commands:
                 self.duplicates += 1
                 continue
             stamp, command, data, order = accepted
+            age = self._age_us(command)
+            if age > self._timeout_us:  # the watchdog will not follow it
+                if not self.expired:
+                    say(f"rmfc: robot: a command was {age * 1e-6:.6g} s old on arrival, past the "
+                        f"{self._timeout_us * 1e-3:g} ms it is followed for (counted){_clock_note(age)}")
+                self.expired, self.expired_age_us = self.expired + 1, age
             self.arrivals.setdefault(stamp, arrival)
             if self.latest is None or order > self._latest_order:
                 self.latest, self.latest_data, self.latest_stamp, newer = command, data, stamp, True
@@ -132,26 +176,28 @@ class _FrankaCommands(_Commands):
     newest status sent at or before that stamp (``status_sent`` records each). It ages on
     the wall clock, ``|now - utime|`` as the driver's ``--expire_sec`` has it, from the
     robot's time when it arrives; in lock-step, which waits for each command, it does not
-    age. Its torques lack gravity, which the watchdog adds, as FCI does."""
+    age, unless its stamp is from another clock (``OTHER_CLOCK``; Drake's
+    ``PandaCommandSender`` stamps a Simulator's time), which the driver expires as well.
+    Its torques lack gravity, which the watchdog adds, as FCI does."""
 
-    def __init__(self, n: int, lockstep: bool):
-        super().__init__(n)
+    def __init__(self, n: int, timeout: float, lockstep: bool):
+        super().__init__(n, timeout)
         self._lockstep, self._taken = lockstep, set()
         self._sent = []  # (wall-clock utime, sample stamp) of each status sent, in order (us)
-        self._robot_us = 0
 
     def status_sent(self, wall_us: int, stamp_us: int, robot_us: int) -> None:
         self._sent.append((wall_us, stamp_us))
-        self._robot_us = robot_us
+        super().status_sent(wall_us, stamp_us, robot_us)
 
     def _accepted(self, command, data: bytes):
         if command.utime in self._taken:  # sent again: the same wall-clock stamp
             return None
         self._taken.add(command.utime)
         sent_us = command.utime  # the controller's clock orders its commands
-        i = max(bisect.bisect_right(self._sent, (sent_us, math.inf)) - 1, 0)
+        i = max(bisect.bisect_right(self._sent, (sent_us + STAMP_SLACK, math.inf)) - 1, 0)
         answered = self._sent[i][1] if self._sent else 0
-        command.utime = self._robot_us - (0 if self._lockstep else abs(wall_utime() - sent_us))
+        age = abs(wall_utime() - sent_us)
+        command.utime = self._robot_us - (0 if self._lockstep and age <= OTHER_CLOCK else age)
         return answered, command, command.encode(), sent_us
 
 
@@ -177,7 +223,8 @@ def _run_robot(scenario: Scenario, options: RobotOptions, say: Callable) -> Robo
     wrench_link = Link(bus, channels.wrench, faults.wrench, faults.seed, 1)
     simulator = Simulator(robot)
     context = simulator.get_mutable_context()
-    commands = _FrankaCommands(n, options.lockstep) if franka else _Commands(n)
+    commands = _FrankaCommands(n, options.timeout, options.lockstep) if franka else _Commands(n, options.timeout)
+    driver_timing = options.timing == "driver"
     bus.Subscribe(channels.command, commands.handler)
     command_input = robot.GetInputPort("lcmt_panda_command")
     command_input.FixValue(context, AbstractValue.Make(lcmt_panda_command().encode()))
@@ -196,12 +243,19 @@ def _run_robot(scenario: Scenario, options: RobotOptions, say: Callable) -> Robo
     slot_end = time.perf_counter() + slot
     k = 0
     servo_us = round(scenario.controller.servo_period * 1e6)
+    first_stamp_us = (1 - scenario.delays.state_ticks) * dS_us  # the first status's
 
-    def take():  # a newer command: the driver follows it from its next tick
-        nonlocal s0_us
-        command_input.FixValue(context, AbstractValue.Make(commands.latest_data))
+    followed = None  # the bytes of the command the driver follows
+
+    def follow():  # the newest command, if newer: the driver follows it from its next tick
+        nonlocal s0_us, followed
+        if commands.latest_data is followed:
+            return
+        followed = commands.latest_data
+        command_input.FixValue(context, AbstractValue.Make(followed))
         if s0_us is None:  # the controller starts on a servo tick; Franka's command names none
-            s0_us = commands.latest_stamp // servo_us * servo_us if franka else commands.latest_stamp
+            on_servo_tick = max(commands.latest_stamp // servo_us * servo_us, first_stamp_us)  # a status was sent there
+            s0_us = on_servo_tick if franka else commands.latest_stamp
 
     try:
         while s0_us is None or k * dS_us < s0_us + duration_us:
@@ -212,12 +266,17 @@ def _run_robot(scenario: Scenario, options: RobotOptions, say: Callable) -> Robo
             wrench_link.send(ports["lcmt_force_torque"].Eval(context), now)
             status = ports["lcmt_panda_status"].Eval(context)
             stamp_us = (k - scenario.delays.state_ticks) * dS_us  # the status's own sample
+            wall_us = wall_utime()
             if franka:  # its driver stamps a status with its wall clock
-                wall_us = wall_utime()
                 status = restamped(status, wall_us)
-                commands.status_sent(wall_us, stamp_us, k * dS_us)
+            commands.status_sent(wall_us, stamp_us, k * dS_us)
             status_link.send(status, now)
             sent_at[k * dS_us] = now
+            if driver_timing:  # publish, poll once, follow the newest command received
+                bus.HandleSubscriptions(0)
+                commands.take(say)
+                if commands.latest is not None:
+                    follow()
             count = int(ports["timeouts"].Eval(context)[0])
             if count > timeouts:
                 timeouts = count
@@ -232,7 +291,7 @@ def _run_robot(scenario: Scenario, options: RobotOptions, say: Callable) -> Robo
                 s0_us is None or k * dS_us < s0_us + duration_us and not ports["stop"].Eval(context)[0]
             )
             started = s0_us is not None  # before the first command, a tick waits only briefly
-            answered = _collect(bus, (status_link, wrench_link), commands, take, slot_end, say,
+            answered = _collect(bus, (status_link, wrench_link), commands, None if driver_timing else follow, slot_end, say,
                                 (stamp_us, LOCKSTEP_WAIT if started else LOCKSTEP_START) if lockstep else None)
             if not answered and started:
                 controller_gone = True
@@ -260,6 +319,8 @@ def _run_robot(scenario: Scenario, options: RobotOptions, say: Callable) -> Robo
     s0 = s0_us * 1e-6
     result = run_result(scenario, robot, context, wall_start, MakePaulPath(scenario).duration, start_time=s0)
     outcome, ended = _outcome(robot, context, s0, options.timeout)
+    if outcome.startswith("held") and commands.expired:
+        outcome += f" ({commands.expired_why()})"
     lcm["outcome"] = outcome
     if ended is not None:  # what follows the stop or the hold is not tracking
         lcm["drift_after_mm"] = _drift_after(result, ended)
@@ -287,7 +348,8 @@ def _drift_after(result: RunResult, t_end: float) -> float:
 
 
 def _collect(bus, links, commands: _Commands, take, slot_end: float, say, lockstep=None) -> bool:
-    """Takes the commands (``take()`` on each newer one) until the slot ends; in
+    """Takes the commands (``take()`` on each newer one, unless ``take`` is None: the
+    driver's timing follows them at the next tick's poll) until the slot ends; in
     lock-step, ``(stamp_us, patience)``, until one answers the status of ``stamp_us``,
     sending each link's last message again every RESEND s meanwhile (a status or its
     answer can be lost), for ``patience`` s after the slot at most. False if lock-step
@@ -299,7 +361,7 @@ def _collect(bus, links, commands: _Commands, take, slot_end: float, say, lockst
         now = time.perf_counter()
         for link in links:
             link.flush(now)
-        if commands.take(say):
+        if commands.take(say) and take is not None:
             take()
         if lockstep is None:
             if now >= slot_end:
@@ -307,7 +369,7 @@ def _collect(bus, links, commands: _Commands, take, slot_end: float, say, lockst
             time.sleep(min(POLL, max(0.0, slot_end - now)))
             continue
         stamp_us, patience = lockstep
-        if commands.latest is not None and commands.latest.utime >= stamp_us:
+        if commands.latest is not None and commands.latest_stamp >= stamp_us:
             return True
         if now >= slot_end + patience:
             return False
@@ -327,6 +389,7 @@ def _lcm_record(options, status_link, wrench_link, commands, sent_at, slot_ends,
         "url": options.url,
         "channels": dataclasses.asdict(options.channels),
         "protocol": options.protocol,
+        "timing": options.timing,
         "faults": dataclasses.asdict(options.faults),
         "timeout_ms": options.timeout * 1e3,
         "start_stamp_s": None if s0_us is None else s0_us * 1e-6,
@@ -341,10 +404,13 @@ def _lcm_record(options, status_link, wrench_link, commands, sent_at, slot_ends,
         "commands_lost": len(after) - len(answered),
         # the longest run of ticks after s0 whose statuses got no command
         "longest_gap_ticks": max((b - a) // dS_us - 1 for a, b in zip(answered, answered[1:])) if len(answered) > 1 else None,
-        # arrived within their status's slot: they act half a plant step after it, as in
-        # one process; the others act a tick later
+        # arrived within their status's slot: with the driver's timing they act from the
+        # next tick's poll on, with the same-tick timing half a plant step after their
+        # status, as in one process; the others a tick later
         "commands_in_time": sum(1 for s in answered if commands.arrivals[s] <= slot_ends.get(s, -1.0)),
         "commands_refused": commands.rejected,
+        "commands_expired_on_arrival": commands.expired,
+        "expired_why": commands.expired_why(),
         "commands_duplicated": commands.duplicates,
         "latency_ms": percentiles_ms(latency),
         "missed_deadlines": len(missed),

@@ -4,9 +4,9 @@ from pathlib import Path
 
 from rmfc.scenario import resolve_file
 
-#: ``--quick``: the same scenario on a 0.7 s path, whose joints move at up to 3.5 rad/s.
-QUICK = ("\ntrajectory:\n  segment_time: 0.2\n  transition_time: 0.05\n  settle_time: 0.1\n"
-         "reflexes:\n  max_joint_velocity: 10.0\n")
+#: ``--quick``: the same scenario on a 2 s path, whose joints move at up to 2.5 rad/s,
+#: within the Stanford arm's speed limits.
+QUICK = "\ntrajectory:\n  segment_time: 0.6\n  transition_time: 0.1\n  settle_time: 0.1\n"
 
 
 def scenario_file(folder: Path, scenario: str, quick: bool) -> Path:

@@ -16,8 +16,8 @@ from results_md import RESULTS, write_section
 from rmfc.scenario import Scenario
 from rmfc.app.sweep import execute, load_sweep, make_sweep
 
-# --quick: two runs of a 0.3 s path, to prove the script works.
-QUICK = {"trajectory.segment_time": 0.1, "trajectory.transition_time": 0.05, "trajectory.settle_time": 0.0}
+# --quick: two runs of a 2 s path (the shortest within the joints' speed limits), to prove the script works.
+QUICK = {"trajectory.segment_time": 0.6, "trajectory.transition_time": 0.1, "trajectory.settle_time": 0.0}
 
 
 def wall_time(runs, workers: int) -> float:

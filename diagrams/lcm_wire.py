@@ -60,8 +60,8 @@ def gravity_shifted(builder, name: str, torque, gravity, sign: float):
 
 @dataclasses.dataclass
 class HoldGains:
-    """The robot's hold PD, per joint on the diagonal of M(q0): kp = wn^2 M_ii,
-    kd = 2 zeta wn M_ii."""
+    """The robot's hold PD in acceleration, through the arm's mass matrix M(q): every
+    joint a critically damped (zeta 1) second order of natural frequency wn."""
 
     wn: float = 20.0  # rad/s
     zeta: float = 1.0

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 from drake import lcmt_force_torque, lcmt_panda_status
@@ -26,7 +25,7 @@ from rmfc.diagrams.controller_ports import TRAJECTORY_INPUTS, MakeControllerMode
 from rmfc.diagrams.rmfc_diagram import LOGGED_STATION_OUTPUTS, CheckScenario, MakeController
 from rmfc.diagrams.signal_log import LogSignals
 from rmfc.diagrams.station import MakeArmStation, TorqueLimits
-from rmfc.diagrams.trajectory import MakePaulPath, MakeTrajectorySource
+from rmfc.diagrams.trajectory import MakeTrajectorySource
 from rmfc.diagrams.lcm_wire import (
     COMMAND_TIMEOUT, STAMP_FIELD, Channels, EncodedMessage, HoldGains, TickOffsets, check_protocol, gravity_shifted,
 )
@@ -65,24 +64,18 @@ def MakeLcmRobot(scenario: Scenario, timeout: float = COMMAND_TIMEOUT, gains: Ho
     check_protocol(protocol)
     require_free_space(scenario, "rmfc robot")
     q0 = CheckScenario(scenario)
-    arm = AddArmPlant(DiagramBuilder(), scenario)
-    context = arm.plant.CreateDefaultContext()
-    arm.plant.SetPositions(context, q0)
-    M = np.diag(arm.plant.CalcMassMatrix(context))
     dS = scenario.sensor.period
     builder = DiagramBuilder()
     delayed = any(dataclasses.astuple(scenario.delays))  # the senders then stamp the samples' own instants
     station = builder.AddNamedSystem("station", MakeArmStation(scenario, reports=delayed))
     plant = station.GetSubsystemByName("plant")
-    path = MakePaulPath(scenario)
-    horizon = path.duration + scenario.trajectory.settle_time
+    n = len(q0)
     watchdog = builder.AddNamedSystem("watchdog", CommandWatchdog(
-        plant, plant.GetFrameByName("control_point"), path.sample(dS * np.arange(math.ceil(horizon / dS) + 1)).p,
-        dS, TickOffsets(scenario)[1], timeout, gains.wn**2 * M, 2 * gains.zeta * gains.wn * M,
-        TorqueLimits(scenario, arm), q0, ReflexBounds(**dataclasses.asdict(scenario.reflexes)),
+        plant, dS, TickOffsets(scenario)[1], timeout, np.full(n, gains.wn**2), np.full(n, 2 * gains.zeta * gains.wn),
+        TorqueLimits(scenario, AddArmPlant(DiagramBuilder(), scenario)), q0,
+        ReflexBounds(**dataclasses.asdict(scenario.reflexes)),
         adds_gravity=protocol == "franka",  # FCI adds g(q) to the torques it is sent
     ))
-    n = len(q0)
     status = builder.AddNamedSystem("status_sender", ArmStatusSender(n, dS))
     wrench = builder.AddNamedSystem("wrench_sender", ForceTorqueSender(dS))
     builder.Connect(station.GetOutputPort("estimated_state"), watchdog.GetInputPort("estimated_state"))
@@ -92,7 +85,8 @@ def MakeLcmRobot(scenario: Scenario, timeout: float = COMMAND_TIMEOUT, gains: Ho
     # The torques reported with a delayed state are those of its instant.
     applied = station.GetOutputPort("actuation_reported" if delayed else "actuation_applied")
     builder.Connect(applied, status.GetInputPort("actuation_applied"))
-    builder.Connect(watchdog.GetOutputPort("robot_mode"), status.GetInputPort("robot_mode"))
+    for name in ("robot_mode", "command_success_rate"):
+        builder.Connect(watchdog.GetOutputPort(name), status.GetInputPort(name))
     builder.Connect(station.GetOutputPort("wrist_wrench"), wrench.GetInputPort("wrist_wrench"))
     for sender, name in ((status, "state_time"), (wrench, "wrench_time")) if delayed else ():
         builder.Connect(station.GetOutputPort(name), sender.GetInputPort(name))

@@ -117,22 +117,46 @@ def CheckPathFeasible(scenario: Scenario, arm: ArmPlant, q0) -> None:
 def _follow_path(scenario: Scenario, arm: ArmPlant, q0) -> None:
     plant, path = arm.plant, MakePath(scenario)
     lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
-    q = q0
+    limits = {"speed": plant.GetVelocityUpperLimits(), "acceleration": plant.GetAccelerationUpperLimits()}
+    q, v = q0, None
     times = np.arange(0.0, path.duration + PATH_CHECK_STEP, PATH_CHECK_STEP)
     poses = path.sample(times)  # past the duration: at rest at the last set point
     for j, t in enumerate(times):
         X_WC = poses.pose(j)
+        q_before, v_before = q, v
         q, residual = _ik(arm, X_WC, q, clip=False)
         where = f"trajectory: {_segment_name(scenario, t)}, t = {t:.2f} s"
         if residual > 1e-6:
             raise ScenarioError(f"{where}: out of reach ({_left_by_ik(arm, X_WC, q)})")
         excess = np.maximum(q - upper, lower - q)
-        j = int(np.argmax(excess))
-        if excess[j] > 0:
-            joint = plant.get_joint(plant.GetJointIndices()[j])
-            revolute = joint.type_name() == "revolute"
-            amount = f"{np.degrees(excess[j]):.2f} deg" if revolute else f"{excess[j]:.4f} m"
-            raise ScenarioError(f"{where}: {joint.name()} passes its limit by {amount}")
+        _require_within(plant, where, excess, lambda i, revolute: f"passes its limit by {_angle(excess[i], revolute)}")
+        # the joints' speeds and accelerations: the IK's finite differences between samples
+        v = None if j == 0 else (q - q_before) / PATH_CHECK_STEP
+        a = None if v_before is None else (v - v_before) / PATH_CHECK_STEP
+        for what, rate, unit in (("speed", v, "/s"), ("acceleration", a, "/s^2")):
+            if rate is not None:
+                limit = limits[what]
+                _require_within(plant, where, np.abs(rate) - limit, lambda i, revolute: (
+                    f"{what} {_rate(abs(rate[i]), revolute, unit)} passes its limit {_rate(limit[i], revolute, unit)}"
+                ))
+
+
+def _angle(x: float, revolute: bool) -> str:
+    return f"{np.degrees(x):.2f} deg" if revolute else f"{x:.4f} m"
+
+
+def _rate(x: float, revolute: bool, unit: str) -> str:
+    return f"{x:.3f} {'rad' if revolute else 'm'}{unit}"
+
+
+def _require_within(plant, where: str, excess, says) -> None:
+    """Raises ScenarioError for the joint whose ``excess`` over a limit is largest, if it
+    is positive: ``says(its index, whether it is revolute)`` says what."""
+    i = int(np.argmax(excess))
+    if excess[i] > 0:
+        joints = [plant.get_joint(k) for k in plant.GetJointIndices()]
+        joint = next(k for k in joints if k.num_velocities() and k.velocity_start() == i)
+        raise ScenarioError(f"{where}: {joint.name()} {says(i, joint.type_name() == 'revolute')}")
 
 
 def CheckContactForce(scenario: Scenario, arm: ArmPlant, limits, q0) -> None:

@@ -134,5 +134,9 @@ _NEW = {  # "controller.<key>" of the schema before each slot was chosen by one 
     "null_space_stiffness": "controller.null_space.stiffness (`null_space: !SimpleNullSpace {stiffness: 20}`)",
     "null_space_damping": "controller.null_space.damping (`null_space: !SimpleNullSpace {damping: 4}`)",
 }
-#: Keys of the schema before each slot was one tagged key: config -> {key: what replaced it}.
-OLD_KEYS = {"Rmfc": _NEW}
+#: Keys the schema had before, config -> {key: what replaced it}: before each slot was one
+#: tagged key, and before the path's watch moved from the robot to the controller.
+OLD_KEYS = {
+    "Rmfc": _NEW,
+    "ReflexConfig": {"max_path_error": "guard.max_path_error: the controller (rmfc control) watches its path"},
+}

@@ -157,15 +157,26 @@ class MonitorConfig:
 
 @dataclasses.dataclass
 class ReflexConfig:
-    """What the robot's driver (``rmfc robot``) stops the arm at, as real drivers do:
-    a stop holds the arm where it was and stays until the robot is restarted."""
+    """What the robot's driver (``rmfc robot``) stops the arm at, as a Panda does: a stop
+    holds the arm where it was and stays until the robot is restarted."""
 
-    max_path_error: float = param(0.02, "control point from its path (the stop then keeps it within 25 mm)", "m", 0, low_open=True)
     max_joint_velocity: float = param(3.0, "any joint", "rad/s (m/s)", 0, low_open=True)
     max_torque_rate: float = param(1e4, "a fresh command's jump from the torque applied, per tick", "N m/s (N/s)", 0, low_open=True)
     max_force: float = param(400.0, "|force| the wrist sensor reads (its range)", "N", 0, low_open=True)
     max_moment: float = param(60.0, "|moment| the wrist sensor reads (its range)", "N m", 0, low_open=True)
     hold_time: float = param(0.05, "without a fresh command: the hold becomes a stop", "s", 0, low_open=True)
+
+
+@dataclasses.dataclass
+class GuardConfig:
+    """What ``rmfc control`` stops itself at, from each status it reads: it then sends
+    no more commands, so that the driver holds the arm (or damps it, as Drake's Franka
+    driver does on a stale command), and exits with code 4."""
+
+    max_path_error: float = param(0.02, "control point from its path, on the controller's model", "m", 0, low_open=True)
+    max_joint_velocity: float = param(3.0, "any joint, and never past the model's own velocity limit", "rad/s (m/s)", 0, low_open=True)
+    joint_limit_margin: float = param(0.0, "how close a joint may come to the model's position limits", "rad (m)", 0)
+    brake_torque_rate: float = param(5e3, "how fast the brake's torque leaves the last command's (within the robot's torque-rate reflex)", "N m/s (N/s)", 0, low_open=True)
 
 
 @dataclasses.dataclass
@@ -189,6 +200,7 @@ class Scenario:
     monitor: MonitorConfig = section(MonitorConfig, "stops a diverging simulation")
     delays: DelayConfig = section(DelayConfig, "a link's delays in one process")
     reflexes: ReflexConfig = section(ReflexConfig, "the robot driver's reflexes (rmfc robot)")
+    guard: GuardConfig = section(GuardConfig, "what the controller stops itself at (rmfc control)")
     contact: ContactConfig = section(NoContact, "!NoContact (free space, the default) | !Surface (a force task on a face)")
 
     def with_(self, **overrides) -> "Scenario":

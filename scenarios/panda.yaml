@@ -27,6 +27,15 @@ payload:
 
 controller: !Rmfc
   p_SC: [0.0, 0.0, 0.1034]  # m: the Panda's TCP, between the fingertips
+  # A loop for a real link (docs/lcm.md, "A real Panda"): Drake's Franka driver follows a
+  # command a tick after the status it answers, at best, and the paper's compare-add
+  # diverges with two ticks of delay; the delay-tolerant one pairs each reading with the
+  # wrench in flight.
+  estimator: !DelayTolerant {}
+  # The redundant joint's self-motion held: left free, the Jacobian transpose leaves it
+  # undamped, and the joints reach 7.6 rad/s (the URDF's limits are 2.175 and 2.61 rad/s)
+  # while the control point tracks to 1.7 mm.
+  null_space: !SimpleNullSpace {}
 
 trajectory:
   length_unit: m

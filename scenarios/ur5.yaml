@@ -25,6 +25,12 @@ plant:
 payload:
   mass: 1.0
 
+# A loop for a real link (docs/lcm.md, "A real Panda"): a driver follows a command a tick
+# after the status it answers, at best; the paper's compare-add then has one tick of margin
+# here, the delay-tolerant one two (benchmarks/delay_margin.py).
+controller: !Rmfc
+  estimator: !DelayTolerant {}
+
 trajectory:
   length_unit: m
   set_points:

@@ -5,5 +5,9 @@ name: real_arms
 base: panda
 grid:
   payload.mass: [0.0, 1.0, 3.0]
-  controller.kind: [rmfc, osc]
+variants:
+  - {controller.kind: rmfc}
+  # OSC: the base's RMFC blocks (the Panda's delay-tolerant estimator and null-space
+  # term) back to their defaults first, which OSC has no slot for.
+  - {controller.estimator: "!ForceConvergent {}", controller.null_space: "!NoNullSpace {}", controller.kind: osc}
 run_name: "{s.name}_{s.controller.kind}_{s.payload.mass:g}kg"

@@ -34,6 +34,7 @@ class ArmStatusSender(LeafSystem):
         - robot_mode (optional)
         - state_time (optional)
         - actuation_desired (optional)
+        - command_success_rate (optional)
         output_ports:
         - lcmt_panda_status
 
@@ -45,10 +46,15 @@ class ArmStatusSender(LeafSystem):
     that acted up to the sample, whether the command's, a hold's or clamped, which the
     delay-tolerant estimator integrates on; ``joint_torque_desired`` comes from
     ``actuation_desired`` (n) instead when it is connected: over Drake's Franka protocol,
-    those torques without gravity (FCI's tau_J_d). ``robot_utime`` is the stamp too. The fields a torque-controlled stand-in
-    has no value for (desired motion, external torque) are zeros. ``robot_mode`` is the
-    driver's (kMove, kIdle while holding, kReflex once stopped; 1), kMove when not
-    connected. The output is the
+    those torques without gravity (FCI's tau_J_d). ``robot_utime`` is the stamp too.
+    As Drake's Franka driver fills them from FCI in torque control: ``control_mode``
+    is torque; ``joint_position_desired`` is q (FCI's q_d follows q when no motion
+    generator runs); ``joint_velocity_desired`` and ``joint_acceleration_desired`` are
+    zeros; ``joint_torque_external`` (FCI's estimate of the external torques) is
+    zeros, which it is in free space with the load known, as here; and
+    ``control_command_success_rate`` comes from ``command_success_rate`` (1; 0 to 1),
+    1 when not connected. ``robot_mode`` is the driver's (kMove, kIdle while holding,
+    kReflex once stopped; 1), kMove when not connected. The output is the
     message as it goes on the wire (bytes): cheap to copy between systems, unlike the
     message object.
 
@@ -66,6 +72,7 @@ class ArmStatusSender(LeafSystem):
         self._mode = self.DeclareVectorInputPort("robot_mode", 1)
         self._stamp = self.DeclareVectorInputPort("state_time", 1)
         self._desired = self.DeclareVectorInputPort("actuation_desired", num_joints)
+        self._success = self.DeclareVectorInputPort("command_success_rate", 1)
         self.DeclareAbstractOutputPort(
             "lcmt_panda_status", lambda: AbstractValue.Make(lcmt_panda_status().encode()), self._calc
         )
@@ -80,9 +87,11 @@ class ArmStatusSender(LeafSystem):
         status.joint_torque = self._torque.Eval(context).tolist()
         desired = self._desired if self._desired.HasValue(context) else self._torque
         status.joint_torque_desired = desired.Eval(context).tolist()
-        for name in ("joint_position_desired", "joint_velocity_desired", "joint_acceleration_desired",
-                     "joint_torque_external"):
+        status.joint_position_desired = status.joint_position
+        for name in ("joint_velocity_desired", "joint_acceleration_desired", "joint_torque_external"):
             setattr(status, name, zeros)
         status.robot_utime = status.utime
         status.robot_mode = int(self._mode.Eval(context)[0]) if self._mode.HasValue(context) else status.kMove
+        status.control_mode = status.CONTROL_MODE_TORQUE
+        status.control_command_success_rate = self._success.Eval(context)[0] if self._success.HasValue(context) else 1.0
         output.set_value(status.encode())

@@ -13,14 +13,18 @@ from rmfc.leaf_system import LeafSystem
 from rmfc.systems.lcm.joint_gravity import gravity_torque
 
 #: The reflexes, by the code the ``stop`` output gives (0: none).
-REFLEXES = ("path_error", "joint_velocity", "torque_rate", "wrench", "command_silence")
+#: A Panda's own (libfranka's joint velocity, torque rate and Cartesian force reflexes, and
+#: its driver's stale commands); the path is the controller's to watch (``rmfc control``).
+REFLEXES = ("joint_velocity", "torque_rate", "wrench", "command_silence")
+
+#: How many of the last ticks ``command_success_rate`` is taken over, as FCI's.
+SUCCESS_WINDOW = 100
 
 
 @dataclasses.dataclass(frozen=True)
 class ReflexBounds:
     """What the driver stops the arm at (see ``rmfc.scenario.ReflexConfig``)."""
 
-    max_path_error: float  # m, |p_WC - p_WC(path)| once the path has started
     max_joint_velocity: float  # rad/s (m/s)
     max_torque_rate: float  # N m/s (N/s), |tau_cmd - tau_applied| / period of a fresh command
     max_force: float  # N, |f| the wrist sensor reads
@@ -46,24 +50,30 @@ class CommandWatchdog(LeafSystem):
         - hold_since
         - stop
         - robot_mode
+        - command_success_rate
 
     At each tick t = k ``period`` + ``offset`` it takes the last command received.
 
     - **Hold.** A command whose age t - utime exceeds ``timeout`` makes the arm hold the
-      position it had when the command went stale, with a joint PD plus the plant's
-      gravity: ``tau = kp (q_hold - q) - kd v + g(q)``, g(q) the torques that hold the
-      arm and load still (``-CalcGravityGeneralizedForces``). Each such event counts
-      once in ``timeouts``; a fresh command ends the hold. Before the first command
-      (none: zero torques in the message) the arm holds ``q_start`` the same way,
-      uncounted.
+      position it had when the command went stale, with a joint PD in acceleration
+      units through the arm's mass matrix, plus the plant's gravity:
+      ``tau = M(q) (kp (q_hold - q) - kd v) + g(q)``, g(q) the torques that hold the
+      arm and load still (``-CalcGravityGeneralizedForces``). Through M(q) every joint
+      gets the same ``kp`` and ``kd`` in rad/s^2 per rad and per rad/s, whatever its
+      inertia and its coupling to the others: a PD on M's diagonal alone is unstable on
+      an arm whose distal joints are light and coupled (the Panda's). Each such event
+      counts once in ``timeouts``; a fresh command ends the hold. Before the first
+      command (none: zero torques in the message) the arm holds ``q_start`` the same
+      way, uncounted.
     - **Stop.** Once the first command has come, a reflex past its bound (``bounds``)
-      stops the arm: the control point's distance from the path (sampled from the first
-      command's stamp on), a joint's speed, the wrench the sensor reads, a fresh
-      command whose torque, clamped to the limits, jumps faster than ``max_torque_rate``
-      from the torque applied (that command is not applied), or no fresh command for ``hold_time``. A stop
-      holds where the arm was (where the hold was, if it was holding) and is latched:
-      no command is followed again until the driver is restarted (a new context), so
-      the arm never resumes into a command that wound up meanwhile.
+      stops the arm: a joint's speed, the wrench the sensor reads, a fresh command
+      whose torque, clamped to the limits, jumps faster than ``max_torque_rate`` from
+      the torque applied (that command is not applied), or no fresh command for
+      ``hold_time``. These are a Panda's own; how far the arm is from its path is the
+      controller's to watch. A stop holds where the arm was (where the hold was, if it
+      was holding) and is latched: no command is followed again until the driver is
+      restarted (a new context), so the arm never resumes into a command that wound up
+      meanwhile.
 
     With ``adds_gravity`` (Franka's FCI, which Drake's Franka protocol sends torques
     without gravity for) a command's torques get g(q) added at each tick, before the
@@ -71,8 +81,8 @@ class CommandWatchdog(LeafSystem):
 
     The torque is then clamped to ``limits``; a tick with any joint clamped counts in
     ``clamped_ticks``. The torque is held between ticks (``actuation``); the counts,
-    the hold and when it began, the path's start, the last fresh command's tick and the
-    stop are discrete state.
+    the hold and when it began, the path's start, the last fresh command's tick, the
+    stop and the last ticks' commands are discrete state.
 
     Ports:
         lcmt_panda_command: the last command received, encoded (bytes, as on the
@@ -84,38 +94,35 @@ class CommandWatchdog(LeafSystem):
         timeouts, clamped_ticks: the counts (1 each); holding: 1 while holding (1);
             hold_since: when the last hold began (s; 1).
         stop: [reflex code (1 + index in ``REFLEXES``; 0: none), when it tripped (s), the
-            value that tripped it, its bound] (4; the value in the bound's unit: m, rad/s,
+            value that tripped it, its bound] (4; the value in the bound's unit: rad/s,
             N m/s, N or N m, s).
         robot_mode: what ``lcmt_panda_status.robot_mode`` reports: kMove while
             following, kIdle while holding, kReflex once stopped (1).
+        command_success_rate: the share of the last ``SUCCESS_WINDOW`` ticks that took a
+            new command, as FCI's ``control_command_success_rate`` (1; 0 to 1).
 
     Args:
-        plant: the robot's MultibodyPlant, for g(q) (with whatever it carries) and the
-            control point's position.
-        control_point: C, a frame of ``plant``.
-        path_positions: the path's p_WC every ``period`` from its start (K x 3, m); past
-            its end the last row.
+        plant: the robot's MultibodyPlant, for M(q) and g(q) (with whatever it carries).
         period: tick period (s), the robot's servo rate.
         offset: time (s) of the ticks after each k ``period``: after the command that
-            answers the status of k ``period`` arrived, before the plant's next step.
+            the driver takes at k ``period``, before the plant's next step.
         timeout: oldest command age (s) that is still followed.
-        kp: hold stiffness per joint (n; N m/rad, N/m for prismatic joints).
-        kd: hold damping per joint (n; N m s/rad, N s/m).
+        kp: hold stiffness per joint (n; 1/s^2: rad/s^2 per rad, m/s^2 per m).
+        kd: hold damping per joint (n; 1/s).
         limits: torque limit per joint (n; N m, N).
         q_start: the pose held before the first command (n; rad, m).
         bounds: the reflexes' bounds (``ReflexBounds``).
         adds_gravity: whether a command's torques lack g(q), which the driver adds.
     """
 
-    def __init__(self, plant, control_point, path_positions, period: float, offset: float, timeout: float,
+    def __init__(self, plant, period: float, offset: float, timeout: float,
                  kp, kd, limits, q_start, bounds: ReflexBounds, adds_gravity: bool = False):
         super().__init__()
         self._adds_gravity = adds_gravity
         n = plant.num_velocities()
-        self._plant, self._C = plant, control_point
+        self._plant = plant
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only
         self._B_T = plant.MakeActuationMatrix().T
-        self._path = np.asarray(path_positions, dtype=float)
         self._period, self._timeout, self._bounds = period, timeout, bounds
         self._kp, self._kd = np.asarray(kp, dtype=float), np.asarray(kd, dtype=float)
         self._limits = np.asarray(limits, dtype=float)
@@ -132,11 +139,13 @@ class CommandWatchdog(LeafSystem):
         self._timeouts = self.DeclareDiscreteState(1)
         self._clamped = self.DeclareDiscreteState(1)
         self._holding = self.DeclareDiscreteState(BasicVector([1.0]))
-        # [path start (s; -1 before the first command), last fresh command's tick (s)]
+        # [the first command's stamp (s; -1 before it), the last fresh command's tick (s)]
         self._clock = self.DeclareDiscreteState(BasicVector([-1.0, -1.0]))
         self._hold_since = self.DeclareDiscreteState(1)
         self._stop = self.DeclareDiscreteState(4)
         self._mode = self.DeclareDiscreteState(BasicVector([float(lcmt_panda_status.kIdle)]))
+        # [utime of the last command taken (-1: none); 1 for each of the last ticks that took a new one]
+        self._taken = self.DeclareDiscreteState(BasicVector([-1.0] + [0.0] * SUCCESS_WINDOW))
         self.DeclarePeriodicDiscreteUpdateEvent(period, offset, self._tick)
         self.DeclareStateOutputPort("actuation", self._torque)
         self.DeclareStateOutputPort("timeouts", self._timeouts)
@@ -145,28 +154,28 @@ class CommandWatchdog(LeafSystem):
         self.DeclareStateOutputPort("hold_since", self._hold_since)
         self.DeclareStateOutputPort("stop", self._stop)
         self.DeclareStateOutputPort("robot_mode", self._mode)
+        self.DeclareVectorOutputPort(
+            "command_success_rate", 1,
+            lambda context, out: out.SetAtIndex(0, np.mean(context.get_discrete_state(self._taken).get_value()[1:])),
+            {self.discrete_state_ticket(self._taken)},
+        )
 
     def _gravity(self, q):
-        """g(q), the torques that hold the arm and what it carries still at q."""
+        """g(q), the torques that hold the arm and what it carries still at q (the plant
+        context left at q)."""
         return gravity_torque(self._plant, self._plant_context, self._B_T, q)
 
     def _hold_torque(self, q, v, q_hold):
-        return self._kp * (q_hold - q) - self._kd * v + self._gravity(q)
+        g = self._gravity(q)
+        M = self._plant.CalcMassMatrix(self._plant_context)
+        return self._B_T @ (M @ (self._kp * (q_hold - q) - self._kd * v)) + g
 
-    def _path_error(self, t: float, start: float) -> float:
-        """|p_WC - p_WC(path)| at t, the plant context already at q."""
-        k = min(round((t - start) / self._period), len(self._path) - 1)
-        p = self._C.CalcPoseInWorld(self._plant_context).translation()
-        return float(np.linalg.norm(p - self._path[max(k, 0)]))
-
-    def _reflex(self, t: float, q, v, wrench, start: float, last_fresh: float, tau, applied, fresh: bool):
+    def _reflex(self, t: float, v, wrench, last_fresh: float, tau, applied, fresh: bool):
         """(1 + the index in REFLEXES of the first reflex past its bound, its value, its
         bound), or None."""
         b = self._bounds
-        self._plant.SetPositions(self._plant_context, q)
         force, moment = np.linalg.norm(wrench[3:]), np.linalg.norm(wrench[:3])
         values = (
-            (self._path_error(t, start), b.max_path_error),
             (np.max(np.abs(v)), b.max_joint_velocity),
             (np.max(np.abs(np.clip(tau, -self._limits, self._limits) - applied)) / self._period if fresh else 0.0,
              b.max_torque_rate),
@@ -182,6 +191,14 @@ class CommandWatchdog(LeafSystem):
             self._memo = (data, lcmt_panda_command.decode(data))
         return self._memo[1]
 
+    def _count_taken(self, context, discrete_state, command, received: bool) -> None:
+        """Shifts in whether this tick took a new command (FCI's success rate)."""
+        taken = context.get_discrete_state(self._taken).get_value()
+        new = received and command.utime != taken[0]
+        discrete_state.get_mutable_vector(self._taken).SetFromVector(
+            np.concatenate([[command.utime if received else taken[0]], taken[2:], [float(new)]])
+        )
+
     def _tick(self, context, discrete_state):
         command = self._decoded(context)
         x = self._state.Eval(context)
@@ -193,6 +210,7 @@ class CommandWatchdog(LeafSystem):
         hold_since = context.get_discrete_state(self._hold_since).GetAtIndex(0)
         stop = context.get_discrete_state(self._stop).get_value().copy()
         received = command.num_joint_torque > 0
+        self._count_taken(context, discrete_state, command, received)
         tau_command = np.asarray(command.joint_torque)
         if received and self._adds_gravity:
             tau_command = tau_command + self._gravity(q)
@@ -203,7 +221,7 @@ class CommandWatchdog(LeafSystem):
             last_fresh = t
         if stop[0] == 0 and start >= 0:
             applied = context.get_discrete_state(self._torque).get_value()
-            tripped = self._reflex(t, q, v, self._wrench.Eval(context), start, last_fresh, tau_command, applied, fresh)
+            tripped = self._reflex(t, v, self._wrench.Eval(context), last_fresh, tau_command, applied, fresh)
             if tripped:
                 stop[:] = tripped[0], t, *tripped[1:]
                 q_hold = q_hold if was_holding else q.copy()

@@ -40,11 +40,16 @@ class TorqueCommandSender(LeafSystem):
         )
 
     def _calc(self, context, output):
-        command = lcmt_panda_command()
-        command.utime = round(self._status_time.Eval(context)[0] * 1e6)
-        command.num_joint_position = command.num_joint_velocity = 0
-        command.joint_position, command.joint_velocity = [], []
-        command.num_joint_torque = self._n
-        command.joint_torque = self._actuation.Eval(context).tolist()
-        command.control_mode_expected = int(PandaControlMode.kTorque)
-        output.set_value(command.encode())
+        output.set_value(torque_command(round(self._status_time.Eval(context)[0] * 1e6), self._actuation.Eval(context)))
+
+
+def torque_command(utime: int, torques) -> bytes:
+    """An encoded torque-mode ``lcmt_panda_command``: ``utime`` (us) and the torques."""
+    command = lcmt_panda_command()
+    command.utime = utime
+    command.num_joint_position = command.num_joint_velocity = 0
+    command.joint_position, command.joint_velocity = [], []
+    command.num_joint_torque = len(torques)
+    command.joint_torque = list(map(float, torques))
+    command.control_mode_expected = int(PandaControlMode.kTorque)
+    return command.encode()

@@ -11,8 +11,9 @@ from rmfc.models import MODELS_DIR
 TILTED = "[[0.0, 1.0, 0.0, 30], [0.6, 0.0, 0.8, 10], [0.8, 0.0, -0.6, 2]]"  # POSC1
 
 
-def _two_points(second: str) -> str:
-    return f"trajectory:\n  set_points:\n    - {{name: A, rows: {TILTED}}}\n    - {{name: B, rows: {second}}}\n"
+def _two_points(second: str, segment_time: float = 1.0) -> str:
+    return (f"trajectory:\n  segment_time: {segment_time}\n  set_points:\n    - {{name: A, rows: {TILTED}}}\n"
+            f"    - {{name: B, rows: {second}}}\n")
 
 
 # POSC1 turned 70 deg about its own x: the wrist would need more than 135 deg.
@@ -27,10 +28,12 @@ CASES = {
     "missing field": ("trajectory:\n  set_points:\n    - {name: A}\n    - {name: B}\n", "trajectory.set_points[0] (A).rows: missing required field"),
     "seed POSC3": (_two_points("[[0, 1, 0, 30], [-0.8, 0, -0.6, -10], [-0.6, 0, -0.8, 4]]"), "trajectory.set_points[1] (B): rotation is not a rotation"),
     "det -1": (_two_points("[[0, 1, 0, 30], [1, 0, 0, 10], [0, 0, 1, 2]]"), "(B): rotation is not a rotation (max |R R^T - I| = 0, det = -1)"),
-    "out of reach": (_two_points("[[0, 1, 0, 90], [0.6, 0, 0.8, 10], [0.8, 0, -0.6, 2]]"), "trajectory: between A and B, t = 0.55 s: joint3 passes its limit by 0.0010 m"),
+    "out of reach": (_two_points("[[0, 1, 0, 90], [0.6, 0, 0.8, 10], [0.8, 0, -0.6, 2]]", 3.0), "trajectory: between A and B, t = 1.25 s: joint3 passes its limit by 0.0010 m"),
+    "too fast": (_two_points("[[0, 1, 0, 90], [0.6, 0, 0.8, 10], [0.8, 0, -0.6, 2]]"), "trajectory: between A and B, t = 0.25 s: joint3 speed 1.013 m/s passes its limit 1.000 m/s"),
     "joint limit on the path": (_two_points(TURNED), "trajectory: between A and B, t = 0.86 s: joint5 passes its limit by 0.22 deg"),
     "negative mass": ("payload:\n  mass: -1.0\n", "payload.mass: must be in [0, 1000] kg, got -1"),
     "invalid inertia": ("payload:\n  mass: 3.0\n  inertia: [0.001, 0.001, 0.01]\n", "payload.inertia: [0.001, 0.001, 0.01] is not physically valid"),
+    "inertia without a mass": ("payload:\n  inertia: [0.01, 0.01, 0.01]\n", "payload.inertia: given for a payload of mass 0"),
     "wn <= 0": ("controller:\n  wn: 0.0\n", "controller.wn: must be in (0, 10000] rad/s, got 0"),
     "NaN": ("payload:\n  mass: .nan\n", "payload.mass: must be a finite number"),
     "infinite list item": ("controller:\n  p_SC: [0.0, .inf, 0.1]\n", "controller.p_SC[1]: must be a finite number"),

@@ -6,11 +6,16 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-from helpers import REPO
+from helpers import REPO, require_module
+from rmfc.app import cli
 from rmfc.app.cli import main
+from rmfc.controller_config import Osc
+from rmfc.diagrams.rmfc_diagram import MakeRmfcDiagram
 from rmfc.scenario import Scenario, load_scenario
+from rmfc.systems.baselines.operational_space_controller import OperationalSpaceController
 
 
 def rmfc(*args, cwd):
@@ -89,7 +94,7 @@ def test_run_of_a_baseline_writes_its_report_without_a_force_loop(tmp_path):
 
 
 TINY = (
-    "name: tiny\ntrajectory:\n  segment_time: 0.02\n  transition_time: 0.01\n  settle_time: 0.0\n  set_points:\n"
+    "name: tiny\ntrajectory:\n  segment_time: 0.04\n  transition_time: 0.01\n  settle_time: 0.0\n  set_points:\n"
     "    - {name: POSC1, rows: [[0, 1, 0, 30], [0.6, 0, 0.8, 10], [0.8, 0, -0.6, 2]]}\n"
     "    - {name: POSC2, rows: [[0, 1, 0, 30], [0.6, 0, 0.8, 10], [0.8, 0, -0.6, 4]]}\n"
 )
@@ -195,6 +200,8 @@ def test_set_overrides_keys_on_the_command_line_and_the_record_says_so(tmp_path)
     ("controller.estimator=!Leaky {}", "tiny.yaml: --set controller.estimator: !Leaky is not one of !ForceConvergent"),
     ("payload.mass", "--set payload.mass: needs KEY=VALUE"),
     ("payload.mas=3", "tiny.yaml: --set payload.mas: no such key"),
+    ("controller.servo=!Pid{integral_time: 0.3}",
+     "--set controller.servo=!Pid{integral_time: 0.3}: a tag needs a space before '{': `!Pid {`, not `!Pid{`"),
 ])
 def test_a_bad_set_is_one_line_naming_the_key_and_nothing_is_written(tmp_path, capsys, monkeypatch, setting, message):
     (tmp_path / "tiny.yaml").write_text(TINY)
@@ -204,8 +211,22 @@ def test_a_bad_set_is_one_line_naming_the_key_and_nothing_is_written(tmp_path, c
     assert len(err.strip().splitlines()) == 1 and not (tmp_path / "o").exists()
 
 
-def test_set_switches_the_controller_kind_by_its_tag():
+def test_set_switches_the_controller_kind_by_its_tag(monkeypatch, capsys):
+    built = []
+
+    def keep(scenario):
+        built.append((scenario, MakeRmfcDiagram(scenario)))
+        return built[-1][1]
+
+    monkeypatch.setattr(cli, "MakeRmfcDiagram", keep)
     assert main(["check", "paper", "--set", "controller=!Osc {wn: 12}"]) == 0
+    assert capsys.readouterr().out == "rmfc: paper: ok (osc, 6 joints)\n"
+    ((scenario, diagram),) = built
+    assert type(scenario.controller) is Osc
+    np.testing.assert_allclose(scenario.controller.wn, 12.0, rtol=0)
+    controller = diagram.GetSubsystemByName("controller")
+    assert isinstance(controller.GetSubsystemByName("osc"), OperationalSpaceController)
+    assert not controller.HasSubsystemNamed("estimator")  # RMFC's force loop, the unmodified scenario's
 
 
 def test_switching_a_copied_scenario_to_a_baseline_names_every_stale_key_at_once(tmp_path, capsys, monkeypatch):
@@ -227,6 +248,7 @@ def test_each_baseline_ships_a_minimal_scenario(name):
 
 @pytest.mark.slow
 def test_an_unreachable_dask_scheduler_is_one_line_and_nothing_written(tmp_path):
+    require_module("distributed")  # the dask extra: skipped without it, failed under CI=true
     with socket.socket() as s:  # a port nothing listens on
         s.bind(("127.0.0.1", 0))
         address = f"tcp://127.0.0.1:{s.getsockname()[1]}"
@@ -266,3 +288,65 @@ def test_a_contact_task_is_refused_by_the_free_space_commands_in_one_line(tmp_pa
     assert err.strip() == (f"rmfc: error: contact: rmfc {command} runs free-space scenarios only; a contact task "
                            "runs with rmfc run and rmfc sweep (docs/contact.md)")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_key_set_twice_is_refused_in_one_line_and_nothing_is_written(tmp_path, capsys, monkeypatch):
+    (tmp_path / "tiny.yaml").write_text(TINY)
+    code, _, err = rmfc_here(capsys, monkeypatch, tmp_path, "run", "tiny.yaml", "--out", "o",
+                             "--set", "payload.mass=8", "--set", "payload.mass=3")
+    assert code == 2
+    assert err.strip() == "rmfc: error: --set payload.mass: duplicate key (--set payload.mass=8 and --set payload.mass=3)"
+    assert not (tmp_path / "o").exists()
+
+
+def _listed(folder: Path) -> list:
+    return (folder / ".rmfc-files").read_text().splitlines()
+
+
+def _rmfc_wrote_only_what_it_lists(folder: Path, *not_rmfcs) -> None:
+    """Every file in ``folder`` (nested ones too) is listed once in its manifest, but the
+    markers and those the user put there."""
+    listed = _listed(folder)
+    assert len(listed) == len(set(listed)), listed
+    assert set(listed) == set(_tree(folder)) - {".rmfc-owner", ".rmfc-files", *not_rmfcs}
+
+
+def test_a_run_into_its_own_folder_again_leaves_only_its_own_files(tmp_path, capsys, monkeypatch):
+    (tmp_path / "tiny.yaml").write_text(TINY)
+    out = tmp_path / "o"
+    for mass in ("3", "1"):
+        code, _, err = rmfc_here(capsys, monkeypatch, tmp_path, "run", "tiny.yaml", "--out", "o", "--set", f"payload.mass={mass}")
+        assert code == 0, err
+        (out / "notes.txt").write_text("mine\n")
+    left = _tree(out)
+    assert "error_x_1kg.png" in left and "error_x_3kg.png" not in left  # the 3 kg run's figures: gone
+    assert json.loads(left["metrics.json"])["runs"][0]["load_kg"] == 1.0
+    assert left["notes.txt"] == b"mine\n"  # not rmfc's: kept
+    _rmfc_wrote_only_what_it_lists(out, "notes.txt")
+
+
+def test_a_sweep_resumes_only_its_own_runs_and_force_removes_its_nested_files(tmp_path, capsys, monkeypatch):
+    (tmp_path / "tiny.yaml").write_text(TINY)
+    (tmp_path / "s.yaml").write_text("name: s\nbase: tiny.yaml\ngrid:\n  payload.mass: [1.0, 3.0]\n")
+    out = tmp_path / "o"
+    sweep = ("sweep", "s.yaml", "--out", "o", "--workers", "1")
+
+    def runs() -> set:
+        return {name for name in _tree(out) if "/" in name}
+
+    assert rmfc_here(capsys, monkeypatch, tmp_path, *sweep)[0] == 0
+    first = runs()
+    assert len(first) == 4 and all(name.startswith("runs/") for name in first)  # 2 runs: .json and .npz
+    _rmfc_wrote_only_what_it_lists(out)
+    code, _, err = rmfc_here(capsys, monkeypatch, tmp_path, *sweep, "--set", "controller.N=1")  # another base
+    assert code == 0, err
+    second = runs()
+    assert len(second) == 4 and not second & first  # the other base's runs: gone
+    code, printed, _ = rmfc_here(capsys, monkeypatch, tmp_path, *sweep, "--set", "controller.N=1")
+    assert "2 of 2 runs already done, skipped" in printed and runs() == second  # resumed: kept
+    _rmfc_wrote_only_what_it_lists(out)
+    code, _, err = rmfc_here(capsys, monkeypatch, tmp_path, "run", "tiny.yaml", "--out", "o", "--force")
+    assert code == 0, err
+    assert not (out / "runs").exists()  # every nested file was rmfc's: removed, with its folder
+    _rmfc_wrote_only_what_it_lists(out)
+    assert (out / ".rmfc-owner").read_text() == "rmfc run tiny\n"

@@ -52,9 +52,9 @@ def _yaml_data(node):
 
 
 def _base() -> dict:
-    """The paper's scenario as YAML data, on a short path (0.7 s) so that builds are quick."""
+    """The paper's scenario as YAML data, on a short path (2 s, within the joints' speed limits) so that builds are quick."""
     data = _yaml_data(scenario_record(Scenario()))
-    data["trajectory"].update(segment_time=0.2, transition_time=0.05, settle_time=0.0)
+    data["trajectory"].update(segment_time=0.6, transition_time=0.1, settle_time=0.0)
     return data
 
 

@@ -2,6 +2,7 @@
 
 import json
 import os
+import select
 import signal
 import subprocess
 import sys
@@ -33,11 +34,13 @@ from rmfc.systems.lcm.force_torque_sender import ForceTorqueSender
 from rmfc.systems.lcm.joint_gravity import JointGravity
 from rmfc.systems.lcm.torque_command_sender import TorqueCommandSender
 
+#: The paper's path, short (3 x 0.6 s): the joints move at up to 2.5 rad/s, within the
+#: Stanford arm's speed limits.
 SHORT = """name: short8
 payload:
   mass: 8.0
 trajectory:
-  segment_time: 0.3
+  segment_time: 0.6
   transition_time: 0.1
   settle_time: 0.3
 """
@@ -188,7 +191,7 @@ def _franka_command(torques, utime):
 
 def test_a_franka_command_answers_the_status_it_stamps_and_ages_on_the_wall_clock():
     now = wall_utime()
-    lockstep = _FrankaCommands(6, lockstep=True)
+    lockstep = _FrankaCommands(6, 0.02, lockstep=True)
     lockstep.status_sent(now - 3_000, 40_000, 40_000)
     lockstep.status_sent(now - 2_000, 41_000, 41_000)
     lockstep.status_sent(now + 5_000, 42_000, 42_000)
@@ -198,17 +201,32 @@ def test_a_franka_command_answers_the_status_it_stamps_and_ages_on_the_wall_cloc
     assert lockstep.take(print) and lockstep.duplicates == 1
     assert lockstep.latest_stamp == 41_000 and set(lockstep.arrivals) == {41_000}
     assert lockstep.latest.utime == 42_000  # lock-step does not age it: the robot's time
+    assert lockstep.expired == 0 and lockstep.expired_why() is None
     np.testing.assert_array_equal(lockstep.latest.joint_torque, -np.ones(6))  # the watchdog adds g
-    real_time = _FrankaCommands(6, lockstep=False)
+    # The driver's age is |now - utime| on its wall clock, taken when the command arrives:
+    # this test's own few microseconds between stamping and taking it stay within a tick.
+    tick = 1_000
+    real_time = _FrankaCommands(6, 0.02, lockstep=False)
     real_time.status_sent(now - 40_000, 41_000, 42_000)  # a client on its own clock: the status before
     real_time.handler(_franka_command(np.zeros(6), wall_utime() - 30_000))  # stamped 30 ms ago
     assert real_time.take(print)
     age_us = 42_000 - real_time.latest.utime  # the watchdog's age: t - utime
-    assert 30_000 <= age_us < 30_000 + 1_000_000, age_us  # so a 20 ms timeout holds the arm
-    future = _FrankaCommands(6, lockstep=False)
+    assert 30_000 <= age_us < 30_000 + tick, age_us  # so a 20 ms timeout holds the arm
+    assert real_time.expired == 1 and "older than 20 ms on arrival" in real_time.expired_why()
+    future = _FrankaCommands(6, 0.02, lockstep=False)
     future.status_sent(now, 41_000, 42_000)
     future.handler(_franka_command(np.zeros(6), wall_utime() + 30_000))  # as the driver: |now - utime|
-    assert future.take(print) and 42_000 - future.latest.utime >= 30_000 - 1_000
+    assert future.take(print)
+    age_us = 42_000 - future.latest.utime
+    assert 30_000 - tick < age_us <= 30_000, age_us
+    # Drake's PandaCommandSender stamps a Simulator's time: 5 ms since its start is no
+    # wall-clock stamp, and expires even in lock-step, with the reason on record.
+    other = _FrankaCommands(6, 0.02, lockstep=True)
+    other.status_sent(now, 41_000, 42_000)
+    other.handler(_franka_command(np.zeros(6), 5_000))
+    assert other.take(print) and other.expired == 1
+    assert 42_000 - other.latest.utime > 1e15  # decades old: never followed
+    assert other.expired_why().endswith("its utime is a stamp from another clock"), other.expired_why()
 
 
 def _rmfc(*args):
@@ -296,50 +314,53 @@ def test_the_controller_refuses_a_stale_status(tmp_path):
     ), done.stderr
 
 
-#: The short path moves the joints at up to 3.5 rad/s: the reflex's bound is raised
-#: here, as it would be for a robot rated for it.
-FAST = "reflexes:\n  max_joint_velocity: 10.0\n"
-
-
-def _run_pair(tmp_path, index, text=SHORT + FAST, robot_args=("--lockstep",), control_args=()):
+def _run_pair(tmp_path, index, text=SHORT, robot_args=("--lockstep",), control_args=()):
     (tmp_path / "short8.yaml").write_text(text)
     run = run_pair(Path("short8.yaml"), _url(index), tmp_path, robot_args=robot_args, control_args=control_args)
     return run
 
 
-def _from_the_hold(scenario):
+def _from_the_hold(scenario, actuation_ticks=0):
     """The one-process run of ``scenario`` with F_aw(0) what a robot holding the arm at
-    rest applies, as over LCM (``StartBumpless``): metrics.json's record."""
+    rest applies, as over LCM (``StartBumpless``), the torques reaching the plant
+    ``actuation_ticks`` late: metrics.json's record, up to the sample at the end itself,
+    as the robot logs it."""
+    scenario = scenario.with_(**{"delays.actuation_ticks": actuation_ticks})
     diagram = MakeRmfcDiagram(scenario)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     model = MakeControllerModel(scenario)
     assert StartBumpless(model.arm, diagram, context, model.q0, model.arm.holding_torque(model.q0))
     path = MakePaulPath(scenario)
-    simulator.AdvanceTo(path.duration + scenario.trajectory.settle_time)
+    simulator.AdvanceTo(path.duration + scenario.trajectory.settle_time + scenario.sensor.period / 2)
     return metrics(run_result(scenario, diagram, context, time.perf_counter(), path.duration))
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("estimator", ["ForceConvergent", "DelayTolerant"])
-def test_robot_and_controller_in_lockstep_track_as_one_process_from_the_hold(tmp_path, estimator):
-    text = SHORT + FAST + f"controller: !Rmfc\n  estimator: !{estimator} {{}}\n"
-    pair = _run_pair(tmp_path, 2 + (estimator == "DelayTolerant"), text)
+@pytest.mark.parametrize("estimator, timing, index", [
+    ("ForceConvergent", "driver", 2), ("DelayTolerant", "driver", 3), ("ForceConvergent", "same-tick", 10),
+])
+def test_robot_and_controller_in_lockstep_track_as_one_process_from_the_hold(tmp_path, estimator, timing, index):
+    text = SHORT + f"controller: !Rmfc\n  estimator: !{estimator} {{}}\n"
+    pair = _run_pair(tmp_path, index, text, robot_args=("--lockstep", "--timing", timing))
     lcm, record = pair.robot["lcm"], pair.robot["runs"][0]
     assert pair.codes == (0, 0), (pair.robot["outcome"], pair.robot_stderr)
     assert pair.robot["outcome"] == pair.control["outcome"] == "completed"
     ticks = lcm["ticks_after_start"]
-    assert ticks == 1400  # 0.7 s of motion (1 + 3 x 0.3 s) ... and 0.3 s of settle, at 1 kHz
+    assert lcm["timing"] == timing
+    assert ticks == 2300  # 2 s of motion (0.2 + 3 x 0.6 s) and 0.3 s of settle, at 1 kHz
     assert lcm["commands_answering_ticks_after_start"] + lcm["commands_lost"] == ticks
     # Lock-step: every status from the controller's first on is answered, however loaded
     # the machine (a status or a command that LCM loses is sent again).
     assert lcm["commands_lost"] == 0, lcm
     assert lcm["status_sent"] == lcm["wrench_sent"] >= lcm["ticks"] and lcm["status_dropped"] == 0
     assert "compute p50" in pair.control_stdout
-    in_process = _from_the_hold(load_scenario(tmp_path / "short8.yaml"))
-    np.testing.assert_allclose(record["peak_error_mm"]["norm"], in_process["peak_error_mm"]["norm"], rtol=1e-3)
-    np.testing.assert_allclose(record["final_error_mm"], in_process["final_error_mm"], rtol=1e-3)
-    assert record["sim_s"] == pytest.approx(1.4, abs=2e-3) and not record["diverged"]
+    # The driver follows a command from the tick after its status, at best: as one process
+    # whose torques reach the plant a tick late. The same-tick timing is one process as it is.
+    in_process = _from_the_hold(load_scenario(tmp_path / "short8.yaml"), actuation_ticks=int(timing == "driver"))
+    np.testing.assert_allclose(record["peak_error_mm"]["norm"], in_process["peak_error_mm"]["norm"], rtol=1e-9)
+    np.testing.assert_allclose(record["final_error_mm"], in_process["final_error_mm"], rtol=1e-9)
+    assert record["sim_s"] == pytest.approx(2.3, abs=2e-3) and not record["diverged"]
 
 
 @pytest.mark.slow
@@ -350,12 +371,14 @@ def test_over_drakes_franka_protocol_the_pair_tracks_as_over_this_projects(tmp_p
     lcm, record = pair.robot["lcm"], pair.robot["runs"][0]
     assert lcm["protocol"] == pair.control["protocol"] == "franka"
     assert (lcm["channels"]["status"], lcm["channels"]["command"]) == ("PANDA_STATUS", "PANDA_COMMAND")
-    assert lcm["commands_lost"] == 0 and lcm["ticks_after_start"] == 1400, lcm
+    assert lcm["commands_lost"] == 0 and lcm["ticks_after_start"] == 2300, lcm
     # The controller leaves its model's gravity out and the robot adds its own: with the
-    # load known, the arm moves as over this project's protocol and as in one process.
-    in_process = _from_the_hold(load_scenario(tmp_path / "short8.yaml"))
-    np.testing.assert_allclose(record["peak_error_mm"]["norm"], in_process["peak_error_mm"]["norm"], rtol=1e-3)
-    np.testing.assert_allclose(record["final_error_mm"], in_process["final_error_mm"], rtol=1e-3)
+    # load known, the arm moves as in one process whose torques reach the plant a tick
+    # late, but for the gravity, which FCI adds at the tick it applies the torque, a tick
+    # fresher than the controller's model had it (0.2 % apart at the peak here).
+    in_process = _from_the_hold(load_scenario(tmp_path / "short8.yaml"), actuation_ticks=1)
+    np.testing.assert_allclose(record["peak_error_mm"]["norm"], in_process["peak_error_mm"]["norm"], rtol=5e-3)
+    np.testing.assert_allclose(record["final_error_mm"], in_process["final_error_mm"], rtol=5e-3)
 
 
 @pytest.mark.slow
@@ -384,8 +407,9 @@ def test_lost_commands_make_the_robot_hold_then_stop_where_it_was(tmp_path):
 @pytest.mark.slow
 def test_a_run_that_ends_holding_says_so_and_exits_5(tmp_path):
     (tmp_path / "faults.yaml").write_text("command:\n  loss: 1.0\n  from_message: 100\n")
-    # a hold never becomes a stop, however long, nor however far the path moves on
-    text = SHORT + "reflexes:\n  max_joint_velocity: 10.0\n  hold_time: 10.0\n  max_path_error: 1.0\n"
+    # a hold never becomes a stop, however long, nor does the controller stop, however far
+    # the path moves on from the hold
+    text = SHORT + "reflexes:\n  hold_time: 10.0\nguard:\n  max_path_error: 1.0\n"
     pair = _run_pair(tmp_path, 8, text, control_args=("--faults", "faults.yaml"))
     assert pair.codes == (EXIT_HELD, EXIT_HELD), pair.robot_stderr
     # fresh (20 ms old at most) up to the tick of 0.118 s, held from 0.119 s on
@@ -396,55 +420,96 @@ def test_a_run_that_ends_holding_says_so_and_exits_5(tmp_path):
     assert pair.robot["lcm"]["drift_after_mm"] < 25.0
 
 
+def _wait_until_started(control, timeout=60.0) -> None:
+    """Reads the controller's stdout until it says it started; fails with its stderr if
+    it ends first or says nothing of the kind within ``timeout`` s."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        ready, _, _ = select.select([control.stdout], [], [], max(0.0, deadline - time.monotonic()))
+        if not ready:
+            break
+        line = control.stdout.readline()
+        if not line:  # it ended before it started
+            pytest.fail(f"rmfc control ended with {control.wait()} before it started: {control.stderr.read()}")
+        if "started" in line:
+            return
+    control.kill()
+    pytest.fail(f"rmfc control did not start within {timeout:g} s: {control.stderr.read()}")
+
+
 @pytest.mark.slow
 def test_a_killed_controller_leaves_the_arm_stopped_within_25_mm(tmp_path):
-    (tmp_path / "short8.yaml").write_text(SHORT + FAST)
+    (tmp_path / "short8.yaml").write_text(SHORT)
     url = _url(5)
     robot = start_rmfc(["robot", "short8.yaml", "--lcm", url, "--out", "robot", "--wait", "30", "--lockstep"],
                        tmp_path)
     time.sleep(ROBOT_FIRST)
     control = start_rmfc(["control", "short8.yaml", "--lcm", url, "--startup-timeout", "20"], tmp_path)
-    while "started" not in control.stdout.readline():
-        pass
+    _wait_until_started(control)
     time.sleep(0.5)
     control.kill()
     assert robot.wait(timeout=60) == EXIT_STOPPED
     run = json.loads((tmp_path / "robot" / "metrics.json").read_text())
-    # silence stops it after 50 ms, unless the path, moving on from the hold, is 20 mm away first
-    assert run["outcome"].startswith(("stopped: command_silence", "stopped: path_error")), run["outcome"]
+    # silence stops it 50 ms after the last fresh command (the path is the controller's to watch)
+    assert run["outcome"].startswith("stopped: command_silence"), run["outcome"]
     assert run["lcm"]["drift_after_mm"] < 25.0 and not run["runs"][0]["diverged"]
 
 
 @pytest.mark.slow
-def test_a_diverging_force_loop_is_stopped_by_the_path_reflex_within_25_mm(tmp_path):
-    # The paper's compare-add diverges with 2 ticks of actuation delay (docs/algorithm.md,
-    # section 20): here the robot's own station adds them, so lock-step keeps them exact.
-    text = SHORT + FAST + "delays:\n  actuation_ticks: 2\n"
+def test_a_diverging_force_loop_is_stopped_by_the_robots_reflexes_within_25_mm(tmp_path):
+    # The paper's compare-add diverges with 2 ticks of delay (docs/algorithm.md, section
+    # 20): here the robot's own station adds 2 ticks to the driver's, so lock-step keeps
+    # them exact. The force loop rings within a millimetre of the path; a Panda's own
+    # reflexes (the wrench, the torque rate) stop it.
+    text = SHORT + "delays:\n  actuation_ticks: 2\n"
     pair = _run_pair(tmp_path, 6, text)
     assert pair.codes == (EXIT_STOPPED, EXIT_STOPPED)
     outcome = pair.robot["outcome"]
-    assert outcome.startswith("stopped: "), outcome
+    assert outcome.startswith(("stopped: wrench", "stopped: torque_rate")), outcome
     assert pair.control["outcome"].startswith("stopped: the robot reported a reflex")
     record = pair.robot["runs"][0]
     assert record["peak_error_mm"]["norm"] < 25.0 and pair.robot["lcm"]["drift_after_mm"] < 25.0
     assert not record["diverged"]
 
 
+#: The brake's travel in ``test_a_controller_that_loses_its_path_brakes_and_stops_itself``
+#: (mm, lock-step: the same on any machine), committed from its first run.
+BRAKE_TRAVEL_MM = 45.3
+
+
+@pytest.mark.slow
+def test_a_controller_that_loses_its_path_brakes_and_stops_itself(tmp_path):
+    # A servo far too soft for the path (wn 1 rad/s) lags it by 10 mm within 1.12 s. The
+    # controller then sends no more of the path's commands: it brakes the arm (M(q) times
+    # -20 v, rate-limited from its last torques) until every joint is below 0.01 rad/s,
+    # and goes quiet; the robot holds there, and stops on the silence.
+    text = SHORT + "controller: !Rmfc\n  wn: 1.0\nguard:\n  max_path_error: 0.01\n"
+    pair = _run_pair(tmp_path, 7, text)
+    assert pair.codes == (EXIT_STOPPED, EXIT_STOPPED), pair.control["outcome"]
+    outcome = pair.control["outcome"]
+    assert outcome.startswith("stopped: path_error at t = 1.120 s (0.01 > 0.01 m); braked to rest in "), outcome
+    assert f"; {outcome}" in pair.control_stdout  # the summary line says it; never "completed"
+    travel = float(outcome.split(", ")[-1].split(" mm")[0])
+    # The brake takes about v/20 s-worth of the control point's speed v (0.9 m/s here)
+    np.testing.assert_allclose(travel, BRAKE_TRAVEL_MM, rtol=0.1)
+    assert pair.robot["outcome"].startswith("stopped: command_silence"), pair.robot["outcome"]
+    assert pair.robot["lcm"]["drift_after_mm"] < 1.0  # and then held where the brake left it
+
+
 @pytest.mark.slow
 def test_ctrl_c_ends_both_with_their_records(tmp_path):
-    (tmp_path / "short8.yaml").write_text(SHORT + FAST)
+    (tmp_path / "short8.yaml").write_text(SHORT)
     url = _url(4)
     robot = start_rmfc(["robot", "short8.yaml", "--lcm", url, "--out", "robot", "--wait", "30", "--lockstep"],
                        tmp_path)  # lock-step: no reflex trips on a loaded machine before the Ctrl-C
     time.sleep(ROBOT_FIRST)
     control = start_rmfc(["control", "short8.yaml", "--lcm", url, "--out", "control", "--startup-timeout", "20"],
                          tmp_path)
-    while "started" not in control.stdout.readline():
-        pass
+    _wait_until_started(control)
     time.sleep(0.3)
     for process in (control, robot):
         process.send_signal(signal.SIGINT)
     assert control.wait(timeout=30) == 130 and robot.wait(timeout=30) == 130, robot.stderr.read()
     run = json.loads((tmp_path / "robot" / "metrics.json").read_text())
-    assert run["interrupted"] and 0 < run["runs"][0]["sim_s"] < 1.4
+    assert run["interrupted"] and 0 < run["runs"][0]["sim_s"] < 2.3
     assert json.loads((tmp_path / "control" / "control.json").read_text())["interrupted"]

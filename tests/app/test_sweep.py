@@ -17,9 +17,9 @@ from rmfc.app.sweep import execute, expand, load_sweep, make_sweep, run_id
 
 from helpers import require_module
 
-# A short version of the paper's path: 3 x 0.4 s segments and a 0.1 s settle.
+# A short version of the paper's path: 3 x 0.6 s segments (within the joints' speed limits) and a 0.1 s settle.
 SHORT = Scenario().with_(
-    **{"trajectory.segment_time": 0.4, "trajectory.transition_time": 0.1, "trajectory.settle_time": 0.1}
+    **{"trajectory.segment_time": 0.6, "trajectory.transition_time": 0.1, "trajectory.settle_time": 0.1}
 )
 
 
@@ -81,7 +81,7 @@ def test_process_pool_and_dask_local_cluster_give_the_same_numbers(tmp_path):
 @pytest.mark.slow
 def test_a_killed_sweep_started_again_skips_what_is_done(tmp_path):
     (tmp_path / "short.yaml").write_text(
-        "trajectory:\n  segment_time: 0.4\n  transition_time: 0.1\n  settle_time: 0.1\n"
+        "trajectory:\n  segment_time: 0.6\n  transition_time: 0.1\n  settle_time: 0.1\n"
     )
     (tmp_path / "sweep.yaml").write_text(
         "name: k\nbase: short.yaml\ngrid:\n  payload.mass: [1.0, 3.0, 8.0]\n"
@@ -167,7 +167,7 @@ grid:
 @pytest.mark.slow
 def test_a_200_run_sweep_survives_a_killed_worker_and_finishes_on_restart(tmp_path):
     (tmp_path / "tiny.yaml").write_text(
-        "trajectory:\n  segment_time: 0.02\n  transition_time: 0.01\n  settle_time: 0.0\n  set_points:\n"
+        "trajectory:\n  segment_time: 0.04\n  transition_time: 0.01\n  settle_time: 0.0\n  set_points:\n"
         "    - {name: POSC1, rows: [[0, 1, 0, 30], [0.6, 0, 0.8, 10], [0.8, 0, -0.6, 2]]}\n"
         "    - {name: POSC2, rows: [[0, 1, 0, 30], [0.6, 0, 0.8, 10], [0.8, 0, -0.6, 4]]}\n"
     )

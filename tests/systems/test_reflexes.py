@@ -9,8 +9,7 @@ from drake import lcmt_panda_command, lcmt_panda_status
 from helpers import make_arm
 from rmfc.systems.lcm.command_watchdog import REFLEXES, CommandWatchdog, ReflexBounds
 
-LOOSE = ReflexBounds(max_path_error=1.0, max_joint_velocity=100.0, max_torque_rate=1e9,
-                     max_force=1e6, max_moment=1e6, hold_time=10.0)
+LOOSE = ReflexBounds(max_joint_velocity=100.0, max_torque_rate=1e9, max_force=1e6, max_moment=1e6, hold_time=10.0)
 
 
 def command(utime_us: int, torques) -> lcmt_panda_command:
@@ -23,22 +22,18 @@ def command(utime_us: int, torques) -> lcmt_panda_command:
 
 
 class Driver:
-    """A watchdog at 1 ms ticks (offset 1.25e-4 s, timeout 5 ms) whose path is the
-    control point held at ``q_start``."""
+    """A watchdog at 1 ms ticks (offset 1.25e-4 s, timeout 5 ms) that holds ``q_start``
+    before the first command."""
 
     def __init__(self, bounds=LOOSE, limits=None, adds_gravity=False):
         arm, _ = make_arm(payload_mass=3.0, time_step=2.5e-4)
         self.plant = arm.plant
         n = self.plant.num_velocities()
-        self.kp, self.kd = np.full(n, 400.0), np.full(n, 30.0)
+        self.kp, self.kd = np.full(n, 400.0), np.full(n, 40.0)  # 1/s^2, 1/s: wn 20 rad/s, zeta 1
         limits = np.full(n, 150.0) if limits is None else limits
         self.q_start = np.linspace(-0.3, 0.4, n)
-        context = self.plant.CreateDefaultContext()
-        self.plant.SetPositions(context, self.q_start)
-        frame = self.plant.GetFrameByName("control_point")
-        path = np.tile(frame.CalcPoseInWorld(context).translation(), (100, 1))
-        self.dut = CommandWatchdog(self.plant, frame, path, 1e-3, 1.25e-4, 5e-3, self.kp, self.kd, limits,
-                                   self.q_start, bounds, adds_gravity)
+        self.dut = CommandWatchdog(self.plant, 1e-3, 1.25e-4, 5e-3, self.kp, self.kd, limits, self.q_start, bounds,
+                                   adds_gravity)
         self.context = self.dut.CreateDefaultContext()
         self.wrench = np.zeros(6)
 
@@ -50,16 +45,22 @@ class Driver:
         self.dut.GetInputPort("estimated_state").FixValue(self.context, np.concatenate([q, v]))
         self.dut.GetInputPort("wrist_wrench").FixValue(self.context, self.wrench)
         self.context.SetDiscreteState(self.dut.EvalUniquePeriodicDiscreteUpdate(self.context))
-        names = ("actuation", "timeouts", "clamped_ticks", "holding", "hold_since", "stop", "robot_mode")
+        names = ("actuation", "timeouts", "clamped_ticks", "holding", "hold_since", "stop", "robot_mode",
+                 "command_success_rate")
         return {name: self.dut.GetOutputPort(name).Eval(self.context).copy() for name in names}
 
-    def gravity(self, q):
+    def _at(self, q):
         context = self.plant.CreateDefaultContext()
         self.plant.SetPositions(context, q)
-        return -self.plant.CalcGravityGeneralizedForces(context)
+        return context
+
+    def gravity(self, q):
+        return -self.plant.CalcGravityGeneralizedForces(self._at(q))
 
     def hold(self, q_hold, q, v):
-        return self.kp * (q_hold - q) - self.kd * v + self.gravity(q)
+        """The hold's torque: a PD in acceleration through M(q), plus gravity."""
+        M = self.plant.CalcMassMatrix(self._at(q))
+        return M @ (self.kp * (q_hold - q) - self.kd * v) + self.gravity(q)
 
 
 @pytest.fixture
@@ -82,10 +83,10 @@ def test_a_stale_command_holds_with_pd_and_gravity_once_per_event(driver):
     np.testing.assert_allclose(fresh["actuation"], tau, rtol=0, atol=0)  # followed as sent
     assert fresh["holding"][0] == 0 and fresh["robot_mode"][0] == lcmt_panda_status.kMove
     # 6 ms later with no newer command: it holds where the arm was (q1), counted once.
-    q1, v1 = driver.q_start + 0.02, np.full(n, 0.1)
+    q1, v1 = driver.q_start + 0.02, np.full(n, 0.02)
     stale = driver.tick(1.006125, command(1_000_000, tau), q1, v1)
     np.testing.assert_allclose(stale["actuation"], driver.hold(q1, q1, v1), atol=1e-9)
-    q2, v2 = q1 - 0.05, np.full(n, -0.3)
+    q2, v2 = q1 - 0.01, np.full(n, -0.02)  # within the torque limits
     held = driver.tick(1.007125, command(1_000_000, tau), q2, v2)
     np.testing.assert_allclose(held["actuation"], driver.hold(q1, q2, v2), atol=1e-9)
     assert stale["timeouts"][0] == held["timeouts"][0] == 1 and held["holding"][0] == 1
@@ -127,20 +128,6 @@ def _stopped(driver, out, reflex, t, q_hold, q, v):
     np.testing.assert_allclose(later["actuation"], np.clip(driver.hold(q_hold, q, v), -150, 150), atol=1e-9)
     np.testing.assert_array_equal(later["stop"], out["stop"])  # latched: a fresh command is not followed
     assert later["timeouts"][0] == out["timeouts"][0]  # a stop is not a timeout
-
-
-def test_the_control_point_off_its_path_stops_the_arm_where_it_is():
-    driver = Driver(dataclasses.replace(LOOSE, max_path_error=0.01))
-    n = len(driver.q_start)
-    tau = np.zeros(n)
-    ok = driver.tick(0.000125, command(0, tau), driver.q_start)
-    assert ok["stop"][0] == 0
-    q = driver.q_start.copy()
-    q[2] += 0.009  # the prismatic joint: the control point 9 mm off, within 10 mm
-    assert driver.tick(0.001125, command(1000, tau), q)["stop"][0] == 0
-    q[2] += 0.002  # 11 mm: past it
-    out = driver.tick(0.002125, command(2000, tau), q)
-    _stopped(driver, out, "path_error", 0.002125, q, q, np.zeros(n))
 
 
 def test_a_fast_joint_stops_the_arm():
@@ -201,3 +188,19 @@ def test_command_silence_turns_the_hold_into_a_stop_at_the_hold_point():
     q_later = q + 0.002
     out = driver.tick(0.025125, command(0, tau), q_later)
     _stopped(driver, out, "command_silence", 0.025125, q, q_later, np.zeros(n))
+
+
+def test_the_success_rate_is_the_share_of_the_last_100_ticks_that_took_a_new_command(driver):
+    n = len(driver.q_start)
+    tau = driver.gravity(driver.q_start)
+    out = driver.tick(0.000125, lcmt_panda_command(), driver.q_start)
+    assert out["command_success_rate"][0] == 0.0  # none yet
+    for k in range(1, 31):  # a new command every tick for 30 ticks ...
+        out = driver.tick(k * 1e-3 + 1.25e-4, command(k * 1000, tau), driver.q_start)
+    np.testing.assert_allclose(out["command_success_rate"], [0.30], rtol=1e-12)
+    for k in range(31, 41):  # ... then every other tick for 10
+        out = driver.tick(k * 1e-3 + 1.25e-4, command((k - k % 2) * 1000, tau), driver.q_start)
+    np.testing.assert_allclose(out["command_success_rate"], [0.35], rtol=1e-12)
+    for k in range(41, 141):  # and 100 ticks more with each its own: every one of the last 100
+        out = driver.tick(k * 1e-3 + 1.25e-4, command(k * 1000, tau), driver.q_start)
+    np.testing.assert_allclose(out["command_success_rate"], [1.0], rtol=1e-12)
