@@ -7,7 +7,7 @@ PYTHON ?= $(shell for p in python3.14 python3.13 python3.12; do \
 VENV := .venv
 STAMP := $(VENV)/.installed
 
-.PHONY: paper test
+.PHONY: paper test versions
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -15,10 +15,14 @@ $(STAMP): pyproject.toml
 	$(VENV)/bin/pip install -q -e ".[test,dask]"
 	touch $(STAMP)
 
-paper: $(STAMP)
+# One line: the Python and the drake that the venv holds, so a run says what it ran on.
+versions: $(STAMP)
+	@$(VENV)/bin/python -c "import importlib.metadata as m, platform; print(f'rmfc: Python {platform.python_version()}, drake {m.version(\"drake\")}')"
+
+paper: versions
 	rm -rf out/paper  # a fresh run: `rmfc paper` alone resumes what is done
 	$(VENV)/bin/rmfc paper --out out/paper
 
-test: $(STAMP)
+test: versions
 	bash .ci/ensure-chromium  # the browser test's chromium: apt-installs it, or says why not
 	$(VENV)/bin/pytest -q

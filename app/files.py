@@ -39,23 +39,34 @@ def _list_in_manifest(path: Path) -> None:
         return
     for folder in list(path.parents)[:2]:
         if (folder / OWNER_FILE).is_file():
-            with open(folder / MANIFEST, "a") as manifest:  # one short append: atomic
-                manifest.write(f"{path.relative_to(folder)}\n")
+            name = path.relative_to(folder).as_posix()
+            if name not in _listed(folder):  # a file rewritten (results.jsonl) is listed once
+                with open(folder / MANIFEST, "a") as manifest:  # one short append: atomic
+                    manifest.write(f"{name}\n")
             return
 
 
-def _remove_what_rmfc_wrote(out: Path) -> None:
-    """Deletes the files the manifest of ``out`` lists (and folders left empty)."""
+def _listed(out: Path) -> set:
+    """The relative paths the manifest of ``out`` lists."""
     manifest = out / MANIFEST
-    if not manifest.is_file():
-        return
-    for name in sorted(set(manifest.read_text().split("\n")) - {""}):
+    return set(manifest.read_text().split("\n")) - {""} if manifest.is_file() else set()
+
+
+def _remove_what_rmfc_wrote(out: Path, keep: frozenset = frozenset()) -> None:
+    """Deletes the files the manifest of ``out`` lists, but those in ``keep`` (and the
+    folders left empty); the manifest then lists only the kept files."""
+    listed = _listed(out)
+    for name in sorted(listed - keep):
         path = out / name
         if path.is_file() and out in path.parents:
             path.unlink()
             if path.parent != out and not any(path.parent.iterdir()):
                 path.parent.rmdir()
-    manifest.unlink()
+    kept = sorted(name for name in listed & keep if (out / name).is_file())
+    if kept:
+        write_atomically(out / MANIFEST, "".join(f"{name}\n" for name in kept).encode())
+    else:
+        (out / MANIFEST).unlink(missing_ok=True)
 
 
 class FolderTaken(ValueError):
@@ -63,11 +74,11 @@ class FolderTaken(ValueError):
 
 
 @contextlib.contextmanager
-def claimed_folder(out: Path, owner: str, force: bool = False):
+def claimed_folder(out: Path, owner: str, force: bool = False, keep: frozenset = frozenset()):
     """``claim_folder``, undone if what runs inside fails before writing anything: a
     command that fails to start leaves no empty folder behind."""
     existed = out.exists()
-    claim_folder(out, owner, force)
+    claim_folder(out, owner, force, keep)
     try:
         yield out
     except BaseException:
@@ -78,21 +89,20 @@ def claimed_folder(out: Path, owner: str, force: bool = False):
         raise
 
 
-def claim_folder(out: Path, owner: str, force: bool = False) -> None:
+def claim_folder(out: Path, owner: str, force: bool = False, keep: frozenset = frozenset()) -> None:
     """Marks ``out`` as the output of ``owner`` (e.g. ``rmfc paper``).
 
     A folder that holds files but was made by another command (or not by rmfc) is
     refused unless ``force``: one command never silently replaces another's outputs.
-    The same command may write into its own folder again (a sweep resumes there).
-    With ``force``, the files rmfc wrote there before are removed first (the run's
-    files replace them); files rmfc did not write are kept.
+    The same command may write into its own folder again. Either way the files rmfc
+    wrote there before are removed first, so that the folder never describes two runs;
+    only the same command without ``force`` keeps those in ``keep`` (relative paths: a
+    sweep's finished runs, which it resumes from). Files rmfc did not write are kept.
     """
     marker = out / OWNER_FILE
-    if out.is_dir() and any(out.iterdir()) and not force:
-        made_by = marker.read_text().strip() if marker.is_file() else None
-        if made_by != owner:
-            what = f"made by `{made_by}`" if made_by else "holds files rmfc did not write"
-            raise FolderTaken(f"{out}: {what}, not `{owner}`; give another --out, or --force")
-    if force:
-        _remove_what_rmfc_wrote(out)
+    made_by = marker.read_text().strip() if marker.is_file() else None
+    if out.is_dir() and any(out.iterdir()) and not force and made_by != owner:
+        what = f"made by `{made_by}`" if made_by else "holds files rmfc did not write"
+        raise FolderTaken(f"{out}: {what}, not `{owner}`; give another --out, or --force")
+    _remove_what_rmfc_wrote(out, keep if made_by == owner and not force else frozenset())
     write_atomically(marker, f"{owner}\n".encode())

@@ -254,13 +254,17 @@ class SweepBroken(RuntimeError):
     """A sweep that stopped because a worker process died; what finished is saved."""
 
 
+#: The sweep's records, one JSON line per finished run: valid at every instant.
+RESULTS = "results.jsonl"
+
+
 def _write_results(out: Path, records: dict, ids: list) -> None:
     """results.jsonl: one line per finished run, in the sweep's order, atomically."""
     lines = [
         json.dumps({k: v for k, v in records[i].items() if k != "traceback"}) + "\n"
         for i in ids if records[i] is not None
     ]
-    write_atomically(out / "results.jsonl", "".join(lines).encode())
+    write_atomically(out / RESULTS, "".join(lines).encode())
 
 
 def execute(
@@ -345,3 +349,14 @@ def _submit_all(base, pending, args, workers, scheduler):
 def result_path(out: Path, base: Scenario, overrides: dict) -> Path:
     """Where execute() saved the logs of a finished run."""
     return out / "runs" / f"{run_id(base, overrides)}.npz"
+
+
+def resumed_files(sweep: Sweep) -> frozenset:
+    """The files in a sweep's folder that running it there again reuses: each run's
+    record and logs, by the run's id (a run of another base has another id), and
+    results.jsonl, which ``execute`` rewrites from those first (removed, it would not be
+    valid at every instant)."""
+    return frozenset(
+        result_path(Path(), sweep.base, o).with_suffix(suffix).as_posix()
+        for o in sweep.runs for suffix in (".json", ".npz")
+    ) | {RESULTS}

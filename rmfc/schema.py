@@ -167,18 +167,30 @@ _StrictLoader.add_implicit_resolver(
 )
 
 
+def _yaml_message(e: yaml.YAMLError) -> str:
+    """PyYAML's message in one line; a tag written against its value (``!Pid{...}``),
+    which PyYAML reports as a scanner error, said plainly."""
+    problem = getattr(e, "problem", None) or ""
+    if getattr(e, "context", None) == "while scanning a tag" and problem.endswith("'{'"):
+        mark = e.problem_mark
+        tag = mark.buffer[e.context_mark.index:mark.index] if mark.buffer else "!Tag"
+        return (f"a tag needs a space before '{{': `{tag} {{`, not `{tag}{{` "
+                f"(line {mark.line + 1}, column {mark.column + 1})")
+    return " ".join(str(e).split())
+
+
 def read_yaml(text: str):
     """YAML data, ``!Tag`` values kept; ScenarioError for a duplicate key or bad YAML."""
     try:
         loader = _StrictLoader(text)
     except yaml.YAMLError as e:  # a character YAML does not allow
-        raise ScenarioError(" ".join(str(e).split())) from None
+        raise ScenarioError(_yaml_message(e)) from None
     try:
         node = loader.get_single_node()
         _refuse_duplicate_keys(node)
         return loader.construct_document(node) if node is not None else None
     except yaml.YAMLError as e:
-        raise ScenarioError(" ".join(str(e).split())) from None
+        raise ScenarioError(_yaml_message(e)) from None
     finally:
         loader.dispose()
 

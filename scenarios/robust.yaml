@@ -12,7 +12,7 @@ controller:
     integral_time: 0.2      # s: Ki = Kp / 0.2, times the payload's share of m_e
     integral_scaling: payload_share
     integral_limit: [1000.0, 20.0]  # rad/s^2, m/s^2: the most the integral may command
-  estimator: !LoadMatched   # g = max(1, 0.14 (m_a + m_e)/m_e): a faster force loop for light loads
+  estimator: !LoadMatched   # g = min(6, max(1, 0.14 (m_a + m_e)/m_e)): a faster force loop for light loads
     ratio: 0.14
     skip_stale: true        # a held (lost) sensor sample is not compared twice
   tare: !Weigh              # offset and load mass from the first 100 ms (impulse-corrected)

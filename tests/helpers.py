@@ -1,5 +1,6 @@
 """What several tests share: the repository's paths, the paper's arm, a run's state log,
-and the guard for a dependency that `make test` installs."""
+runs made up of drawn or planned logs (no simulation), and the guard for a dependency
+that `make test` installs."""
 
 import importlib
 import os
@@ -13,8 +14,10 @@ from pydrake.multibody.tree import FixedOffsetFrame, RevoluteJoint, SpatialInert
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
+from rmfc.app.simulate import ContactLogs, RunResult
+from rmfc.contact_task import ContactPlan, face_normal
 from rmfc.diagrams.arm_plant import AddArmPlant
-from rmfc.scenario import Scenario
+from rmfc.scenario import Scenario, set_point_pose
 from rmfc.systems.stages.jacobian_transpose_map import JacobianTransposeMap
 
 TESTS = Path(__file__).resolve().parent
@@ -100,3 +103,29 @@ def state_log(diagram, seconds):
     simulator = Simulator(diagram)
     simulator.AdvanceTo(seconds)
     return diagram.GetSubsystemByName("state_log").FindLog(simulator.get_context()).data()
+
+
+def synthetic_run(scenario, t, rng, **fields):
+    """A RunResult of ``scenario`` sampled at ``t`` whose logs are ``rng``'s draws, not a
+    run's: errors of about 1 mm and 1 mrad, six joints' torques, wrenches of about 10 N;
+    ``fields`` replace any of them."""
+    k = len(t)
+    actuation = rng.normal(size=(6, k))
+    drawn = dict(
+        p_error=1e-3 * rng.normal(size=(3, k)), angle_error=1e-3 * rng.uniform(size=k), actuation=actuation,
+        applied_actuation=actuation, F_S_desired=10 * rng.normal(size=(6, k)), F_S_observed=10 * rng.normal(size=(6, k)),
+        F_S_applied=10 * rng.normal(size=(6, k)), dropouts=0, motion_end=0.8 * t[-1], diverged=None, wall_s=0.0)
+    return RunResult(scenario=scenario, t=t, **{**drawn, **fields})
+
+
+def planned_contact_run(scenario, rng):
+    """A ``synthetic_run`` of a contact task whose contact logs are its plan's: from the
+    nominal contact on, the face pushes back with exactly the commanded force along its
+    true normal, sampled every dS, through every phase to the end of the lift."""
+    plan = ContactPlan(scenario.contact, set_point_pose(scenario, 0))
+    t_c, p_c = plan.nominal_contact_time, plan.nominal_contact_point
+    t = np.arange(0.0, plan.duration, scenario.sensor.period)
+    _, selection, force, phase = plan.at(t, t_c, p_c)
+    contact = ContactLogs(np.outer(face_normal(scenario.contact, true=True), force), np.vstack([selection, force]),
+                          phase, (t_c, p_c))
+    return synthetic_run(scenario, t, rng, contact=contact)

@@ -27,9 +27,12 @@ class LoadMatchedEstimator(ForceConvergentEstimator):
         - F_S_observed
 
     As ``ForceConvergentEstimator``, ``F_aw <- F_aw + g (F_mw - F_o)``, with
-    ``g = max(min_gain, ratio (m_a + m_e) / m_e)``: each compare-add removes about
-    ``ratio`` of the mismatch when the load's share of the moving mass is
-    ``s ~ m_e / (m_a + m_e)`` (the paper's zeta rule reads the same share). ``m_e`` is
+    ``g = min(max_gain, max(min_gain, ratio (m_a + m_e) / m_e))``: each compare-add
+    removes about ``ratio`` of the mismatch when the load's share of the moving mass is
+    ``s ~ m_e / (m_a + m_e)`` (the paper's zeta rule reads the same share). The share
+    of the lightest direction is larger than that estimate, and a step is stable only
+    while ``g s_max < 2``: ``max_gain`` keeps ``g`` below that edge however small ``m_e``
+    is (a weighed mass near zero would otherwise give any gain). ``m_e`` is
     the first entry of ``load_mass_com`` (kg; a weighed load) when it is connected,
     else the constructor's. With ``skip_stale``, a compare-add whose sensor sample is
     bit for bit the one the previous step used (a sample the sensor lost and held: a
@@ -48,17 +51,18 @@ class LoadMatchedEstimator(ForceConvergentEstimator):
         load_mass: m_e (kg), hand and object, when ``load_mass_com`` is not connected.
         ratio: target share of the mismatch removed per step, in (0, 1].
         min_gain: the smallest g (1: never below the paper's step).
+        max_gain: the largest g, below the loop's stability edge.
         compute_offset: delay (s) from the sample instant to the compare-add.
         skip_stale: skip the compare-add on a repeated (held) sample.
     """
 
     def __init__(self, servo_period: float, sensor_period: float, N: int, initial_F_S_applied,
                  arm_mass: float, load_mass: float, ratio: float, min_gain: float = 1.0,
-                 compute_offset: float = 1e-5, skip_stale: bool = False):
+                 max_gain: float = np.inf, compute_offset: float = 1e-5, skip_stale: bool = False):
         super().__init__(servo_period, sensor_period, N, initial_F_S_applied,
                          gain=min_gain, compute_offset=compute_offset)
         self._arm_mass, self._load_mass = arm_mass, load_mass
-        self._ratio, self._min_gain = ratio, min_gain
+        self._ratio, self._min_gain, self._max_gain = ratio, min_gain, max_gain
         self._load_input = self.DeclareVectorInputPort("load_mass_com", 4)
         self._skip_stale = skip_stale
         self._last = self.DeclareDiscreteState(BasicVector(np.full(6, np.nan)))
@@ -66,7 +70,7 @@ class LoadMatchedEstimator(ForceConvergentEstimator):
 
     def gain(self, m_e: float) -> float:
         """g for a load of ``m_e`` kg beyond the sensor."""
-        return max(self._min_gain, self._ratio * (self._arm_mass + m_e) / m_e)
+        return min(self._max_gain, max(self._min_gain, self._ratio * (self._arm_mass + m_e) / m_e))
 
     def _compare_add(self, context, discrete_state):
         m_e = self._load_input.Eval(context)[0] if self._load_input.HasValue(context) else self._load_mass
@@ -81,11 +85,20 @@ class LoadMatchedEstimator(ForceConvergentEstimator):
 
 @dataclasses.dataclass
 class LoadMatched(ByTag):
-    """g = max(min_gain, ratio zeta_paper), for light loads (docs/algorithm.md, section 16)."""
+    """g = min(max_gain, max(min_gain, ratio zeta_paper)), for light loads (docs/algorithm.md,
+    section 16).
+
+    The defaults are stable in the paper's scenario on every load of its grid (none, 1,
+    3 and 8 kg, N = 1 and 2): with no load the paper's servo (zeta = 42.5, wn = 10) diverges from
+    g = 4.75 (ratio 0.112) and tracks at g = 4.5, so ``ratio`` 0.08 (g = 3.40) leaves a
+    margin of 1.3; the robust variant's capped zeta holds to g = 6 and diverges at 8
+    (its scenario sets ``ratio: 0.14``), so ``max_gain`` 6 caps any load, however light.
+    """
 
     block: ClassVar[type] = LoadMatchedEstimator
-    ratio: float = param(0.14, "g s_hat per sensor sample, s_hat = m_e/(m_a + m_e)", "", 0, 1, low_open=True)
+    ratio: float = param(0.08, "g s_hat per sensor sample, s_hat = m_e/(m_a + m_e)", "", 0, 1, low_open=True)
     min_gain: float = param(1.0, "the least gain", "", 0, 2, low_open=True, high_open=True)
+    max_gain: float = param(6.0, "the largest gain, below the loop's stability edge", "", 0, 100, low_open=True)
     skip_stale: bool = param(False, "skip a compare-add on a held (lost) sensor sample")
 
     def build(self, a) -> LoadMatchedEstimator:
@@ -96,6 +109,6 @@ class LoadMatched(ByTag):
         ratio = self.ratio * ctrl.N * a.sensor_period / ctrl.servo_period
         return LoadMatchedEstimator(
             ctrl.servo_period, a.sensor_period, ctrl.N, a.initial_F_S_gravity,
-            a.arm_mass + ctrl.m_g, a.load.mass, ratio, min_gain=self.min_gain,
+            a.arm_mass + ctrl.m_g, a.load.mass, ratio, min_gain=self.min_gain, max_gain=self.max_gain,
             compute_offset=a.compute_offset, skip_stale=self.skip_stale,
         )

@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 
 from contact_reference import BASELINES, METRICS, REFERENCE, SHORT, short_run
+from helpers import planned_contact_run
 from rmfc.app.contact import contact_metrics, normal_force
 from rmfc.app.report import contact_comparison_figure, contact_table, write_report, write_sweep_report
 from rmfc.app.sweep import load_result, result_path, run_one
-from rmfc.contact_task import PHASES
+from rmfc.contact_task import PHASES, face_normal
 from rmfc.scenario import load_scenario, set_point_pose
 
 PINNED = json.loads(REFERENCE.read_text())["contact"]
@@ -55,6 +56,8 @@ def _pinned(record, reference, key):
     if reference[key] is None:  # never (settled)
         assert record["contact"][key] is None
         return
+    # A zero reference (contact_lost_ms: every pinned run keeps its contact) checks only
+    # zero; the window it is counted over is test_contact_lost_ms_counts_..._the_hold's.
     np.testing.assert_allclose(record["contact"][key], reference[key], rtol=0.10,
                                atol=1e-3 if reference[key] == 0 else 0)
 
@@ -129,3 +132,30 @@ def test_a_run_stopped_before_its_slide_has_no_slide_metrics_and_is_still_report
     record = {"name": "cut", "controller": "rmfc", "diverged": True, "contact": metrics}
     assert contact_table([record]).splitlines()[2].startswith("| cut | rmfc | - | ")
     assert contact_comparison_figure([cut]).startswith(b"\x89PNG")
+
+
+def test_contact_lost_ms_counts_the_samples_below_lost_below_from_the_contact_to_the_end_of_the_hold(rng):
+    """docs/contact.md's window: ramp_up, press, slide and hold; not the approach, nor the
+    ramp down that lets go on purpose, nor the lift off the face."""
+    scenario = load_scenario("contact").with_(**SHORT)
+    planned = planned_contact_run(scenario, rng)
+    config, dS, c = scenario.contact, scenario.sensor.period, planned.contact
+    n = face_normal(config, true=True)
+
+    def lost_ms(dips: dict) -> float:
+        """contact_lost_ms with the normal force at half lost_below for dips[phase]
+        samples in the middle of each phase named."""
+        f = normal_force(planned)
+        for name, samples in dips.items():
+            k = np.flatnonzero(c.phase == PHASES.index(name))
+            f[k[len(k) // 2:][:samples]] = 0.5 * config.lost_below
+        dipped = dataclasses.replace(planned, contact=dataclasses.replace(c, f_W_contact=np.outer(n, f)))
+        return contact_metrics(dipped)["contact_lost_ms"]
+
+    # The plan's own force is below lost_below before the contact, at the end of the ramp
+    # down and over the lift: none of it counts.
+    assert np.count_nonzero(normal_force(planned) < config.lost_below) > 0.2 / dS
+    assert lost_ms({}) == 0.0
+    np.testing.assert_allclose(lost_ms({"press": 30, "hold": 20}), 50 * dS * 1e3, rtol=1e-12)  # not in the slide
+    np.testing.assert_allclose(lost_ms({"slide": 40}), 40 * dS * 1e3, rtol=1e-12)  # only in the slide
+    np.testing.assert_allclose(lost_ms({"ramp_up": 5, "ramp_down": 60}), 5 * dS * 1e3, rtol=1e-12)

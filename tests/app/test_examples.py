@@ -30,7 +30,15 @@ def test_quickstart_runs_and_prints_the_final_error_as_metrics_gives_it(tmp_path
     # The norm of the error, as metrics.json's final_error_mm, not its largest axis.
     in_process = metrics(simulate(load_scenario("paper").with_(**{"payload.mass": 8.0}), duration=0.05))
     np.testing.assert_allclose(float(error), in_process["final_error_mm"], atol=1e-4)
-    assert (tmp_path / "quickstart.png").stat().st_size > 0
+    assert (tmp_path / "out" / "quickstart" / "quickstart.png").stat().st_size > 0
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]  # nothing in the folder it ran from
+
+
+def test_quickstart_writes_its_plot_where_it_is_told(tmp_path):
+    stdout = _example("quickstart", tmp_path, "0.05", "--out", "plots")
+    assert stdout.splitlines()[-1] == "wrote plots/quickstart.png"
+    assert (tmp_path / "plots" / "quickstart.png").stat().st_size > 0
+    assert [p.name for p in tmp_path.iterdir()] == ["plots"]
 
 
 def test_station_and_controller_example_runs_as_a_script(tmp_path):

@@ -2,6 +2,7 @@
 
 import os
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -45,13 +46,19 @@ def test_swap_a_block_notebook_tabulates_the_three_runs(monkeypatch):
     np.testing.assert_allclose([float(rows[k]) for k in reference], list(reference.values()), rtol=0.10)
 
 
-def test_real_arm_notebook_runs_with_the_documented_command(tmp_path):
-    """``jupyter execute notebooks/real_arm.ipynb`` (docs/meshcat.md), headless."""
+def test_real_arm_notebook_runs_with_the_documented_command_and_keeps_its_outputs(tmp_path):
+    """docs/meshcat.md's command, headless, on a copy of the notebook: the executed copy
+    beside it holds the run's outputs."""
+    command = "jupyter execute notebooks/real_arm.ipynb --output real_arm.out.ipynb"
+    assert f"`.venv/bin/{command}`" in " ".join((REPO / "docs" / "meshcat.md").read_text().split())
+    (tmp_path / "notebooks").mkdir()
+    shutil.copy(REPO / "notebooks" / "real_arm.ipynb", tmp_path / "notebooks")
     done = subprocess.run(
-        [str(Path(sys.executable).parent / "jupyter"), "execute", "real_arm.ipynb", "--output", str(tmp_path / "out.ipynb")],
-        cwd=REPO / "notebooks", capture_output=True, text=True, timeout=300,
+        [str(Path(sys.executable).parent / "jupyter"), *command.split()[1:]],
+        cwd=tmp_path, capture_output=True, text=True, timeout=300,
         env={**os.environ, "RMFC_NOTEBOOK_SHORT": "1", "MPLBACKEND": "Agg"},
     )
     assert done.returncode == 0, done.stderr
-    (peak,) = re.findall(r"panda: rmfc, peak (\d+\.\d+) mm", _outputs(nbformat.read(tmp_path / "out.ipynb", as_version=4)))
+    executed = nbformat.read(tmp_path / "notebooks" / "real_arm.out.ipynb", as_version=4)
+    (peak,) = re.findall(r"panda: rmfc\S*, peak (\d+\.\d+) mm", _outputs(executed))  # labelled by its blocks
     np.testing.assert_allclose(float(peak), 0.116, rtol=0.10)  # this notebook, short (0.3 s), on the committed code

@@ -1,11 +1,14 @@
 """Teleoperation: the arm follows the pose sliders, and a target out of reach is held."""
 
+import re
+
 import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.analysis import Simulator
 
 from rmfc.app.cli import main
+from rmfc.app.teleop import run_teleop
 from rmfc.app.viewer import start_meshcat
 from rmfc.diagrams.controller_ports import MakeControllerModel
 from rmfc.diagrams.teleop import MakeTeleopDiagram
@@ -105,3 +108,19 @@ def test_the_set_point_approaches_a_step_smoothly_and_settles_on_the_goal():
 def test_rmfc_teleop_runs_for_a_given_time_and_exits_0(capsys):
     assert main(["teleop", "paper_8kg", "--port", "0", "--duration", "0.1"]) == 0
     assert "rmfc: teleop: stopped at 0.10 s" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("asked, below", [(0.1, False), (1e3, True)])
+def test_teleop_says_the_real_time_rate_it_reaches_and_when_it_is_below_the_rate_asked(meshcat, asked, below):
+    """Every report_every wall seconds and at the end; paced at 0.1 x it reaches 0.1 x, and
+    no machine runs the arm at 1000 x."""
+    lines = []
+    run_teleop(load_scenario("paper_8kg"), meshcat, 0.2, realtime_rate=asked, say=lines.append, report_every=0.4)
+    reports = [re.fullmatch(r"rmfc: teleop: (\d+\.\d+) x real time over (the last \d+\.\d s|the whole run \(0.20 s simulated\))"
+                            r"(, below the \S+ x asked for: .*)?", line) for line in lines[1:]]
+    assert all(reports), lines
+    assert reports[-1].group(2).startswith("the whole run")
+    assert all(bool(r.group(3)) == below for r in reports), lines
+    if not below:  # 2 s of wall clock: a report every 0.4 s of it, each at the pace asked
+        assert len(reports) >= 4
+        np.testing.assert_allclose([float(r.group(1)) for r in reports], asked, rtol=0.1)

@@ -3,11 +3,13 @@ scenarios run by name from any folder."""
 
 import json
 import os
+import platform
 import shutil
 import subprocess
 import sys
 import sysconfig
 import zipfile
+from importlib.metadata import version
 from pathlib import Path
 
 import pytest
@@ -38,6 +40,25 @@ def installed(tmp_path_factory):
     subprocess.run(pip + ["wheel", "--no-deps", str(root / "src"), "-w", str(root / "dist")], check=True)
     (wheel,) = (root / "dist").glob("rmfc-*.whl")
     return wheel, root / "venv" / "bin", Path(site)
+
+
+def test_the_wheel_declares_its_license_as_an_spdx_expression_and_ships_its_file(installed):
+    """setuptools >= 77's form: the TOML table it deprecates warned through every install."""
+    wheel, _, _ = installed
+    with zipfile.ZipFile(wheel) as archive:
+        (metadata,) = [n for n in archive.namelist() if n.endswith(".dist-info/METADATA")]
+        headers = archive.read(metadata).decode().split("\n\n")[0].splitlines()
+        assert archive.read(metadata.replace("METADATA", "licenses/LICENSE")) == (REPO / "LICENSE").read_bytes()
+    assert "License-Expression: BSD-3-Clause" in headers and "License-File: LICENSE" in headers
+
+
+def test_make_says_in_one_line_which_python_and_drake_it_runs_on():
+    """`make paper` and `make test` print it first (their `versions` prerequisite); here on
+    this interpreter's venv, which -o keeps make from reinstalling."""
+    venv = Path(sys.prefix)
+    done = subprocess.run(["make", "-s", "-o", f"{venv}/.installed", f"VENV={venv}", "versions"],
+                          cwd=REPO, capture_output=True, text=True, check=True)
+    assert done.stdout == f"rmfc: Python {platform.python_version()}, drake {version('drake')}\n"
 
 
 def _shipped(folder: Path) -> set:

@@ -264,3 +264,11 @@ def test_the_integral_scales_with_the_payload_share_and_vanishes_for_the_bare_ha
     # A weighed load of the hand alone: M scaled to 0.5 kg, no integral left.
     dut.GetInputPort("load_mass_com").FixValue(context, [0.5, 0.0, 0.0, 0.03])
     np.testing.assert_allclose(dut.GetOutputPort("F_S_desired").Eval(context), (0.5 / 3.5) * WM @ (-400.0 * e), rtol=1e-12)
+
+
+def test_the_matched_gain_is_bounded_however_light_the_load():
+    """ratio (m_a + m_e)/m_e grows without bound as m_e goes to 0; g stops at max_gain."""
+    args = MakeStageArgs(Scenario())
+    dut = LoadMatched().build(args)
+    gains = [dut.gain(m_e) for m_e in (1e-3, 0.2, 0.5)]
+    np.testing.assert_allclose(gains, [6.0, 6.0, 0.08 * (args.arm_mass + 0.5) / 0.5], rtol=1e-12)
