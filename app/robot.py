@@ -272,8 +272,9 @@ def _run_robot(scenario: Scenario, options: RobotOptions, say: Callable) -> Robo
             commands.status_sent(wall_us, stamp_us, k * dS_us)
             status_link.send(status, now)
             sent_at[k * dS_us] = now
-            if driver_timing:  # publish, poll once, follow the newest command received
-                bus.HandleSubscriptions(0)
+            if driver_timing:  # publish, poll once (all that is queued), follow the newest command received
+                while bus.HandleSubscriptions(0) > 0:  # it handles one message a call
+                    pass
                 commands.take(say)
                 if commands.latest is not None:
                     follow()

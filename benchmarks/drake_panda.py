@@ -208,7 +208,8 @@ def run_driver_timed_robot(scenario: Scenario, url: str, startup: float = 30.0) 
             robot.GetSubsystemByName("wrench").GetMyContextFromRoot(context))
         bus.Publish(STATUS, status)
         bus.Publish(WRENCH, wrench)
-        driver.HandleSubscriptions(0)  # the driver polls once: the newest command, from the next step on
+        while driver.HandleSubscriptions(0) > 0:  # the driver polls once, all that is queued (one a call):
+            pass  # the subscriber keeps the newest command, which acts from the next step on
         if s0_us is not None and k * dS_us >= s0_us + duration_us:
             break  # the end: the controller answers no status past it
         if not _answered(bus, answers, utime, (status, wrench), PATIENCE if s0_us is not None else START_WAIT):

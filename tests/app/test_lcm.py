@@ -67,6 +67,12 @@ def test_the_messages_carry_state_wrench_and_the_echoed_stamp():
     status = lcmt_panda_status.decode(wire)
     assert status.utime == 42_000 and status.num_joints == n
     assert status.robot_mode == status.kMove  # the mode input not connected
+    # the fields Drake's Franka driver fills from FCI in torque control
+    assert status.control_mode == status.CONTROL_MODE_TORQUE and status.control_command_success_rate == 1.0
+    np.testing.assert_array_equal(status.joint_position_desired, x[:n])  # q_d follows q
+    np.testing.assert_array_equal(status.joint_torque_external, np.zeros(n))  # free space, the load known
+    sender.GetInputPort("command_success_rate").FixValue(context, [0.97])
+    assert lcmt_panda_status.decode(sender.get_output_port().Eval(context)).control_command_success_rate == 0.97
     sender.GetInputPort("state_time").FixValue(context, [0.041])  # a station a tick late says so
     assert lcmt_panda_status.decode(sender.get_output_port().Eval(context)).utime == 41_000
     receiver = ArmStatusReceiver(np.zeros(2 * n), np.full(n, 7.0))
