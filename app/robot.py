@@ -88,7 +88,7 @@ def exit_code(outcome: str, interrupted: bool) -> int:
 OTHER_CLOCK = 3600e6
 #: us: how early an echoed wall-clock stamp may come back and still name its status: a
 #: client that carries it through seconds in a double (Drake's PandaCommandSender stamps
-#: its context's time) truncates it a microsecond early about one time in twenty.
+#: its context's time) truncates it a microsecond early about a third of the time.
 STAMP_SLACK = 10
 
 
