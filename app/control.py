@@ -188,9 +188,15 @@ def _brake(bus, statuses: _Statuses, link: Link, guard: ControlGuard, franka: bo
     sends nothing more, so that the driver holds the arm (or damps it, as Drake's Franka
     driver does) once the last command goes stale. Says what it did, and how far (mm)
     the control point moved from where the bound was passed."""
-    start_us, torque = None, np.asarray(lcmt_panda_command.decode(link.last).joint_torque)
-    moved = lambda: f"{np.linalg.norm(guard.position(statuses.state()[0]) - p_breach) * 1e3:.1f} mm from where it passed the bound"
+    # the torques the brake starts from: the last command's, or, before any, those the robot
+    # reports it applies (in the protocol's own terms: FCI's without gravity)
+    last = lcmt_panda_command.decode(link.last).joint_torque if link.last else statuses.latest.joint_torque_desired
+    start_us, torque = None, np.asarray(last)
     p_breach = guard.position(statuses.state()[0])
+
+    def moved() -> str:
+        return f"{np.linalg.norm(guard.position(statuses.state()[0]) - p_breach) * 1e3:.1f} mm from where it passed the bound"
+
     while True:
         check_interrupt()
         newest = statuses.received[-1]

@@ -503,6 +503,27 @@ def test_a_controller_that_loses_its_path_brakes_and_stops_itself(tmp_path):
 
 
 @pytest.mark.slow
+def test_an_arm_that_starts_past_the_guard_is_never_commanded_to_move(tmp_path):
+    # Every joint within 0.5 rad of a limit counts as past it: the first status breaches,
+    # before any command; the arm at rest, the brake ends at once, having sent nothing. The
+    # robot holds its start until its wait for a first command runs out.
+    (tmp_path / "short8.yaml").write_text(SHORT + "guard:\n  joint_limit_margin: 0.5\n")
+    url = _url(11)
+    robot = start_rmfc(["robot", "short8.yaml", "--lcm", url, "--out", "robot", "--wait", "3", "--lockstep"],
+                       tmp_path)
+    time.sleep(ROBOT_FIRST)
+    control = subprocess.run(_rmfc("control", "short8.yaml", "--lcm", url, "--startup-timeout", "20"),
+                             cwd=tmp_path, capture_output=True, text=True, timeout=60)
+    assert control.returncode == EXIT_STOPPED, control.stderr
+    summary = control.stdout.strip().splitlines()[-1]
+    assert "; stopped: joint_limit of joint" in summary and " at t = 0.000 s (q = " in summary, summary
+    assert summary.endswith("; braked to rest in 0.000 s, 0.0 mm from where it passed the bound"), summary
+    assert "0 commands" in summary
+    _, stderr = robot.communicate(timeout=60)
+    assert robot.returncode == 1 and "no command on RMFC_COMMAND within 3 s" in stderr, stderr
+
+
+@pytest.mark.slow
 def test_ctrl_c_ends_both_with_their_records(tmp_path):
     (tmp_path / "short8.yaml").write_text(SHORT)
     url = _url(4)
