@@ -12,10 +12,11 @@ import traceback
 from contextlib import nullcontext
 from pathlib import Path
 
-from rmfc.app.contact import contact_summary
-from rmfc.app.control import ControlOptions, NoRobot, run_control
+from rmfc.app.contact import contact_summary, missed, verdict
+from rmfc.app.control import TICK as CONTROL_TICK, ControlOptions, NoRobot, run_control
 from rmfc.app.files import FolderTaken, claim_folder, claimed_folder, write_atomically
 from rmfc.app.lcm_link import DEFAULT_URL, check_url, load_faults
+from rmfc.app.provenance import write_provenance, write_sweep_provenance
 from rmfc.app.robot import TIMINGS, exit_code, NoController, RobotOptions, run_robot
 from rmfc.app.report import (
     identification_report,
@@ -24,7 +25,7 @@ from rmfc.app.report import (
     write_report,
     write_sweep_report,
 )
-from rmfc.app.simulate import metrics, simulate
+from rmfc.app.simulate import simulate
 from rmfc.app.teleop import run_teleop
 from rmfc.app.sweep import (
     SweepBroken, check_scheduler, execute, load_result, load_sweep, result_path, resumed_files,
@@ -224,6 +225,7 @@ def _paper(args) -> int:
             results = _paper_live(scenarios, replays, meshcat, controls, _rate(args))
         wall = time.perf_counter() - start
     write_report(results, args.out, {"command": "rmfc paper", "wall_s_total": wall, **_record_of_set(args)})
+    write_sweep_provenance(args.out, args.argv, sweep, "paper")
     n_replays = sum(len(paths) for paths in replays.values())
     print(f"rmfc: wrote {args.out}/ ({len(results)} runs, {n_replays} replays, {wall:.1f} s)", flush=True)
     if meshcat is not None:
@@ -250,12 +252,14 @@ def _run(args) -> int:
                 size = write_replay(meshcat, args.record)
                 print(f"rmfc: wrote {args.record} ({size / 1e6:.1f} MB replay)", flush=True)
         wall = time.perf_counter() - start
-    write_report(results, out, {"command": f"rmfc run {args.scenario}", "wall_s_total": wall, **_record_of_set(args)})
-    print(_result_line(results[0], out), flush=True)
+    records = write_report(results, out, {"command": f"rmfc run {args.scenario}", "wall_s_total": wall,
+                                          **_record_of_set(args)})
+    print(_result_line(records[0], out), flush=True)
+    write_provenance(out, args.argv, scenario)
     print(f"rmfc: wrote {out}/ ({wall:.1f} s)", flush=True)
     if controls is not None:
         hold(meshcat, args.hold, controls, say=lambda line: print(line, flush=True))
-    return _diverged(results)
+    return _diverged(results) or _missed(records)
 
 
 def _channels(args) -> Channels:
@@ -285,6 +289,7 @@ def _robot(args) -> int:
         write_atomically(out / "metrics.json", (json.dumps({**extra, "runs": []}, indent=2) + "\n").encode())
     else:
         write_report([run.result], out, {**extra, "wall_s_total": run.result.wall_s})
+    write_provenance(out, args.argv, scenario)
     lcm = run.lcm
     print(
         f"rmfc: robot: {lcm['commands_answering_ticks_after_start']}/{lcm['ticks_after_start']} ticks answered, "
@@ -297,7 +302,7 @@ def _robot(args) -> int:
 
 
 def _control(args) -> int:
-    scenario = _scenario(args)
+    scenario = _scenario(args, controller_tick=CONTROL_TICK)
     require_free_space(scenario, "rmfc control")
     if not args.startup_timeout > 0:
         raise ScenarioError(f"--startup-timeout: must be > 0 s, got {args.startup_timeout:g}")
@@ -315,6 +320,7 @@ def _control(args) -> int:
     if args.out:
         record = {**record, **_record_of_set(args)}
         write_atomically(args.out / "control.json", (json.dumps(record, indent=2) + "\n").encode())
+        write_provenance(args.out, args.argv, scenario)
     return exit_code(record["outcome"], record["interrupted"])
 
 
@@ -367,30 +373,32 @@ def _record_of_set(args) -> dict:
     return {"set": {k.strip(): v for k, v in given.items()}} if given else {}
 
 
-def _scenario(args) -> Scenario:
-    """The command's scenario with its --set overrides, checked before anything runs."""
-    return _checked(_with_set(load_scenario(args.scenario), args, args.scenario), args.scenario)
+def _scenario(args, **defaults) -> Scenario:
+    """The command's scenario with the command's ``defaults`` (dotted keys) and its --set
+    overrides, checked before anything runs."""
+    return _checked(_with_set(load_scenario(args.scenario).with_(**defaults), args, args.scenario), args.scenario)
 
 
 def _rate(args) -> float:
     return 1.0 if args.realtime is None else args.realtime
 
 
-def _result_line(result, out: Path) -> str:
-    """A run's result in one line: peak and final error, and whether it diverged."""
-    m = metrics(result)
-    verdict = f"diverged ({m['diverged_reason']})" if m["diverged"] else "tracked"
+def _result_line(m: dict, out: Path) -> str:
+    """A run's result in one line, from its metrics.json record ``m``: peak and final
+    error, and whether it diverged or its force task missed."""
     contact = f"{contact_summary(m['contact'])}; " if "contact" in m else ""
     return (f"rmfc: {m['name']}: peak {m['peak_error_mm']['norm']:.3f} mm, final {m['final_error_mm']:.3f} mm, "
-            f"{contact}{verdict}; table in {out / 'table.md'}")
+            f"{contact}{verdict(m)}; table in {out / 'table.md'}")
 
 
 def _workers(requested: int) -> int:
     return requested or min(os.cpu_count() or 1, 8)
 
 
-def _execute(sweep, out: Path, args, table=None) -> int:
-    """Runs a sweep, writes results.jsonl, table.md and plots; 3 if a run diverged."""
+def _execute(sweep, filename, out: Path, args, table=None) -> int:
+    """Runs the sweep of file ``filename``, writes results.jsonl, table.md, plots and what
+    reproduces each run; 3 if a run diverged, else 1 if one failed, else 6 if a force task
+    missed."""
     scheduler = getattr(args, "scheduler", None)
     if scheduler:
         check_scheduler(scheduler)  # before anything is written
@@ -400,15 +408,18 @@ def _execute(sweep, out: Path, args, table=None) -> int:
                for o, record in zip(sweep.runs, records) if "contact" in record]  # the logs to plot side by side
     write_sweep_report(records, out, contact)
     write_atomically(out / "table.md", (table or sweep_table)(records).encode())
+    write_sweep_provenance(out, args.argv, sweep, filename)
     failed = [r for r in records if "error" in r]
     diverged = [r for r in records if r.get("diverged")]
-    print(f"rmfc: wrote {out}/ ({len(records)} runs, {len(failed)} failed, {len(diverged)} diverged)")
-    return 3 if diverged else (1 if failed else 0)
+    misses = [r for r in records if missed(r) and not r.get("diverged")]
+    print(f"rmfc: wrote {out}/ ({len(records)} runs, {len(failed)} failed, {len(diverged)} diverged, "
+          f"{len(misses)} missed)")
+    return 3 if diverged else (1 if failed else (MISSED if misses else 0))
 
 
 def _sweep(args) -> int:
     sweep = _swept(args.sweep, args, base=args.base)
-    return _execute(sweep, args.out or _default_out("sweep", args.sweep, sweep.name), args)
+    return _execute(sweep, args.sweep, args.out or _default_out("sweep", args.sweep, sweep.name), args)
 
 
 def _swept(filename, args, base=None):
@@ -423,7 +434,7 @@ def _swept(filename, args, base=None):
 
 def _robustness(args) -> int:
     sweep = load_sweep("robustness")  # scenarios/sweeps/robustness.yaml
-    code = _execute(sweep, args.out, args, table=robustness_table)
+    code = _execute(sweep, "robustness", args.out, args, table=robustness_table)
     return 0 if code == 3 else code  # a fault that makes a run diverge is a finding here
 
 
@@ -439,6 +450,7 @@ def _identify(args) -> int:
     record, text = identification_report(static, moving, truth, scenario.sensor.bias or [0.0] * 6)
     write_atomically(out / "identification.json", (json.dumps(record, indent=2) + "\n").encode())
     write_atomically(out / "identification.md", text.encode())
+    write_provenance(out, args.argv, scenario)
     print(text, end="")
     print(f"rmfc: wrote {out}/")
     return 0
@@ -479,6 +491,7 @@ def _diagram(args) -> None:
 
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
+    args.argv = ["rmfc", *(sys.argv[1:] if argv is None else argv)]  # the command line, for provenance.json
     try:
         commands = {
             "paper": _paper, "run": _run, "sweep": _sweep, "robustness": _robustness,
@@ -526,6 +539,18 @@ def _diverged(results) -> int:
     for line in reasons:
         print(line, file=sys.stderr)
     return 3 if reasons else 0
+
+
+#: The exit code of a command whose force task missed (docs/contact.md, "The verdict").
+MISSED = 6
+
+
+def _missed(records) -> int:
+    """Exit code 6 when a run's force task missed, with one line per run that missed."""
+    lines = [f"rmfc: {r['name']}: missed: {missed(r)}" for r in records if missed(r)]
+    for line in lines:
+        print(line, file=sys.stderr)
+    return MISSED if lines else 0
 
 
 if __name__ == "__main__":

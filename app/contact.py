@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rmfc.contact_task import PHASES, ContactPlan, face_normal, pressed_force
+from rmfc.contact_task import PHASES, ContactPlan, face_normal, pressed_force, surface_pose
 from rmfc.scenario import set_point_pose
 
 # Within this share of the commanded force, the force has settled (settle_time_s).
@@ -46,6 +46,16 @@ def tangential_error(result) -> np.ndarray:
     return np.linalg.norm(e - np.outer(n, n @ e), axis=0)
 
 
+def probe_depth(result) -> np.ndarray:
+    """How far (m) the probe's surface is inside the simulated face, per sample (negative:
+    above it): the probe's radius less C's height above the face. C is where the plant has
+    it: the path it was commanded along, with the contact the source found, plus its error."""
+    c, config = result.contact, result.scenario.contact
+    p_WC = plan_of(result).at(result.t, *c.found)[0].p.T + result.p_error
+    X_WF = surface_pose(config, true=True)
+    return config.probe_radius - _true_normal(result) @ (p_WC - X_WF.translation()[:, None])
+
+
 def _rms(x) -> float:
     return float(np.sqrt(np.mean(np.square(x))))
 
@@ -67,15 +77,18 @@ def contact_metrics(result) -> dict:
     dS = result.scenario.sensor.period
     f = normal_force(result)
     if c.found is None:
-        return {"touched": False, "phases": {"approach": 0.0}, "normal_force_peak_N": float(f.max(initial=0.0))}
+        return {"touched": False, "phases": {"approach": 0.0}, "normal_force_peak_N": float(f.max(initial=0.0)),
+                "missed": "never touched the face"}
     t_c, p_c = c.found
     slide = _phase_mask(c, "slide")
     held = _phase_mask(c, "ramp_up", "press", "slide", "hold")  # before the force is let go
+    after_ramp = _phase_mask(c, "press", "slide", "hold")  # the impact's transient is over
     touched = np.flatnonzero(f > 0)
     impact = (t >= t[touched[0]] if touched.size else t > t_c) & (t <= t_c + IMPACT_WINDOW)
     tangential = tangential_error(result)[slide]
     slid = slide.any()  # a run stopped before the slide has no slide's metrics (None)
-    return {
+    lost = f < config.lost_below
+    record = {
         "touched": True,
         "contact_time_s": t_c,
         "contact_point_m": [float(x) for x in p_c],
@@ -85,10 +98,43 @@ def contact_metrics(result) -> dict:
         "force_peak_error_N": float(np.max(np.abs(f[slide] - config.force))) if slid else None,
         "impact_peak_N": float(f[impact].max(initial=0.0)),
         "settle_time_s": _settle_time(t, f, config.force, t_c, held),
-        "contact_lost_ms": float(np.count_nonzero(f[held] < config.lost_below) * dS * 1e3),
+        "contact_lost_ms": float(np.count_nonzero(lost[held]) * dS * 1e3),
+        "contact_lost_after_ramp_ms": float(np.count_nonzero(lost[after_ramp]) * dS * 1e3),
+        "probe_depth_peak_mm": float(probe_depth(result).max() * 1e3),
         "tangential_peak_mm": float(tangential.max() * 1e3) if slid else None,
         "tangential_rms_mm": _rms(tangential) * 1e3 if slid else None,
     }
+    return {**record, "missed": _missed(record, config)}
+
+
+def _missed(contact: dict, config) -> str | None:
+    """What the force task missed and by how much, against its bounds (docs/contact.md,
+    "The verdict"); None if it missed nothing. A bound the run has no figure for (a run
+    stopped before its slide has no force RMS) is not judged: that run diverged."""
+    checks = (
+        ("contact lost {:.0f} ms after the ramp (contact.max_lost_ms {:g})",
+         contact["contact_lost_after_ramp_ms"], config.max_lost_ms),
+        ("force RMS {:.3f} N over the slide (contact.tolerance_N {:g})",
+         contact["force_rms_error_N"], config.tolerance_N),
+        ("the probe {:.1f} mm into the face, deeper than its radius ({:g} mm)",
+         contact["probe_depth_peak_mm"], config.probe_radius * 1e3),
+    )
+    misses = [what.format(value, bound) for what, value, bound in checks if value is not None and value > bound]
+    return ", ".join(misses) or None
+
+
+def missed(record: dict) -> str | None:
+    """What a run's force task missed (its metrics.json record's), or None: held, or not a
+    force task."""
+    return record.get("contact", {}).get("missed")
+
+
+def verdict(record: dict) -> str:
+    """A run's verdict from its metrics.json record: diverged (why), the force task missed
+    (what, by how much), or tracked."""
+    if record["diverged"]:
+        return f"diverged ({record['diverged_reason']})"
+    return f"missed: {missed(record)}" if missed(record) else "tracked"
 
 
 def plan_of(result) -> ContactPlan:

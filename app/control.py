@@ -14,6 +14,7 @@ from rmfc.scenario import Scenario
 from rmfc.diagrams.controller_ports import MakeControllerModel
 from rmfc.diagrams.lcm_wire import STAMP_FIELD, Channels
 from rmfc.diagrams.over_lcm import MakeLcmController, StartBumpless
+from rmfc.diagrams.rmfc_controller import FusedRefused
 from rmfc.diagrams.trajectory import MakePaulPath
 from rmfc.systems.lcm.torque_command_sender import torque_command
 from rmfc.app.guard import BRAKE_TIME, REST, ControlGuard
@@ -22,6 +23,8 @@ from rmfc.app.lcm_link import (
     restamped,
 )
 
+#: The controller tick ``rmfc control`` runs unless ``--set controller_tick=stages``.
+TICK = "fused"
 #: s without a status, once running, after which the robot counts as gone.
 SILENCE = 1.0
 #: s before the path's end within which a robot that goes silent has simply ended (its
@@ -108,7 +111,12 @@ def _run_control(scenario: Scenario, options: ControlOptions, say) -> dict:
     scheduler = request_realtime()  # first: LCM's receive thread inherits it
     bus = open_bus(options.url)
     franka = options.protocol == "franka"
-    diagram = MakeLcmController(scenario, bus, options.channels, options.protocol)
+    try:
+        diagram = MakeLcmController(scenario, bus, options.channels, options.protocol)
+    except FusedRefused as refused:  # a block without a step: the stage Diagram runs it, as it says
+        say(f"rmfc: control: controller_tick: fused: {refused.reason}: running the stage Diagram", flush=True)
+        scenario = scenario.with_(controller_tick="stages")
+        diagram = MakeLcmController(scenario, bus, options.channels, options.protocol)
     command_port = diagram.GetOutputPort("lcmt_panda_command")
     statuses = _Statuses(STAMP_FIELD[options.protocol])
     bus.Subscribe(options.channels.status, statuses.handler)
@@ -117,7 +125,8 @@ def _run_control(scenario: Scenario, options: ControlOptions, say) -> dict:
     servo_us, dS_us = (round(p * 1e6) for p in (scenario.controller.servo_period, scenario.sensor.period))
     end_us = round((MakePaulPath(scenario).duration + scenario.trajectory.settle_time) * 1e6)
     record = {"url": options.url, "channels": dataclasses.asdict(options.channels), "protocol": options.protocol,
-              "faults": dataclasses.asdict(options.faults), "scheduler": scheduler}
+              "faults": dataclasses.asdict(options.faults), "scheduler": scheduler,
+              "controller_tick": scenario.controller_tick}
     compute, gaps, interrupted, s0_us = [], 0, False, None
     arm = MakeControllerModel(scenario).arm  # for the bumpless start and the guard: built before it
     guard, breach = ControlGuard(scenario, arm), None

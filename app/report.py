@@ -21,6 +21,7 @@ from rmfc.app.contact import (  # noqa: E402
     sensed_normal_force,
     tangential_error,
     touched_face,
+    verdict,
 )
 from rmfc.app.simulate import RunResult, metrics  # noqa: E402
 
@@ -276,7 +277,7 @@ def sweep_table(records: Sequence[dict]) -> str:
 def contact_table(records: Sequence[dict]) -> str:
     """One row per contact run: the contact section's metrics (docs/contact.md)."""
     head = ("| run | controller | force RMS error (N) | impact peak (N) | settle (s) | contact lost (ms) "
-            "| tangential peak / RMS (mm) | diverged |\n|---|---|---|---|---|---|---|---|\n")
+            "| tangential peak / RMS (mm) | verdict |\n|---|---|---|---|---|---|---|---|\n")
     rows = []
     for r in records:
         label = r.get("overrides", {}).get("name") or r["name"]
@@ -288,7 +289,7 @@ def contact_table(records: Sequence[dict]) -> str:
         rows.append(
             f"| {label} | {r['controller']} | {_or_dash(c['force_rms_error_N'])} | {c['impact_peak_N']:.2f} | "
             f"{_or_dash(c['settle_time_s'])} | {c['contact_lost_ms']:.0f} | {_or_dash(c['tangential_peak_mm'])} / "
-            f"{_or_dash(c['tangential_rms_mm'])} | {'yes' if r['diverged'] else 'no'} |"
+            f"{_or_dash(c['tangential_rms_mm'])} | {verdict(r)} |"
         )
     return head + "\n".join(rows) + "\n"
 

@@ -40,7 +40,7 @@ from typing import Callable, Dict, List, Optional
 import numpy as np
 from tqdm import tqdm
 
-from rmfc.app.contact import contact_summary
+from rmfc.app.contact import contact_summary, missed
 from rmfc.app.files import write_atomically
 from rmfc.schema import Tagged, yaml_text
 from rmfc.scenario import (
@@ -243,7 +243,8 @@ def _summary(record: dict) -> str:
     if "error" in record:
         return f"{name}: failed ({record['error'].splitlines()[0]})"
     contact = f", {contact_summary(record['contact'])}" if "contact" in record else ""
-    return f"{name}: peak {record['peak_error_mm']['norm']:.3f} mm{contact}{', diverged' if record['diverged'] else ''}"
+    outcome = ", diverged" if record["diverged"] else (f", missed: {missed(record)}" if missed(record) else "")
+    return f"{name}: peak {record['peak_error_mm']['norm']:.3f} mm{contact}{outcome}"
 
 
 def _local_pool(workers: int):

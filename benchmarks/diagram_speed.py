@@ -3,7 +3,8 @@
     python benchmarks/diagram_speed.py [--repeats 5] [--quick] [--results FILE]
 
 Simulated seconds per wall second of ``MakeRmfcDiagram``, the paper's scenario (N = 2)
-with no load and with 8 kg, over its whole duration (motion + settle), against the floor
+with no load and with 8 kg, over its whole duration (motion + settle), with each
+``controller_tick`` (``stages``, the stage Diagram, and ``fused``), against the floor
 measured in the same run: the same plant (``AddArmPlant`` of the same scenario) at the
 first set point, driven by a ``ConstantVectorSource`` of the torque that holds it still
 against gravity, with no Python systems, simulated for as long. Their ratio is what the
@@ -58,13 +59,18 @@ def sim_rate(diagram, duration: float) -> float:
 LOADS = (0.0, 8.0)  # kg: the paper's lightest and heaviest
 
 
+#: The controller ticks measured, each a column.
+TICKS = ("stages", "fused")
+
+
 def measure(scenario: Scenario, duration: float, repeats: int) -> dict:
-    """load -> {"rmfc": rate, "floor": rate}, medians; the runs of the two diagrams
-    alternate, so that a slower spell of the machine hits both."""
+    """load -> {tick: rate, ..., "floor": rate}, medians; the runs of the three diagrams
+    alternate, so that a slower spell of the machine hits each."""
     rates = {}
     for load in LOADS:
         loaded = scenario.with_(**{"payload.mass": load})
-        diagrams = {"rmfc": MakeRmfcDiagram(loaded), "floor": floor_diagram(loaded)}
+        diagrams = {tick: MakeRmfcDiagram(loaded.with_(controller_tick=tick)) for tick in TICKS}
+        diagrams["floor"] = floor_diagram(loaded)
         runs = [{name: sim_rate(d, duration) for name, d in diagrams.items()} for _ in range(repeats)]
         rates[load] = {name: float(np.median([run[name] for run in runs])) for name in diagrams}
     return rates
@@ -76,9 +82,12 @@ def load_name(load: float) -> str:
 
 
 def table(rates: dict) -> str:
-    lines = ["| load | rmfc (sim s / wall s) | floor (sim s / wall s) | floor / rmfc |", "|---|---|---|---|"]
+    """Each tick's rate and the floor's, and how many times the floor's time each takes."""
+    head = [f"{tick} (sim s / wall s)" for tick in TICKS] + ["floor (sim s / wall s)"] + [f"{tick} / floor" for tick in TICKS]
+    lines = ["| load | " + " | ".join(head) + " |", "|---" * (len(head) + 1) + "|"]
     for load, r in rates.items():
-        lines.append(f"| {load_name(load)} | {r['rmfc']:.3f} | {r['floor']:.3f} | {r['floor'] / r['rmfc']:.2f} |")
+        cells = [f"{r[name]:.3f}" for name in (*TICKS, "floor")] + [f"{r['floor'] / r[tick]:.2f}" for tick in TICKS]
+        lines.append(f"| {load_name(load)} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
@@ -95,9 +104,9 @@ def main(argv=None) -> int:
     rates = measure(scenario, duration, repeats)
     text = (
         f"The paper's scenario (Stanford arm, N = 2) with no load and with 8 kg, {duration:g} "
-        f"simulated s from rest, median of {repeats} runs of each diagram, the two "
-        "alternating; only `AdvanceTo` is timed. The floor is the same plant, load "
-        "included, held by a constant torque.\n\n" + table(rates)
+        f"simulated s from rest, median of {repeats} runs of each diagram (the stage Diagram, "
+        "the fused tick, the floor), alternating; only `AdvanceTo` is timed. The floor is the "
+        "same plant, load included, held by a constant torque.\n\n" + table(rates)
     )
     print(text)
     write_section(args.results, "diagram_speed", text)

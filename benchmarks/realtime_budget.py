@@ -1,6 +1,7 @@
 """The real-time budget of a run over LCM: the controller's compute, the round trip, the slots.
 
-    python benchmarks/realtime_budget.py [--scenario link_8kg] [--runs 3] [--rate 1.0] [--quick] [--results FILE]
+    python benchmarks/realtime_budget.py [--scenario link_8kg] [--runs 3] [--rate 1.0] [--controller-tick TICK]
+                                         [--quick] [--results FILE]
 
 Each run is `rmfc robot` + `rmfc control`, fault-free, as two real-time processes on this
 machine. Each figure is printed with its median and its range over the runs, beside the
@@ -50,6 +51,8 @@ def main(argv=None) -> int:
     parser.add_argument("--scenario", default="link_8kg", help="a scenario file or shipped name")
     parser.add_argument("--runs", type=int, default=3, help="fault-free runs")
     parser.add_argument("--rate", type=float, default=1.0, help="the robot's wall-clock pace (rmfc robot --rate)")
+    parser.add_argument("--controller-tick", choices=("fused", "stages"),
+                        help="rmfc control's --set controller_tick (default: its own, fused)")
     parser.add_argument("--results", type=Path, default=RESULTS, help="markdown file to write into")
     parser.add_argument("--quick", action="store_true", help="one run of a 0.7 s path, to prove it works")
     args = parser.parse_args(argv)
@@ -59,14 +62,17 @@ def main(argv=None) -> int:
         folder = Path(folder)
         scenario = scenario_file(folder, args.scenario, args.quick)
         for index in range(runs):
-            run = run_pair(scenario, _url(index), folder, ("--rate", args.rate))
+            tick = ("--set", f"controller_tick={args.controller_tick}") if args.controller_tick else ()
+            run = run_pair(scenario, _url(index), folder, ("--rate", args.rate), tick)
             records.append((run.robot, run.control))
             print(f"run {index + 1}: {run.robot['outcome']}", flush=True)
     rows = [_row(name, target, [read(r, c) for r, c in records], lower) for name, target, read, lower in FIGURES]
     outcomes = ", ".join(r["outcome"] for r, _ in records)
     pace = "real time" if args.rate == 1.0 else f"{args.rate:g} of real time"
+    ticks = ", ".join(sorted({c["controller_tick"] for _, c in records}))
     body = (
         f"`{args.scenario}`{' (quick: a 0.7 s path)' if args.quick else ''}, fault-free, the robot at {pace}, "
+        f"the controller's tick {ticks}, "
         f"{runs} run{'s' if runs > 1 else ''} ({outcomes}).\n\n"
         "| figure | median | range | target | met |\n|---|---|---|---|---|\n" + "\n".join(rows) + "\n"
     )

@@ -65,13 +65,17 @@ def MakeControllerModel(scenario: Scenario) -> ControllerModel:
     return ControllerModel(scenario, arm, InitialPositions(scenario, arm))
 
 
-def AddServoSampler(builder: DiagramBuilder, model: ControllerModel) -> ZeroOrderSampler:
-    """``servo_encoders``: the estimated state sampled every servo period, at the read offset."""
-    sampler = ZeroOrderSampler(
+def ServoSampler(model: ControllerModel) -> ZeroOrderSampler:
+    """The estimated state sampled every servo period, at the read offset."""
+    return ZeroOrderSampler(
         model.scenario.controller.servo_period, model.x0, "estimated_state", "estimated_state",
         offset=model.read_offset,
     )
-    return builder.AddNamedSystem("servo_encoders", sampler)
+
+
+def AddServoSampler(builder: DiagramBuilder, model: ControllerModel) -> ZeroOrderSampler:
+    """``servo_encoders``: ``ServoSampler``, added to ``builder``."""
+    return builder.AddNamedSystem("servo_encoders", ServoSampler(model))
 
 
 def _unused_input(builder: DiagramBuilder, name: str, n: int):

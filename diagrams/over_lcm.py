@@ -109,25 +109,33 @@ def MakeLcmRobot(scenario: Scenario, timeout: float = COMMAND_TIMEOUT, gains: Ho
     return robot
 
 
+def _applied_wrench_state(controller: Diagram):
+    """(system, discrete state group) of F_aw in an RMFC controller Diagram, stage or
+    fused (``controller_tick``), or None for a controller without one."""
+    if controller.HasSubsystemNamed("fused_tick"):
+        fused = controller.GetSubsystemByName("fused_tick")
+        return fused, fused.applied_state
+    estimator = controller.GetSubsystemByName("estimator") if controller.HasSubsystemNamed("estimator") else None
+    return (estimator, 0) if isinstance(estimator, ForceConvergentEstimator) else None
+
+
 def StartBumpless(arm, diagram: Diagram, context, q, tau) -> bool:
     """Sets the force-convergent estimator's F_aw in ``context`` (of ``MakeLcmController``'s
-    ``diagram``) to the wrench at S that the robot's applied torques ``tau`` amount to
-    at ``q`` (``wrench_of_forces`` on ``arm``, the controller's model), so that the
-    first command continues what the robot was applying (it held the arm against
-    gravity) instead of jumping to the paper's F_gw. Returns False, changing nothing,
-    for a controller without an estimator state.
+    ``diagram``, or of ``MakeRmfcDiagram``'s) to the wrench at S that the robot's applied
+    torques ``tau`` amount to at ``q`` (``wrench_of_forces`` on ``arm``, the controller's
+    model), so that the first command continues what the robot was applying (it held the
+    arm against gravity) instead of jumping to the paper's F_gw. Returns False, changing
+    nothing, for a controller without an estimator state.
     """
-    controller = diagram.GetSubsystemByName("controller")
-    if not controller.HasSubsystemNamed("estimator"):
+    found = _applied_wrench_state(diagram.GetSubsystemByName("controller"))
+    if found is None:
         return False
-    estimator = controller.GetSubsystemByName("estimator")
-    if not isinstance(estimator, ForceConvergentEstimator):
-        return False
+    system, group = found
     plant_context = arm.plant.CreateDefaultContext()
     arm.plant.SetPositions(plant_context, q)
     J_S = sensor_jacobian(arm.plant, plant_context, arm.sensor_frame)
     F = wrench_of_forces(J_S, arm.plant.MakeActuationMatrix() @ tau)
-    estimator.GetMyMutableContextFromRoot(context).SetDiscreteState(0, F)
+    system.GetMyMutableContextFromRoot(context).SetDiscreteState(group, F)
     return True
 
 

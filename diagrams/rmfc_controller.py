@@ -9,10 +9,16 @@ from pydrake.systems.primitives import Adder
 
 from rmfc.contact_config import Surface
 from rmfc.load import LoadModel
-from rmfc.scenario import Scenario
+from rmfc.scenario import Scenario, ScenarioError
 from rmfc.systems.extensions.online_payload_estimator import OnlinePayloadEstimator
 from rmfc.systems.robust.applied_wrench_model import AppliedWrenchModel
 from rmfc.systems.robust.sample_aligner import SampleAligner
+from rmfc.systems.stages.force_convergent_estimator import ForceConvergentEstimator
+from rmfc.systems.stages.fused_tick import FusedRmfcTick, RmfcTick
+from rmfc.systems.stages.jacobian_transpose_map import JacobianTransposeMap
+from rmfc.systems.stages.mass_centre_error import MassCentreError
+from rmfc.systems.stages.mass_centre_servo import MassCentreServo
+from rmfc.systems.stages.wrist_gravity_model import WristGravityModel
 from rmfc.diagrams.blocks import ControllerLoad, DefaultBlocks, StageArgsOf
 from rmfc.diagrams.controller_ports import (
     REPORT_INPUTS,
@@ -20,6 +26,7 @@ from rmfc.diagrams.controller_ports import (
     BuildController,
     ControllerModel,
     MakeControllerModel,
+    ServoSampler,
 )
 from rmfc.diagrams.slots import LOAD, SLOTS, BlockError, BlockName, CheckBlock
 
@@ -32,14 +39,16 @@ def _resolve_blocks(scenario: Scenario, blocks: Optional[dict]) -> dict:
     return factories | (blocks or {})
 
 
-def _add_stages(builder, model: ControllerModel, load: LoadModel, blocks: Optional[dict]) -> dict:
-    """Each slot's block, checked against its slot's ports and added under its name."""
+def _make_stages(model: ControllerModel, load: LoadModel, blocks: Optional[dict]) -> dict:
+    """Each slot's block, checked against its slot's ports."""
     args = StageArgsOf(model, load)
     n = model.arm.plant.num_velocities()
-    return {
-        slot: builder.AddNamedSystem(slot, CheckBlock(slot, factory(args), n))
-        for slot, factory in _resolve_blocks(model.scenario, blocks).items()
-    }
+    return {slot: CheckBlock(slot, factory(args), n) for slot, factory in _resolve_blocks(model.scenario, blocks).items()}
+
+
+def _add_stages(builder, model: ControllerModel, load: LoadModel, blocks: Optional[dict]) -> dict:
+    """Each slot's block, checked against its slot's ports and added under its name."""
+    return {slot: builder.AddNamedSystem(slot, block) for slot, block in _make_stages(model, load, blocks).items()}
 
 
 def _add_null_space(builder, model: ControllerModel, stage: dict, readers):
@@ -241,4 +250,53 @@ def MakeRmfcController(scenario: Optional[Scenario] = None, blocks: Optional[dic
     }
     if scenario.payload.source == "online":
         outputs |= _add_online_estimator(builder, model, stage["wrist_gravity"], readers)
+    return BuildController(builder, model, readers, outputs, "rmfc_controller")
+
+
+class FusedRefused(ScenarioError):
+    """``controller_tick: fused`` for a controller with a block it has no step for;
+    ``reason`` names the block."""
+
+    def __init__(self, reason: str):
+        super().__init__(f"controller_tick: fused: {reason}; use controller_tick: stages")
+        self.reason = reason
+
+
+#: slot -> the block whose step ``FusedRmfcTick`` runs in that slot (the paper's), in
+#: the order of ``RmfcTick``'s arguments.
+FUSED_BLOCKS = {
+    "mass_centre_error": MassCentreError, "servo": MassCentreServo, "wrist_gravity": WristGravityModel,
+    "estimator": ForceConvergentEstimator, "jacobian_transpose": JacobianTransposeMap,
+}
+
+
+def _fused_tick(model: ControllerModel, load: Optional[LoadModel], blocks: Optional[dict]) -> FusedRmfcTick:
+    """The steps of the blocks ``MakeRmfcController`` would wire, as one FusedRmfcTick;
+    a block without a step the fused tick runs is refused in one line naming it."""
+    if model.scenario.payload.source == "online":
+        raise FusedRefused("payload.source online adds payload_estimator "
+                           "(rmfc.systems.extensions.online_payload_estimator.OnlinePayloadEstimator), which has no step")
+    stage = _make_stages(model, ControllerLoad(model, load), blocks)
+    for slot, block in stage.items():
+        if type(block) is not FUSED_BLOCKS.get(slot):
+            raise FusedRefused(f"blocks[{slot!r}] ({BlockName(block)}) has no step the fused tick runs")
+    plant = model.arm.plant
+    tick = RmfcTick(plant, ServoSampler(model).step, *(stage[slot].step for slot in FUSED_BLOCKS))
+    return FusedRmfcTick(tick, plant.num_multibody_states(), plant.num_actuators())
+
+
+def MakeFusedRmfcController(scenario: Scenario, blocks: Optional[dict] = None,
+                            load: Optional[LoadModel] = None) -> Diagram:
+    """``MakeRmfcController``'s controller for ``controller_tick: fused``: the same ports
+    and the same outputs, from one system, ``fused_tick`` (a ``FusedRmfcTick`` running
+    the steps of the blocks ``MakeRmfcController`` would wire), beside an
+    ``unused_<input>`` sink for each input it does not read. A block without a step the
+    fused tick runs (``FUSED_BLOCKS``: a kind with none yet, or a LeafSystem of one's
+    own) is refused with a FusedRefused, in one line that names it."""
+    model = MakeControllerModel(scenario)
+    builder = DiagramBuilder()
+    fused = builder.AddNamedSystem("fused_tick", _fused_tick(model, load, blocks))
+    readers = {name: [fused.GetInputPort(name)]
+               for name in ("estimated_state", "wrist_wrench", "X_WC_desired", "V_WC_desired", "A_WC_desired")}
+    outputs = {name: fused.GetOutputPort(name) for name in ("actuation", "F_S_desired", "F_S_observed", "F_S_applied")}
     return BuildController(builder, model, readers, outputs, "rmfc_controller")

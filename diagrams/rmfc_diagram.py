@@ -19,7 +19,7 @@ from rmfc.diagrams.baselines import (
 )
 from rmfc.diagrams.controller_ports import FORCE_INPUTS, REPORT_INPUTS, TRAJECTORY_INPUTS, ReadsReports
 from rmfc.diagrams.payload_experiment import IdentifiedLoad
-from rmfc.diagrams.rmfc_controller import MakeRmfcController
+from rmfc.diagrams.rmfc_controller import FusedRefused, MakeFusedRmfcController, MakeRmfcController
 from rmfc.diagrams.slots import BlockError
 from rmfc.diagrams.signal_log import LogSignals
 from rmfc.diagrams.station import MakeArmStation, TorqueLimits
@@ -47,7 +47,9 @@ LOGGED_TASK_OUTPUTS = ("force_command", "phase")
 
 
 def MakeController(scenario: Scenario, blocks: Optional[dict] = None) -> Diagram:
-    """The controller Diagram of ``scenario.controller``; ``blocks`` only for RMFC.
+    """The controller Diagram of ``scenario.controller``; ``blocks`` only for RMFC, whose
+    ``controller_tick`` chooses its stage Diagram (``MakeRmfcController``, the reference)
+    or its fused tick (``MakeFusedRmfcController``).
 
     With ``payload.source: identified`` the identification experiment runs here, on the
     simulated arm, before the controller is built from its result: the controller
@@ -56,10 +58,13 @@ def MakeController(scenario: Scenario, blocks: Optional[dict] = None) -> Diagram
     kind = scenario.controller.kind
     if blocks and kind != "rmfc":
         raise BlockError(f"blocks: only the rmfc controller has stages to swap, not {kind}")
+    fused = scenario.controller_tick == "fused"
     if kind != "rmfc":
+        if fused:
+            raise FusedRefused(f"controller !{type(scenario.controller).__name__} has no step the fused tick runs")
         return CONTROLLERS[kind](scenario)
     load = IdentifiedLoad(scenario) if scenario.payload.source == "identified" else None
-    return MakeRmfcController(scenario, blocks, load)
+    return (MakeFusedRmfcController if fused else MakeRmfcController)(scenario, blocks, load)
 
 
 def CheckScenario(scenario: Scenario) -> np.ndarray:

@@ -51,6 +51,8 @@ class Surface(ByTag):
     damping_time: float = param(0.005, "tau_d: while pressing, C's velocity error is damped by its apparent mass over tau_d, after the compare-add", "s", 0, 10, low_open=True)
     push_depth: float = param(0.0, "0: the normal under force control; > 0: an impedance push: no force control, C's target this far into the face, ramped in and out as the force would be (needed by a controller without a force loop: !JtGravity, !JointInverseDynamics)", "m", 0, 0.1)
     lost_below: float = param(0.5, "contact counts as lost while the surface's normal force is below this", "N", 0, MAX_FORCE, low_open=True)
+    max_lost_ms: float = param(20.0, "the task misses when contact is lost for longer than this in all, from the end of the force's ramp up to the end of the hold", "ms", 0, 1e6)
+    tolerance_N: float = param(1.0, "the task misses when the normal force's RMS error over the slide exceeds this", "N", 0, MAX_FORCE, low_open=True)
 
 
 #: The contact section: one of these, chosen by its YAML tag (untagged: NoContact).

@@ -196,6 +196,10 @@ class Scenario:
     trajectory: TrajectoryConfig = section(TrajectoryConfig, "the set points and their timing")
     payload: PayloadConfig = section(PayloadConfig, "the object held beyond the hand")
     controller: ControllerConfig = section(Rmfc, "!Rmfc (the default) | !Osc | !JtGravity | !JointInverseDynamics")
+    controller_tick: str = param(
+        "stages", "stages (one LeafSystem per stage, the reference) | fused (the same steps in one LeafSystem)",
+        choices=("stages", "fused"),
+    )
     sensor: SensorConfig = section(SensorConfig, "the wrist sensor and encoders")
     monitor: MonitorConfig = section(MonitorConfig, "stops a diverging simulation")
     delays: DelayConfig = section(DelayConfig, "a link's delays in one process")
@@ -472,6 +476,11 @@ def validate(scenario: Scenario, where: str = "scenario") -> None:
         _validate_contact(scenario, check)
 
 
+def _pressed_depth(contact) -> float:
+    """How far (m) the commanded force presses the probe into the face at rest: f / k."""
+    return contact.force / contact.stiffness
+
+
 def _validate_contact(scenario: Scenario, check) -> None:
     check(scenario.sensor.model == "physical", "sensor.model",
           f"{scenario.sensor.model}: a contact task needs the physical sensor, which reads the contact")
@@ -483,13 +492,23 @@ def _validate_contact(scenario: Scenario, check) -> None:
     problem = plan.problem()
     check(problem is None, *(problem or ("", "")))
     payload, contact = scenario.payload, scenario.contact
+    pressed = _pressed_depth(contact)  # an impedance push commands no force: its verdict judges its depth
+    check(contact.push_depth > 0 or pressed < contact.probe_radius, "contact.force",
+          f"{contact.force:g} N on a face of {contact.stiffness:g} N/m (contact.stiffness) presses the probe "
+          f"{pressed * 1e3:.1f} mm in at rest, deeper than its radius (contact.probe_radius "
+          f"{contact.probe_radius * 1e3:g} mm): its centre, the control point, would be inside the face")
+    # C's damping after the compare-add acts once per servo period dt: v <- (1 - dt / tau_d) v
+    # grows once dt > 2 tau_d (docs/algorithm.md, section 22); a push has no such damping.
+    check(contact.push_depth > 0 or ctrl.servo_period < 2 * contact.damping_time, "contact.damping_time",
+          f"{contact.damping_time:g} s: C's velocity is damped once per servo period (controller.servo_period "
+          f"{ctrl.servo_period:g} s), and that damping grows the velocity unless servo_period < 2 damping_time")
     if payload.mass > 0:  # the cube is on the hand too: it must clear the face while the probe presses
         half = 0.5 * payload.edge
         corners = half * np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
         R_SP = RotationMatrix(RollPitchYaw(payload.rpy_SP)).matrix()
         lowest = plan.lowest_height(np.asarray(payload.p_SP) + corners @ R_SP.T, ctrl.p_SC)
         probe = plan.lowest_height([ctrl.p_SC], ctrl.p_SC) - contact.probe_radius
-        sinks = contact.force / contact.stiffness + contact.push_depth  # how far the probe goes in
+        sinks = _pressed_depth(contact) + contact.push_depth  # how far the probe goes in
         where = "starts inside the face" if lowest < 0 else f"starts {lowest * 1e3:.1f} mm above the face"
         check(lowest > probe + sinks, "payload.p_SP",
               f"{payload.p_SP}: the cube (edge {payload.edge} m) would touch the face: its lowest corner {where}, "

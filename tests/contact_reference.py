@@ -4,7 +4,8 @@
 
 The shipped ``contact`` scenario, with shorter phases so that the test runs in seconds,
 under RMFC and under the two baselines of ``rmfc sweep contact`` (``BASELINES``: the
-sweep's own variants, by name), and the Panda's wipe (``panda_contact``), as short.
+sweep's own variants, by name), the Panda's wipe (``panda_contact``), as short, and RMFC
+on a face 50 times stiffer (``STIFF``), which it bounces on: a real run that loses contact.
 The reference is the committed code's result on the machine that wrote it (its note
 says which); the test holds every number within 10 % of it. Regenerate it only on
 purpose, and say why in the commit.
@@ -26,25 +27,33 @@ SHORT = {"contact.slide": [0.04, 0.0], "contact.dwell_time": 0.2, "contact.lift"
          "trajectory.settle_time": 0.1}
 #: The contact metrics pinned.
 METRICS = ("contact_time_s", "force_rms_error_N", "force_peak_error_N", "impact_peak_N", "settle_time_s",
-           "contact_lost_ms", "tangential_peak_mm", "tangential_rms_mm")
+           "contact_lost_ms", "contact_lost_after_ramp_ms", "probe_depth_peak_mm", "tangential_peak_mm",
+           "tangential_rms_mm")
 
 
 #: The baselines pinned beside RMFC: the names of their runs in scenarios/sweeps/contact.yaml.
 BASELINES = ("hybrid OSC (baseline)", "impedance push 5 mm, JT PD (baseline)")
 
 
+#: RMFC on a face of 1e6 N/m (the shipped one's is 2e4): the probe bounces (issue 32).
+STIFF = "stiff face 1e6 N/m"
+
+
 #: Every run pinned, by its key in the reference.
-RUNS = ("rmfc", *BASELINES, "panda_contact")
+RUNS = ("rmfc", *BASELINES, "panda_contact", STIFF)
 
 
 def short_run(name: str = "rmfc"):
     """(RunResult, metrics.json record) of the shortened contact task of ``name`` (one of
-    ``RUNS``): under RMFC, a baseline, or the Panda's (its 4 cm wipe along the table's y)."""
+    ``RUNS``): under RMFC, a baseline, the Panda's (its 4 cm wipe along the table's y), or
+    RMFC on the stiff face."""
     overrides, scenario = {}, "contact"
     if name in BASELINES:
         (overrides,) = [o for o in load_sweep("contact").runs if o["name"] == name]
     if name == "panda_contact":
         overrides, scenario = {"contact.slide": [0.0, 0.04]}, name
+    if name == STIFF:
+        overrides = {"contact.stiffness": 1e6}
     result = simulate(load_scenario(scenario).with_(**{**SHORT, **overrides}))
     return result, metrics(result)
 

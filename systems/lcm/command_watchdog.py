@@ -10,6 +10,19 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector
 
 from rmfc.leaf_system import LeafSystem
+from rmfc.systems.lcm.driver_steps import (
+    CommandDecoder,
+    clamp,
+    first_reflex,
+    hold_torque,
+    hold_transition,
+    is_fresh,
+    path_clock,
+    reflex_readings,
+    robot_mode,
+    taken_window,
+    torque_rate,
+)
 from rmfc.systems.lcm.joint_gravity import gravity_torque
 
 #: The reflexes, by the code the ``stop`` output gives (0: none).
@@ -82,7 +95,9 @@ class CommandWatchdog(LeafSystem):
     The torque is then clamped to ``limits``; a tick with any joint clamped counts in
     ``clamped_ticks``. The torque is held between ticks (``actuation``); the counts,
     the hold and when it began, the path's start, the last fresh command's tick, the
-    stop and the last ticks' commands are discrete state.
+    stop and the last ticks' commands are discrete state. Each step's arithmetic is a
+    function of ``rmfc.systems.lcm.driver_steps``; this system reads the ports, calls
+    them and writes the state.
 
     Ports:
         lcmt_panda_command: the last command received, encoded (bytes, as on the
@@ -126,7 +141,7 @@ class CommandWatchdog(LeafSystem):
         self._period, self._timeout, self._bounds = period, timeout, bounds
         self._kp, self._kd = np.asarray(kp, dtype=float), np.asarray(kd, dtype=float)
         self._limits = np.asarray(limits, dtype=float)
-        self._memo = (None, None)  # (bytes, decoded command): a cache, never state
+        self._decode = CommandDecoder()
         self._command = self.DeclareAbstractInputPort(
             "lcmt_panda_command", AbstractValue.Make(lcmt_panda_command().encode())
         )
@@ -166,41 +181,16 @@ class CommandWatchdog(LeafSystem):
         return gravity_torque(self._plant, self._plant_context, self._B_T, q)
 
     def _hold_torque(self, q, v, q_hold):
-        g = self._gravity(q)
+        g = self._gravity(q)  # first: it leaves the plant context at q, for M(q)
         M = self._plant.CalcMassMatrix(self._plant_context)
-        return self._B_T @ (M @ (self._kp * (q_hold - q) - self._kd * v)) + g
+        return hold_torque(M, g, self._B_T, q, v, q_hold, self._kp, self._kd)
 
-    def _reflex(self, t: float, v, wrench, last_fresh: float, tau, applied, fresh: bool):
-        """(1 + the index in REFLEXES of the first reflex past its bound, its value, its
-        bound), or None."""
-        b = self._bounds
-        force, moment = np.linalg.norm(wrench[3:]), np.linalg.norm(wrench[:3])
-        values = (
-            (np.max(np.abs(v)), b.max_joint_velocity),
-            (np.max(np.abs(np.clip(tau, -self._limits, self._limits) - applied)) / self._period if fresh else 0.0,
-             b.max_torque_rate),
-            # the sensor's two ranges: the one passed, else the force's
-            (moment, b.max_moment) if moment > b.max_moment else (force, b.max_force),
-            (t - last_fresh, b.hold_time + 1e-9),
-        )
-        return next(((i + 1, value, bound) for i, (value, bound) in enumerate(values) if value > bound), None)
-
-    def _decoded(self, context) -> lcmt_panda_command:
-        data = self._command.Eval(context)
-        if self._memo[0] != data:
-            self._memo = (data, lcmt_panda_command.decode(data))
-        return self._memo[1]
-
-    def _count_taken(self, context, discrete_state, command, received: bool) -> None:
-        """Shifts in whether this tick took a new command (FCI's success rate)."""
-        taken = context.get_discrete_state(self._taken).get_value()
-        new = received and command.utime != taken[0]
-        discrete_state.get_mutable_vector(self._taken).SetFromVector(
-            np.concatenate([[command.utime if received else taken[0]], taken[2:], [float(new)]])
-        )
+    def _increment(self, discrete_state, index) -> None:
+        count = discrete_state.get_mutable_vector(index)
+        count.SetAtIndex(0, count.GetAtIndex(0) + 1)
 
     def _tick(self, context, discrete_state):
-        command = self._decoded(context)
+        command = self._decode(self._command.Eval(context))
         x = self._state.Eval(context)
         q, v = x[: len(x) // 2], x[len(x) // 2:]
         t = context.get_time()
@@ -210,35 +200,31 @@ class CommandWatchdog(LeafSystem):
         hold_since = context.get_discrete_state(self._hold_since).GetAtIndex(0)
         stop = context.get_discrete_state(self._stop).get_value().copy()
         received = command.num_joint_torque > 0
-        self._count_taken(context, discrete_state, command, received)
+        discrete_state.get_mutable_vector(self._taken).SetFromVector(
+            taken_window(context.get_discrete_state(self._taken).get_value(), command.utime, received))
         tau_command = np.asarray(command.joint_torque)
         if received and self._adds_gravity:
             tau_command = tau_command + self._gravity(q)
-        fresh = received and t - command.utime * 1e-6 <= self._timeout + 1e-9
-        if received and start < 0:  # the path starts at the first command's stamp
-            start, last_fresh = command.utime * 1e-6, t
-        if fresh:
-            last_fresh = t
+        fresh = received and is_fresh(t, command.utime, self._timeout)
+        start, last_fresh = path_clock(start, last_fresh, t, command.utime, received, fresh)
         if stop[0] == 0 and start >= 0:
             applied = context.get_discrete_state(self._torque).get_value()
-            tripped = self._reflex(t, v, self._wrench.Eval(context), last_fresh, tau_command, applied, fresh)
+            rate = torque_rate(tau_command, applied, self._limits, self._period) if fresh else 0.0
+            tripped = first_reflex(reflex_readings(v, self._wrench.Eval(context), rate, t - last_fresh, self._bounds))
             if tripped:
                 stop[:] = tripped[0], t, *tripped[1:]
                 q_hold = q_hold if was_holding else q.copy()
-        hold = stop[0] > 0 or not fresh
-        if hold and not was_holding:
+        hold, began, timed_out = hold_transition(was_holding, fresh, stop[0] > 0, received)
+        if began:
             hold_since = t
-            if received and stop[0] == 0:
-                q_hold = q.copy()
-                timeouts = discrete_state.get_mutable_vector(self._timeouts)
-                timeouts.SetAtIndex(0, timeouts.GetAtIndex(0) + 1)
-        tau = self._hold_torque(q, v, q_hold) if hold else tau_command
-        clamped = np.clip(tau, -self._limits, self._limits)
-        if np.any(clamped != tau):
-            count = discrete_state.get_mutable_vector(self._clamped)
-            count.SetAtIndex(0, count.GetAtIndex(0) + 1)
-        mode = lcmt_panda_status.kReflex if stop[0] else (lcmt_panda_status.kIdle if hold else lcmt_panda_status.kMove)
-        discrete_state.get_mutable_vector(self._torque).SetFromVector(clamped)
+        if timed_out:
+            q_hold = q.copy()
+            self._increment(discrete_state, self._timeouts)
+        tau, clamped_any = clamp(self._hold_torque(q, v, q_hold) if hold else tau_command, self._limits)
+        if clamped_any:
+            self._increment(discrete_state, self._clamped)
+        mode = robot_mode(stop[0] > 0, hold)
+        discrete_state.get_mutable_vector(self._torque).SetFromVector(tau)
         discrete_state.get_mutable_vector(self._q_hold).SetFromVector(q_hold)
         discrete_state.get_mutable_vector(self._holding).SetAtIndex(0, float(hold))
         discrete_state.get_mutable_vector(self._clock).SetFromVector([start, last_fresh])

@@ -53,7 +53,7 @@ class DelayTolerantEstimator(ForceConvergentEstimator):
         F_aw = discrete_state.get_mutable_value()  # the update starts from the held F_aw
         in_flight = F_aw - self._F_rep.Eval(context)
         predicted = self._observed(context) + self._share.Eval(context).reshape(6, 6) @ in_flight
-        F_aw += self._gain * (self._F_mw.Eval(context) - predicted)
+        F_aw += self.step.gain * (self._F_mw.Eval(context) - predicted)
 
 
 @dataclasses.dataclass

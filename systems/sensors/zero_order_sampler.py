@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from pydrake.systems.framework import BasicVector
 from pydrake.systems.primitives import LinearSystem
@@ -23,6 +25,16 @@ def SampleAndHold(period: float, initial_value) -> LinearSystem:
     return hold
 
 
+@dataclasses.dataclass(frozen=True)
+class Sampling:
+    """A sampler's instants, every ``period`` (s) from ``offset`` (s), and the value it
+    holds before the first: its step is only to hold its input from each instant on."""
+
+    period: float
+    offset: float
+    initial_value: np.ndarray
+
+
 class ZeroOrderSampler(LeafSystem):
     """Samples its input every ``period`` seconds (from t = ``offset``) and holds it.
 
@@ -38,7 +50,8 @@ class ZeroOrderSampler(LeafSystem):
     the held value before the first sample is
     ``initial_value`` rather than zero, so that a default context is already
     consistent with the plant's initial state (an encoder reading q = 0 would
-    command garbage torques during the first plant step).
+    command garbage torques during the first plant step). Its instants and first value
+    are ``step`` (``Sampling``).
 
     Args:
         period: sample period (s).
@@ -54,10 +67,10 @@ class ZeroOrderSampler(LeafSystem):
         self, period: float, initial_value, input_name: str, output_name: str, offset: float = 0.0
     ):
         super().__init__()
-        initial_value = np.asarray(initial_value, dtype=float)
-        self._input = self.DeclareVectorInputPort(input_name, len(initial_value))
-        state = self.DeclareDiscreteState(BasicVector(initial_value))
-        self.DeclarePeriodicDiscreteUpdateEvent(period, offset, self._sample)
+        self.step = Sampling(period, offset, np.asarray(initial_value, dtype=float))
+        self._input = self.DeclareVectorInputPort(input_name, len(self.step.initial_value))
+        state = self.DeclareDiscreteState(BasicVector(self.step.initial_value))
+        self.DeclarePeriodicDiscreteUpdateEvent(self.step.period, self.step.offset, self._sample)
         self.DeclareStateOutputPort(output_name, state)
 
     def _sample(self, context, discrete_state):

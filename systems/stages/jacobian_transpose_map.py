@@ -11,6 +11,36 @@ from rmfc.leaf_system import LeafSystem
 _ORIGIN = np.zeros(3)  # the point of S whose Jacobian is taken
 
 
+class JacobianTransposeStep:
+    """Stage 5's arithmetic, framework apart: the actuation ``B^T J_S(q)^T F`` of the
+    joint state and a wrench at S, with the plant's kinematics on a context it is
+    handed (``JacobianTransposeMap`` gives the units).
+
+    Args:
+        plant: the controller's MultibodyPlant model (kinematics only); every joint
+            is actuated, by one actuator each.
+        sensor_frame: S in ``plant``.
+    """
+
+    def __init__(self, plant, sensor_frame):
+        self._plant = plant
+        self._S, self._W, self._n = sensor_frame, plant.world_frame(), plant.num_positions()
+        # u = B^T tau: B maps actuators to generalized forces (a permutation here; None
+        # when it is the identity, which saves a product per sample).
+        B_T = plant.MakeActuationMatrix().T
+        self._B_T = None if np.array_equal(B_T, np.eye(len(B_T))) else B_T
+
+    def __call__(self, plant_context, x, F_S_applied) -> np.ndarray:
+        """The actuation at the positions of ``x`` = [q; v], set on ``plant_context``."""
+        plant = self._plant
+        plant.SetPositions(plant_context, x[: self._n])
+        J_S = plant.CalcJacobianSpatialVelocity(
+            plant_context, JacobianWrtVariable.kV, self._S, _ORIGIN, self._W, self._S,
+        )
+        tau = J_S.T @ F_S_applied
+        return tau if self._B_T is None else self._B_T @ tau
+
+
 class JacobianTransposeMap(LeafSystem):
     """``tau = J_S(q)^T F_S_applied``, for any number of joints.
 
@@ -25,12 +55,8 @@ class JacobianTransposeMap(LeafSystem):
 
     ``J_S`` is the geometric Jacobian of the sensor frame S (origin), expressed in S,
     with respect to the generalized velocities, rows [angular; linear]. No mass matrix,
-    no inverse kinematics, no inverse Jacobian.
-
-    Args:
-        plant: the controller's MultibodyPlant model (kinematics only); every joint
-            is actuated, by one actuator each.
-        sensor_frame: S in ``plant``.
+    no inverse kinematics, no inverse Jacobian. The arithmetic is ``step``
+    (``JacobianTransposeStep``, whose arguments it takes).
 
     ``F_S_applied`` is [moment; force] about S in S (N m, N); ``actuation`` has one entry
     per actuator (N m or N), in the plant's actuator order.
@@ -38,13 +64,8 @@ class JacobianTransposeMap(LeafSystem):
 
     def __init__(self, plant, sensor_frame):
         super().__init__()
-        self._plant = plant
+        self.step = JacobianTransposeStep(plant, sensor_frame)
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only
-        self._S, self._W, self._n = sensor_frame, plant.world_frame(), plant.num_positions()
-        # u = B^T tau: B maps actuators to generalized forces (a permutation here; None
-        # when it is the identity, which saves a product per sample).
-        B_T = plant.MakeActuationMatrix().T
-        self._B_T = None if np.array_equal(B_T, np.eye(len(B_T))) else B_T
         self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
         self._F = self.DeclareVectorInputPort("F_S_applied", 6)
         # One output, no cache of B^T J_S^T: the plant asks for the torque at its own
@@ -54,10 +75,4 @@ class JacobianTransposeMap(LeafSystem):
         )
 
     def _calc(self, context, output):
-        plant = self._plant
-        plant.SetPositions(self._plant_context, self._state.Eval(context)[: self._n])
-        J_S = plant.CalcJacobianSpatialVelocity(
-            self._plant_context, JacobianWrtVariable.kV, self._S, _ORIGIN, self._W, self._S,
-        )
-        tau = J_S.T @ self._F.Eval(context)
-        output.SetFromVector(tau if self._B_T is None else self._B_T @ tau)
+        output.SetFromVector(self.step(self._plant_context, self._state.Eval(context), self._F.Eval(context)))

@@ -17,6 +17,26 @@ def paper_zeta(arm_link_masses: float, m_g: float, m_e: float) -> float:
     return (arm_link_masses + m_g + m_e) / m_e
 
 
+class MassCentreServoStep:
+    """Stage 2's arithmetic, framework apart: F_mw of the three errors
+    (``MassCentreServo`` gives the law and units).
+
+    Args:
+        load: mass properties beyond the sensor (gives M and X_SM).
+        wn: natural frequency (rad/s), > 0.
+        zeta: damping ratio.
+    """
+
+    def __init__(self, load: LoadModel, wn: float, zeta: float):
+        # F_mw = W M Xddot_ma, with W the move of a wrench from M to S, is one 6 x 18 map
+        # of [X_me; Xdot_me; Xddot_md]: one product per servo tick.
+        WM = wrench_transfer_matrix(load.X_SM) @ load.mass_matrix()
+        self._servo = np.hstack([-wn**2 * WM, -2.0 * zeta * wn * WM, WM])
+
+    def __call__(self, X_me, Xdot_me, Xddot_md) -> np.ndarray:
+        return self._servo @ np.concatenate((X_me, Xdot_me, Xddot_md))
+
+
 class MassCentreServo(LeafSystem):
     """The wrench to apply at the sensor so that M follows its desired motion.
 
@@ -40,15 +60,12 @@ class MassCentreServo(LeafSystem):
         zeta: damping ratio, e.g. ``paper_zeta(...)`` or 1 for an ideal massless arm.
 
     Inputs are 6-vectors [rotational; translational] in M (rad, m, rad/s, m/s, rad/s^2,
-    m/s^2), from MassCentreError.
+    m/s^2), from MassCentreError. The arithmetic is ``step`` (``MassCentreServoStep``).
     """
 
     def __init__(self, load: LoadModel, wn: float, zeta: float):
         super().__init__()
-        # F_mw = W M Xddot_ma, with W the move of a wrench from M to S, is one 6 x 18 map
-        # of [X_me; Xdot_me; Xddot_md]: one product per servo tick.
-        WM = wrench_transfer_matrix(load.X_SM) @ load.mass_matrix()
-        self._servo = np.hstack([-wn**2 * WM, -2.0 * zeta * wn * WM, WM])
+        self.step = MassCentreServoStep(load, wn, zeta)
         self._X_me = self.DeclareVectorInputPort("X_me", 6)
         self._Xdot_me = self.DeclareVectorInputPort("Xdot_me", 6)
         self._Xddot_md = self.DeclareVectorInputPort("Xddot_md", 6)
@@ -57,8 +74,8 @@ class MassCentreServo(LeafSystem):
         )
 
     def _calc(self, context, output):
-        errors = (self._X_me.Eval(context), self._Xdot_me.Eval(context), self._Xddot_md.Eval(context))
-        output.SetFromVector(self._servo @ np.concatenate(errors))
+        output.SetFromVector(self.step(self._X_me.Eval(context), self._Xdot_me.Eval(context),
+                                       self._Xddot_md.Eval(context)))
 
 
 # --- its configs: the damping rule, and the servo (``servo: !Pd {}``) ---------------

@@ -68,10 +68,16 @@ CASES.update({
     "a face out of reach": (_contact(position="[0.75, 0.25, -2.0]"), "trajectory: contact phase approach, t = "),
     "a probe inside the face": (_contact(position="[0.75, 0.25, 0.025]"), "contact: the probe starts inside the face: its surface is 5.0 mm below"),
     "a slide off the face": (_contact(slide="[0.3, 0.0]"), "contact.slide: the slide's end is off the face"),
-    "a force beyond the sensor's range": (_contact(force="500.0"), "contact.force: 500 N with the load's weight (4.9 N) is beyond the wrist sensor's range, 400 N"),
+    "a force beyond the sensor's range": (_contact(force="500.0", stiffness="1.0e5"), "contact.force: 500 N with the load's weight (4.9 N) is beyond the wrist sensor's range, 400 N"),
     "a force beyond the torque limits": (
-        "plant:\n  torque_limits: [1000, 150, 1000, 1000, 1000, 1000]\nreflexes:\n  max_force: 1000.0\n" + _contact(force="300.0"),
+        "plant:\n  torque_limits: [1000, 150, 1000, 1000, 1000, 1000]\nreflexes:\n  max_force: 1000.0\n" + _contact(force="300.0", stiffness="1.0e5"),
         "contact.force: 300 N at the nominal contact needs 191.7 N m (N) on joint2, beyond its torque limit 150"),
+    "a force that presses the probe deeper than its radius": (_contact(force="300.0"), (
+        "contact.force: 300 N on a face of 20000 N/m (contact.stiffness) presses the probe 15.0 mm in at rest, "
+        "deeper than its radius (contact.probe_radius 10 mm): its centre, the control point, would be inside the face")),
+    "a damping time the servo period cannot sample": (_contact(damping_time="0.0009"), (
+        "contact.damping_time: 0.0009 s: C's velocity is damped once per servo period (controller.servo_period "
+        "0.002 s), and that damping grows the velocity unless servo_period < 2 damping_time")),
     "a contact task with the paper's sensor": ("sensor:\n  model: paper\n" + CONTACT,
                                                 "sensor.model: paper: a contact task needs the physical sensor"),
     "a contact task for a controller without a force loop": (

@@ -42,12 +42,13 @@ def test_controller_cost_prints_a_row_per_n_and_both_exponents(runs):
         assert len(re.findall(r"\| -?\d+\.\d+ ", rest + " ")) >= 7, first
 
 
-def test_diagram_speed_prints_both_rates_and_their_ratio_for_each_load(runs):
+def test_diagram_speed_prints_each_ticks_rate_the_floors_and_their_ratios_for_each_load(runs):
     out = runs[0]["diagram_speed.py"]
-    rows = re.findall(r"^\| (no load|8 kg) \| (\d+\.\d+) \| (\d+\.\d+) \| (\d+\.\d+) \|$", out, flags=re.MULTILINE)
+    rows = re.findall(r"^\| (no load|8 kg) \|" + r" (\d+\.\d+) \|" * 5 + "$", out, flags=re.MULTILINE)
     assert [row[0] for row in rows] == ["no load", "8 kg"]
-    for _, rmfc, floor, ratio in rows:
-        np.testing.assert_allclose(float(ratio), float(floor) / float(rmfc), rtol=1e-2, atol=0.006)
+    for _, stages, fused, floor, stages_ratio, fused_ratio in rows:
+        np.testing.assert_allclose(float(stages_ratio), float(floor) / float(stages), rtol=1e-2, atol=0.006)
+        np.testing.assert_allclose(float(fused_ratio), float(floor) / float(fused), rtol=1e-2, atol=0.006)
 
 
 def test_each_script_keeps_one_section_of_the_results_file_with_its_command(runs):

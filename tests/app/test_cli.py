@@ -336,12 +336,14 @@ def test_a_sweep_resumes_only_its_own_runs_and_force_removes_its_nested_files(tm
 
     assert rmfc_here(capsys, monkeypatch, tmp_path, *sweep)[0] == 0
     first = runs()
-    assert len(first) == 4 and all(name.startswith("runs/") for name in first)  # 2 runs: .json and .npz
+    # 2 runs: each its record, its logs and its scenario as resolved
+    assert len(first) == 6 and all(name.startswith("runs/") for name in first)
+    assert {name.rsplit(".", 1)[1] for name in first} == {"json", "npz", "yaml"}
     _rmfc_wrote_only_what_it_lists(out)
     code, _, err = rmfc_here(capsys, monkeypatch, tmp_path, *sweep, "--set", "controller.N=1")  # another base
     assert code == 0, err
     second = runs()
-    assert len(second) == 4 and not second & first  # the other base's runs: gone
+    assert len(second) == 6 and not second & first  # the other base's runs: gone
     code, printed, _ = rmfc_here(capsys, monkeypatch, tmp_path, *sweep, "--set", "controller.N=1")
     assert "2 of 2 runs already done, skipped" in printed and runs() == second  # resumed: kept
     _rmfc_wrote_only_what_it_lists(out)

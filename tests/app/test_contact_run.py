@@ -7,12 +7,14 @@ import json
 import numpy as np
 import pytest
 
-from contact_reference import BASELINES, METRICS, REFERENCE, SHORT, short_run
+from contact_reference import BASELINES, METRICS, REFERENCE, SHORT, STIFF, short_run
 from helpers import planned_contact_run
-from rmfc.app.contact import contact_metrics, normal_force
+from rmfc.app import cli
+from rmfc.app.contact import contact_metrics, normal_force, probe_depth, verdict
 from rmfc.app.report import contact_comparison_figure, contact_table, write_report, write_sweep_report
-from rmfc.app.sweep import load_result, result_path, run_one
+from rmfc.app.sweep import execute, load_result, result_path, run_one
 from rmfc.contact_task import PHASES, face_normal
+from rmfc.models.contact import PROBE_STIFFNESS_RATIO
 from rmfc.scenario import load_scenario, set_point_pose
 
 PINNED = json.loads(REFERENCE.read_text())["contact"]
@@ -32,6 +34,11 @@ def baseline_runs():
 @pytest.fixture(scope="module")
 def panda_run():
     return short_run("panda_contact")
+
+
+@pytest.fixture(scope="module")
+def stiff_run():
+    return short_run(STIFF)
 
 
 def _end_of(result, phase: str) -> int:
@@ -129,7 +136,7 @@ def test_a_run_stopped_before_its_slide_has_no_slide_metrics_and_is_still_report
     for key in ("force_rms_error_N", "force_peak_error_N", "tangential_peak_mm", "tangential_rms_mm"):
         assert metrics[key] is None, key
     np.testing.assert_allclose(metrics["impact_peak_N"], PINNED["rmfc"]["impact_peak_N"], rtol=0.10)
-    record = {"name": "cut", "controller": "rmfc", "diverged": True, "contact": metrics}
+    record = {"name": "cut", "controller": "rmfc", "diverged": True, "diverged_reason": cut.diverged, "contact": metrics}
     assert contact_table([record]).splitlines()[2].startswith("| cut | rmfc | - | ")
     assert contact_comparison_figure([cut]).startswith(b"\x89PNG")
 
@@ -159,3 +166,117 @@ def test_contact_lost_ms_counts_the_samples_below_lost_below_from_the_contact_to
     np.testing.assert_allclose(lost_ms({"press": 30, "hold": 20}), 50 * dS * 1e3, rtol=1e-12)  # not in the slide
     np.testing.assert_allclose(lost_ms({"slide": 40}), 40 * dS * 1e3, rtol=1e-12)  # only in the slide
     np.testing.assert_allclose(lost_ms({"ramp_up": 5, "ramp_down": 60}), 5 * dS * 1e3, rtol=1e-12)
+
+
+def test_at_the_end_of_the_press_the_probe_is_as_deep_in_the_face_as_the_force_over_the_stiffness(run):
+    """probe_depth is C's height above the simulated face, from the plant's C: at rest the
+    point contact's force is k x, k the face's and the probe's stiffness in series."""
+    result, _ = run
+    k = _end_of(result, "press")
+    config = result.scenario.contact
+    stiffness = config.stiffness / (1 + 1 / PROBE_STIFFNESS_RATIO)
+    np.testing.assert_allclose(probe_depth(result)[k], normal_force(result)[k] / stiffness, rtol=1e-4)
+
+
+def test_on_a_face_50_times_stiffer_the_probe_bounces_and_the_contact_it_loses_is_pinned(stiff_run):
+    """A real run that loses contact (issue 32: the force loop cannot hold a 1e6 N/m face):
+    the time lost, after the ramp and in all, and the force RMS within 10 % of the
+    reference, and the verdict says what it missed, by how much."""
+    contact, pinned = stiff_run[1]["contact"], PINNED[STIFF]
+    for key in ("contact_lost_ms", "contact_lost_after_ramp_ms", "force_rms_error_N"):
+        np.testing.assert_allclose(contact[key], pinned[key], rtol=0.10, err_msg=key)
+    assert contact["missed"] == (
+        f"contact lost {contact['contact_lost_after_ramp_ms']:.0f} ms after the ramp (contact.max_lost_ms 20), "
+        f"force RMS {contact['force_rms_error_N']:.3f} N over the slide (contact.tolerance_N 1)")
+
+
+def test_a_force_task_misses_on_contact_lost_after_the_ramp_on_the_force_rms_and_on_the_probes_depth(rng):
+    """The three bounds of the verdict, each just passed and just kept, on the plan's own
+    run (the face pushing back with the commanded force, C on its path), the face raised
+    5 mm off W's origin so that its height counts in the probe's depth."""
+    scenario = load_scenario("contact").with_(**SHORT, **{"contact.position": [0.75, 0.25, 0.005]})
+    planned = planned_contact_run(scenario, rng)
+    config, dS, c = scenario.contact, scenario.sensor.period, planned.contact
+    n, f = face_normal(config, true=True), normal_force(planned)
+    on_path = np.zeros_like(planned.p_error)
+    in_phase = {name: np.flatnonzero(c.phase == PHASES.index(name)) for name in PHASES}
+
+    def missed(f=f, p_error=on_path):
+        run = dataclasses.replace(planned, p_error=p_error, contact=dataclasses.replace(c, f_W_contact=np.outer(n, f)))
+        return contact_metrics(run)["missed"]
+
+    def lost_in(phase: str, samples: int):
+        dipped = f.copy()
+        dipped[in_phase[phase][:samples]] = 0.0
+        return missed(dipped)
+
+    def sunk(depth: float):  # C this far below its path along n, through the slide
+        p_error = on_path.copy()
+        p_error[:, in_phase["slide"]] = -depth * n[:, None]
+        return missed(p_error=p_error)
+
+    allowed = round(config.max_lost_ms * 1e-3 / dS)
+    assert missed() is None
+    assert lost_in("press", allowed) is None
+    assert lost_in("hold", allowed + 1) == f"contact lost {(allowed + 1) * dS * 1e3:.0f} ms after the ramp (contact.max_lost_ms 20)"
+    assert lost_in("ramp_up", 10 * allowed) is None  # the impact's transient, not judged
+    slide = np.isin(np.arange(len(f)), in_phase["slide"])
+    assert missed(f + 0.99 * config.tolerance_N * slide) is None
+    assert missed(f + 1.01 * config.tolerance_N * slide) == "force RMS 1.010 N over the slide (contact.tolerance_N 1)"
+    assert sunk(0.99 * config.probe_radius) is None  # the probe's surface 9.9 mm in: C still above the face
+    assert sunk(1.01 * config.probe_radius) == "the probe 10.1 mm into the face, deeper than its radius (10 mm)"
+
+
+def test_a_force_task_that_never_touched_the_face_missed_it(rng):
+    planned = planned_contact_run(load_scenario("contact").with_(**SHORT), rng)
+    c = planned.contact
+    in_the_air = dataclasses.replace(planned, contact=dataclasses.replace(
+        c, f_W_contact=np.zeros_like(c.f_W_contact), phase=np.zeros_like(c.phase), found=None))
+    record = {"diverged": False, "contact": contact_metrics(in_the_air)}
+    assert verdict(record) == "missed: never touched the face"
+
+
+def _set(overrides: dict) -> list:
+    """The command line's ``--set`` of ``overrides``."""
+    return [arg for key, value in overrides.items() for arg in ("--set", f"{key}={value}")]
+
+
+def _as(result):
+    """A simulate_fn that gives ``result`` (a RunResult of the same task) for a scenario."""
+    return lambda scenario, *args, **kwargs: dataclasses.replace(result, scenario=scenario)
+
+
+def test_a_run_whose_force_task_missed_says_so_in_its_line_and_metrics_and_exits_6(stiff_run, tmp_path, capsys,
+                                                                                    monkeypatch):
+    result, record = stiff_run
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(cli, "simulate", _as(result))
+    code = cli.main(["run", "contact", "--out", "o", *_set({**SHORT, "contact.stiffness": 1e6})])
+    out, err = capsys.readouterr()
+    what = record["contact"]["missed"]
+    assert code == cli.MISSED == 6
+    assert f"; missed: {what}; table in o/table.md" in out.splitlines()[0]
+    assert err == f"rmfc: contact: missed: {what}\n"
+    assert json.loads((tmp_path / "o" / "metrics.json").read_text())["runs"][0]["contact"]["missed"] == what
+
+
+def test_a_sweep_records_a_missed_force_task_in_its_tables_runs_the_rest_and_exits_6(run, stiff_run, tmp_path,
+                                                                                    capsys, monkeypatch):
+    (tmp_path / "s.yaml").write_text(
+        "name: s\nbase: contact\nvariants:\n  - {name: stiff, contact.stiffness: 1.0e6}\n  - {name: soft}\n")
+    by_stiffness = {1e6: stiff_run[0], 2e4: run[0]}
+
+    def simulate_fn(scenario):  # the runs of the same tasks, already made
+        return _as(by_stiffness[scenario.contact.stiffness])(scenario)
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(cli, "execute", lambda sweep, out, *args: execute(sweep, out, simulate_fn=simulate_fn))
+    code = cli.main(["sweep", "s.yaml", "--out", "o", *_set(SHORT)])
+    out, err = capsys.readouterr()
+    what = stiff_run[1]["contact"]["missed"]
+    assert code == 6
+    assert "(2 runs, 0 failed, 0 diverged, 1 missed)" in out
+    assert [line.endswith(f", missed: {what}") for line in err.splitlines()] == [True, False]  # a line per run
+    rows = [row.split(" | ") for row in (tmp_path / "o" / "contact.md").read_text().splitlines()[2:]]
+    assert [(row[0], row[-1]) for row in rows] == [
+        ("| stiff", f"missed: {what} |"), ("| soft", "tracked |")]

@@ -361,6 +361,8 @@ def test_robot_and_controller_in_lockstep_track_as_one_process_from_the_hold(tmp
     assert lcm["commands_lost"] == 0, lcm
     assert lcm["status_sent"] == lcm["wrench_sent"] >= lcm["ticks"] and lcm["status_dropped"] == 0
     assert "compute p50" in pair.control_stdout
+    # rmfc control's default, the fused tick; the delay-tolerant estimator has no step for it
+    assert pair.control["controller_tick"] == ("stages" if estimator == "DelayTolerant" else "fused")
     # The driver follows a command from the tick after its status, at best: as one process
     # whose torques reach the plant a tick late. The same-tick timing is one process as it is.
     in_process = _from_the_hold(load_scenario(tmp_path / "short8.yaml"), actuation_ticks=int(timing == "driver"))
