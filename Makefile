@@ -9,10 +9,12 @@ STAMP := $(VENV)/.installed
 
 .PHONY: paper test versions
 
+# PYTHONWARNINGS: setuptools warns of the package's own folder at every editable install,
+# which is how this checkout is laid out: not news to anyone running make.
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
-	$(VENV)/bin/pip install -q -e ".[test,dask]"
+	PYTHONWARNINGS="ignore:Editable installation" $(VENV)/bin/pip install -q -e ".[test,dask]"
 	touch $(STAMP)
 
 # One line: the Python and the drake that the venv holds, so a run says what it ran on.
