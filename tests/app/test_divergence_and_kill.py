@@ -10,7 +10,13 @@ import pytest
 
 from rmfc.app.cli import main
 
-SHORT = "trajectory:\n  segment_time: 0.6\n  transition_time: 0.1\n  settle_time: 0.1\npayload:\n  mass: 8.0\n"
+# The paper's first move alone, at 8 kg.
+SHORT = (
+    "trajectory:\n  segment_time: 0.6\n  transition_time: 0.1\n  settle_time: 0.1\n  set_points:\n"
+    "    - {name: POSC1, rows: [[0, 1, 0, 30], [0.6, 0, 0.8, 10], [0.8, 0, -0.6, 2]]}\n"
+    "    - {name: POSC2, rows: [[0, 1, 0, 30], [0.6, 0, 0.8, 10], [0.8, 0, -0.6, 4]]}\n"
+    "payload:\n  mass: 8.0\n"
+)
 
 
 def test_diverging_run_exits_3_with_its_reason_and_keeps_its_log(tmp_path, monkeypatch, capsys):

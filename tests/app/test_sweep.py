@@ -1,5 +1,6 @@
 """Sweeps: cross products, resumable runs, recorded failures, local and Dask executors."""
 
+import dataclasses
 import json
 import os
 import re
@@ -17,9 +18,11 @@ from rmfc.app.sweep import execute, expand, load_sweep, make_sweep, run_id
 
 from helpers import require_module
 
-# A short version of the paper's path: 3 x 0.6 s segments (within the joints' speed limits) and a 0.1 s settle.
+# A short version of the paper's path: its first move alone, in 0.6 s (within the joints'
+# speed limits), and a 0.1 s settle.
 SHORT = Scenario().with_(
-    **{"trajectory.segment_time": 0.6, "trajectory.transition_time": 0.1, "trajectory.settle_time": 0.1}
+    **{"trajectory.segment_time": 0.6, "trajectory.transition_time": 0.1, "trajectory.settle_time": 0.1,
+       "trajectory.set_points": [dataclasses.asdict(p) for p in Scenario().trajectory.set_points[:2]]}
 )
 
 
