@@ -13,7 +13,7 @@ from lcm_pair import ROBOT_FIRST, start_rmfc
 from rmfc.app.simulate import metrics, simulate
 from rmfc.scenario import load_scenario
 
-SETTLE = ("--set", "trajectory.settle_time=0.3", "--set", "trajectory.segment_time=0.6")  # the Panda's path, quicker
+SETTLE = ("--set", "trajectory.settle_time=0.3")  # the Panda's path, a short settle
 
 
 def _url(index: int) -> str:
@@ -34,7 +34,7 @@ def test_a_pd_client_of_drakes_panda_systems_holds_the_arm_against_rmfc_robot(tm
     # stamps each command with its status's utime through PandaCommandSender's context time.
     assert run["outcome"] == "completed" and lcm["commands_lost"] == 0, lcm
     assert lcm["commands_refused"] == lcm["commands_expired_on_arrival"] == 0, lcm
-    assert lcm["ticks_after_start"] == 2500  # 2.2 s of path (3 x 0.6 s, 2 x 0.2 s) and 0.3 s of settle, all answered
+    assert lcm["ticks_after_start"] == 3700  # 3.4 s of path and 0.3 s of settle, all answered
     assert client["answered"] >= lcm["ticks_after_start"]
     # The driver's gains and FCI's gravity hold the start still: no path reflex on the
     # robot stops a client that does not follow the path.
