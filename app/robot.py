@@ -93,7 +93,7 @@ STAMP_SLACK = 10
 
 
 def _clock_note(age_us: int) -> str:
-    return f": its utime is a stamp from another clock" if abs(age_us) > OTHER_CLOCK else ""
+    return ": its utime is a stamp from another clock" if abs(age_us) > OTHER_CLOCK else ""
 
 
 class _Commands:

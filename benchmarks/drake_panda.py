@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import math
 import struct
 import subprocess
 import sys
@@ -269,7 +268,7 @@ def _main() -> None:
     one = metrics(simulate(scenario))["peak_error_mm"]["norm"]
     print(out.strip().splitlines()[-1] if out.strip() else "rmfc control printed nothing")
     print(f"drake_panda: rmfc control exited {control.returncode}; robot: {run.ended}; peak "
-          f"{np.max(run.p_error) * 1e3:.3f} mm against {one:.3f} mm in one process ({math.ceil(len(run.t))} samples)")
+          f"{np.max(run.p_error) * 1e3:.3f} mm against {one:.3f} mm in one process ({len(run.t)} samples)")
 
 
 if __name__ == "__main__":
