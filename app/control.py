@@ -8,15 +8,15 @@ import time
 
 import numpy as np
 from drake import lcmt_panda_command, lcmt_panda_status
-from pydrake.systems.analysis import Simulator
 
 from rmfc.scenario import Scenario
 from rmfc.diagrams.controller_ports import MakeControllerModel
 from rmfc.diagrams.lcm_wire import STAMP_FIELD, Channels
-from rmfc.diagrams.over_lcm import MakeLcmController, StartBumpless
+from rmfc.diagrams.over_lcm import MakeLcmController
 from rmfc.diagrams.rmfc_controller import FusedRefused
 from rmfc.diagrams.trajectory import MakePaulPath
 from rmfc.systems.lcm.torque_command_sender import torque_command
+from rmfc.app.control_loop import MakeControlLoop
 from rmfc.app.guard import BRAKE_TIME, REST, ControlGuard
 from rmfc.app.lcm_link import (
     DEFAULT_URL, Link, LinkFaults, check_interrupt, deferred_interrupts, open_bus, percentiles_ms, request_realtime,
@@ -117,30 +117,25 @@ def _run_control(scenario: Scenario, options: ControlOptions, say) -> dict:
         say(f"rmfc: control: controller_tick: fused: {refused.reason}: running the stage Diagram", flush=True)
         scenario = scenario.with_(controller_tick="stages")
         diagram = MakeLcmController(scenario, bus, options.channels, options.protocol)
-    command_port = diagram.GetOutputPort("lcmt_panda_command")
     statuses = _Statuses(STAMP_FIELD[options.protocol])
     bus.Subscribe(options.channels.status, statuses.handler)
     link = Link(bus, options.channels.command, options.faults.command, options.faults.seed, 2)
     n = diagram.GetSubsystemByName("controller").GetOutputPort("actuation").size()
     servo_us, dS_us = (round(p * 1e6) for p in (scenario.controller.servo_period, scenario.sensor.period))
     end_us = round((MakePaulPath(scenario).duration + scenario.trajectory.settle_time) * 1e6)
+    arm = MakeControllerModel(scenario).arm  # for the bumpless start and the guard: built before it
+    loop = MakeControlLoop(diagram, scenario, arm, bus, options.channels, franka)
+    if loop.name == "simulator":  # the steps called directly have no schedule for a block here
+        say(f"rmfc: control: the direct loop does not run {loop.why}: the Simulator runs it", flush=True)
     record = {"url": options.url, "channels": dataclasses.asdict(options.channels), "protocol": options.protocol,
               "faults": dataclasses.asdict(options.faults), "scheduler": scheduler,
-              "controller_tick": scenario.controller_tick}
+              "controller_tick": scenario.controller_tick, "loop": loop.name}
     compute, gaps, interrupted, s0_us = [], 0, False, None
-    arm = MakeControllerModel(scenario).arm  # for the bumpless start and the guard: built before it
     guard, breach = ControlGuard(scenario, arm), None
-    _warm_up(diagram)
-    simulator = Simulator(diagram)
-    context = simulator.get_mutable_context()
     try:
         s0_us = _wait_for_start(bus, statuses, options, servo_us, n)
-        context.SetTime(s0_us * 1e-6)
-        trajectory = diagram.GetSubsystemByName("trajectory")
-        trajectory.SetStartTime(trajectory.GetMyMutableContextFromRoot(context), s0_us * 1e-6)
         (q, _), tau = statuses.state(), np.asarray(statuses.latest.joint_torque_desired)
-        StartBumpless(arm, diagram, context, q, tau + arm.holding_torque(q) if franka else tau)  # FCI's tau_J_d: no g
-        simulator.Initialize()
+        loop.start(s0_us, dS_us, q, tau + arm.holding_torque(q) if franka else tau)  # FCI's tau_J_d: no g
         gc.disable()  # a collection can take milliseconds: none in the loop
         say(f"rmfc: control: started at the robot's t = {s0_us * 1e-6:.3f} s", flush=True)
         last_us, arrival, seen = s0_us - dS_us, statuses.received[-1][0], len(statuses.received)
@@ -154,8 +149,7 @@ def _run_control(scenario: Scenario, options: ControlOptions, say) -> dict:
                     breach += "; " + _brake(bus, statuses, link, guard, franka, stamp - 1)
                     break
                 gaps += (stamp - last_us) // dS_us - 1 if last_us >= s0_us else 0
-                simulator.AdvanceTo((stamp + dS_us / 2) * 1e-6)
-                command = command_port.Eval(context)
+                command = loop.command(stamp, statuses.latest)
                 if franka:  # the status's utime, the driver's own clock: it expires on the loop's age
                     command = restamped(command, newest[3])
                 now = time.perf_counter()
@@ -227,14 +221,6 @@ def _brake(bus, statuses: _Statuses, link: Link, guard: ControlGuard, franka: bo
         link.flush(time.perf_counter())
         if time.perf_counter() - statuses.received[-1][0] > SILENCE:
             return "the robot then went quiet"
-
-
-def _warm_up(diagram) -> None:
-    """A few ticks of a throwaway run: the first ticks pay once for what Python and Drake
-    set up (about 10 ms here), and a first command that late makes the robot hold."""
-    scratch = Simulator(diagram)
-    scratch.AdvanceTo(0.01)
-    diagram.GetOutputPort("lcmt_panda_command").Eval(scratch.get_context())
 
 
 def _outcome(statuses: _Statuses, s0_us) -> str:

@@ -6,7 +6,6 @@ scenario beside its record (``runs/<id>.yaml``)."""
 from __future__ import annotations
 
 import importlib.metadata
-import json
 import platform
 import subprocess
 from pathlib import Path
@@ -14,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from rmfc.app.files import write_atomically
+from rmfc.app.records import write_json
 from rmfc.app.sweep import result_path
 from rmfc.scenario import resolve_file
 from rmfc.scenario_yaml import scenario_yaml
@@ -51,7 +51,7 @@ def write_provenance(out: Path, argv, scenario=None) -> None:
     """provenance.json (``argv``, the command line, and the versions), and the scenario
     as resolved when the command ran one."""
     record = {"argv": list(argv), "versions": versions()}
-    write_atomically(out / PROVENANCE_FILE, (json.dumps(record, indent=2) + "\n").encode())
+    write_json(out / PROVENANCE_FILE, record)
     if scenario is not None:
         write_atomically(out / SCENARIO_FILE, scenario_yaml(scenario).encode())
 

@@ -2,10 +2,8 @@
 
 from __future__ import annotations
 
-import bisect
 import dataclasses
 import gc
-import math
 import sys
 import time
 from typing import Callable, Optional
@@ -13,7 +11,6 @@ from typing import Callable, Optional
 import numpy as np
 from drake import lcmt_panda_command
 from pydrake.common.value import AbstractValue
-from pydrake.manipulation import PandaControlMode
 from pydrake.systems.analysis import Simulator
 
 from rmfc.scenario import Scenario
@@ -22,8 +19,9 @@ from rmfc.diagrams.over_lcm import MakeLcmRobot
 from rmfc.diagrams.trajectory import MakePaulPath
 from rmfc.app.lcm_link import (
     DEFAULT_URL, Link, LinkFaults, check_interrupt, deferred_interrupts, open_bus, percentiles_ms, request_realtime,
-    restamped, wall_utime,
+    wall_utime,
 )
+from rmfc.app.robot_protocol import RmfcCommands, protocol
 from rmfc.app.simulate import RunResult, checked_divergence, run_result, tracked_until
 from rmfc.systems.lcm.command_watchdog import REFLEXES
 
@@ -84,123 +82,6 @@ def exit_code(outcome: str, interrupted: bool) -> int:
     return {"stopped": EXIT_STOPPED, "held": EXIT_HELD}.get(outcome.split(":")[0], 0)
 
 
-#: us: a command stamped this far from the robot's clock carries another clock's stamp.
-OTHER_CLOCK = 3600e6
-#: us: how early an echoed wall-clock stamp may come back and still name its status: a
-#: client that carries it through seconds in a double (Drake's PandaCommandSender stamps
-#: its context's time) truncates it a microsecond early about a third of the time.
-STAMP_SLACK = 10
-
-
-def _clock_note(age_us: int) -> str:
-    return ": its utime is a stamp from another clock" if abs(age_us) > OTHER_CLOCK else ""
-
-
-class _Commands:
-    """The commands that arrive: the newest one, each stamp's first arrival, and those
-    that were too old to follow when they arrived (``expired``, the age of the last)."""
-
-    def __init__(self, n: int, timeout: float):
-        self._n, self._raw, self._timeout_us = n, [], round(timeout * 1e6)
-        self.latest, self.latest_data, self.arrivals, self.rejected, self.duplicates = None, None, {}, 0, 0
-        self.latest_stamp = None  # the stamp (us) of the status the newest answers
-        self._latest_order = None
-        self.expired, self.expired_age_us = 0, None
-        self._robot_us = 0  # the robot's time (us) at the last status sent
-
-    def status_sent(self, wall_us: int, stamp_us: int, robot_us: int) -> None:
-        self._robot_us = robot_us
-
-    def _age_us(self, command) -> int:
-        """How old ``command`` is on arrival (us), as the driver ages it: this protocol's
-        echoes a stamp of the robot's clock."""
-        return self._robot_us - command.utime
-
-    def expired_why(self) -> Optional[str]:
-        """Why commands were not followed on arrival, or None."""
-        if not self.expired:
-            return None
-        return (f"{self.expired} commands were older than {self._timeout_us * 1e-3:g} ms on arrival, the last "
-                f"{self.expired_age_us * 1e-6:.6g} s old{_clock_note(self.expired_age_us)}")
-
-    def _accepted(self, command, data: bytes):
-        """(the stamp of the status it answers, the command as the driver follows it, its
-        bytes, what orders it among the others), or None for one already taken: this
-        protocol's command echoes the stamp."""
-        if command.utime in self.arrivals:
-            return None
-        return command.utime, command, data, command.utime
-
-    def handler(self, data: bytes) -> None:  # called from LCM: never raises
-        self._raw.append((time.perf_counter(), data))
-
-    def take(self, say) -> bool:
-        """Decodes what arrived; True if there is a newer command."""
-        newer = False
-        for arrival, data in self._raw:
-            try:
-                command = lcmt_panda_command.decode(data)
-            except ValueError:
-                command = None
-            if command is None or command.num_joint_torque != self._n or (
-                command.control_mode_expected != int(PandaControlMode.kTorque)
-            ):
-                if not self.rejected:
-                    say(f"rmfc: robot: refused a command that is not {self._n} torques (counted)")
-                self.rejected += 1
-                continue
-            accepted = self._accepted(command, data)
-            if accepted is None:
-                self.duplicates += 1
-                continue
-            stamp, command, data, order = accepted
-            age = self._age_us(command)
-            if age > self._timeout_us:  # the watchdog will not follow it
-                if not self.expired:
-                    say(f"rmfc: robot: a command was {age * 1e-6:.6g} s old on arrival, past the "
-                        f"{self._timeout_us * 1e-3:g} ms it is followed for (counted){_clock_note(age)}")
-                self.expired, self.expired_age_us = self.expired + 1, age
-            self.arrivals.setdefault(stamp, arrival)
-            if self.latest is None or order > self._latest_order:
-                self.latest, self.latest_data, self.latest_stamp, newer = command, data, stamp, True
-                self._latest_order = order
-        self._raw.clear()
-        return newer
-
-
-class _FrankaCommands(_Commands):
-    """The commands of Drake's Franka protocol, as the driver follows them.
-
-    Its ``utime`` is on the driver's wall clock: ``rmfc control`` sends the ``utime`` of
-    the status it answers, and another client its own clock's now. So it answers the
-    newest status sent at or before that stamp (``status_sent`` records each). It ages on
-    the wall clock, ``|now - utime|`` as the driver's ``--expire_sec`` has it, from the
-    robot's time when it arrives; in lock-step, which waits for each command, it does not
-    age, unless its stamp is from another clock (``OTHER_CLOCK``; Drake's
-    ``PandaCommandSender`` stamps a Simulator's time), which the driver expires as well.
-    Its torques lack gravity, which the watchdog adds, as FCI does."""
-
-    def __init__(self, n: int, timeout: float, lockstep: bool):
-        super().__init__(n, timeout)
-        self._lockstep, self._taken = lockstep, set()
-        self._sent = []  # (wall-clock utime, sample stamp) of each status sent, in order (us)
-
-    def status_sent(self, wall_us: int, stamp_us: int, robot_us: int) -> None:
-        self._sent.append((wall_us, stamp_us))
-        super().status_sent(wall_us, stamp_us, robot_us)
-
-    def _accepted(self, command, data: bytes):
-        if command.utime in self._taken:  # sent again: the same wall-clock stamp
-            return None
-        self._taken.add(command.utime)
-        sent_us = command.utime  # the controller's clock orders its commands
-        i = max(bisect.bisect_right(self._sent, (sent_us + STAMP_SLACK, math.inf)) - 1, 0)
-        answered = self._sent[i][1] if self._sent else 0
-        age = abs(wall_utime() - sent_us)
-        command.utime = self._robot_us - (0 if self._lockstep and age <= OTHER_CLOCK else age)
-        return answered, command, command.encode(), sent_us
-
-
 def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -> RobotRun:
     """Runs the station in real time, a tick every dS (every dS / ``options.rate`` of
     wall time): advance dS, publish the status and wrench, take the commands until the
@@ -211,122 +92,171 @@ def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -
         return _run_robot(scenario, options, say or (lambda line: print(line, file=sys.stderr, flush=True)))
 
 
+class _RobotLoop:
+    """One run of the stand-in robot: its diagram and links, built once, and what its
+    ticks keep. Its protocol (``options.protocol``) is asked, never named, in the loop."""
+
+    def __init__(self, scenario: Scenario, options: RobotOptions, say: Callable):
+        self.scenario, self.options, self.say = scenario, options, say
+        self.bus = open_bus(options.url)
+        self.protocol = protocol(options.protocol)
+        self.robot = robot = MakeLcmRobot(scenario, options.timeout, protocol=options.protocol)
+        n = robot.GetSubsystemByName("station").GetOutputPort("actuation_applied").size()
+        faults, channels = options.faults, options.channels
+        self.status_link = Link(self.bus, channels.status, faults.status, faults.seed, 0)
+        self.wrench_link = Link(self.bus, channels.wrench, faults.wrench, faults.seed, 1)
+        self.simulator = Simulator(robot)
+        self.context = self.simulator.get_mutable_context()
+        self.commands = self.protocol.commands(n, options.timeout, options.lockstep)
+        self.driver_timing = options.timing == "driver"
+        self.bus.Subscribe(channels.command, self.commands.handler)
+        self.command_input = robot.GetInputPort("lcmt_panda_command")
+        self.command_input.FixValue(self.context, AbstractValue.Make(lcmt_panda_command().encode()))
+        self.ports = {name: robot.GetOutputPort(name)
+                      for name in ("lcmt_panda_status", "lcmt_force_torque", "timeouts", "clamped_ticks", "stop")}
+        self.simulator.Initialize()
+
+    def _clocks(self) -> None:
+        """The tick's period and the run's stamps (us), and what the ticks will keep."""
+        scenario = self.scenario
+        self.dS = scenario.sensor.period
+        self.dS_us = round(self.dS * 1e6)
+        self.read = TickOffsets(scenario)[0]
+        self.duration_us = round((MakePaulPath(scenario).duration + scenario.trajectory.settle_time) * 1e6)
+        self.sent_at, self.slot_ends, self.missed, self.timeouts, self.s0_us = {}, {}, [], 0, None
+        self.controller_gone = False
+        self.slot = self.dS / self.options.rate  # wall s per tick
+        self.slot_end = time.perf_counter() + self.slot
+        self.k = 0
+        self.servo_us = round(scenario.controller.servo_period * 1e6)
+        self.first_stamp_us = (1 - scenario.delays.state_ticks) * self.dS_us  # the first status's
+        self.followed = None  # the bytes of the command the driver follows
+
+    def follow(self) -> None:
+        """The newest command, if newer: the driver follows it from its next tick."""
+        commands = self.commands
+        if commands.latest_data is self.followed:
+            return
+        self.followed = commands.latest_data
+        self.command_input.FixValue(self.context, AbstractValue.Make(self.followed))
+        if self.s0_us is None:
+            self.s0_us = self.protocol.start_us(commands.latest_stamp, self.servo_us, self.first_stamp_us)
+
+    def _running(self) -> bool:
+        return self.s0_us is None or self.k * self.dS_us < self.s0_us + self.duration_us
+
+    def _publish(self) -> int:
+        """Advances a tick, sends its wrench and status; returns the status's sample stamp."""
+        k, dS_us, context, ports = self.k, self.dS_us, self.context, self.ports
+        self.simulator.AdvanceTo(k * self.dS + self.read)
+        now = time.perf_counter()
+        self.wrench_link.send(ports["lcmt_force_torque"].Eval(context), now)
+        status = ports["lcmt_panda_status"].Eval(context)
+        stamp_us = (k - self.scenario.delays.state_ticks) * dS_us  # the status's own sample
+        wall_us = wall_utime()
+        status = self.protocol.stamped(status, wall_us)
+        self.commands.status_sent(wall_us, stamp_us, k * dS_us)
+        self.status_link.send(status, now)
+        self.sent_at[k * dS_us] = now
+        return stamp_us
+
+    def _poll_once(self) -> None:
+        """The driver's timing: publish, poll once (all that is queued), follow the newest command received."""
+        while self.bus.HandleSubscriptions(0) > 0:  # it handles one message a call
+            pass
+        self.commands.take(self.say)
+        if self.commands.latest is not None:
+            self.follow()
+
+    def _say_timeouts(self) -> None:
+        count = int(self.ports["timeouts"].Eval(self.context)[0])
+        if count > self.timeouts:
+            self.timeouts = count
+            self.say(f"rmfc: robot: t = {self.k * self.dS:.3f} s: no command newer than "
+                     f"{self.options.timeout * 1e3:g} ms; holding (timeout {count})")
+
+    def _lockstep(self) -> bool:
+        """Whether this tick waits for its answer: the controller answers no status past
+        the end, nor after the robot stopped."""
+        return self.options.lockstep and not self.controller_gone and (
+            self.s0_us is None or self.k * self.dS_us < self.s0_us + self.duration_us
+            and not self.ports["stop"].Eval(self.context)[0]
+        )
+
+    def _wait_for_commands(self, stamp_us: int) -> None:
+        """Takes the commands until the slot ends (in lock-step, until the answer)."""
+        started = self.s0_us is not None  # before the first command, a tick waits only briefly
+        lockstep = (stamp_us, LOCKSTEP_WAIT if started else LOCKSTEP_START) if self._lockstep() else None
+        answered = _collect(self.bus, (self.status_link, self.wrench_link), self.commands,
+                            None if self.driver_timing else self.follow, self.slot_end, self.say, lockstep)
+        if not answered and started:
+            self.controller_gone = True
+            self.say(f"rmfc: robot: t = {self.k * self.dS:.3f} s: no answer for {LOCKSTEP_WAIT:g} s; running on")
+
+    def run(self, wall_start: float) -> None:
+        """Ticks until the path and the settle are done; NoController if no command
+        comes within ``options.wait``."""
+        self._clocks()
+        options = self.options
+        while self._running():
+            check_interrupt()
+            self.k += 1
+            stamp_us = self._publish()
+            if self.driver_timing:
+                self._poll_once()
+            self._say_timeouts()
+            self.slot_ends[self.k * self.dS_us] = self.slot_end
+            if time.perf_counter() > self.slot_end:  # the work overran its slot: slip, never burst
+                self.missed.append(self.k * self.dS_us)
+                self.slot_end = time.perf_counter()
+            self._wait_for_commands(stamp_us)
+            self.slot_end = (max(self.slot_end + self.slot, time.perf_counter()) if options.lockstep
+                             else self.slot_end + self.slot)
+            if self.s0_us is None and time.perf_counter() - wall_start > options.wait:
+                raise NoController(
+                    f"no command on {options.channels.command} within {options.wait:g} s "
+                    f"(is `rmfc control` running on {options.url}?)"
+                )
+        for link in (self.wrench_link, self.status_link):
+            link.drain()
+
+    def finish(self, wall_start: float, scheduler: str, interrupted: bool) -> RobotRun:
+        """The run as it ended: its lcm record, and its result from the first command on."""
+        robot, context, s0_us, options = self.robot, self.context, self.s0_us, self.options
+        end_us = self.k * self.dS_us if interrupted or s0_us is None else s0_us + self.duration_us
+        lcm = _lcm_record(options, self.status_link, self.wrench_link, self.commands, self.sent_at,
+                          self.slot_ends, self.missed, s0_us, end_us, self.dS_us)
+        lcm["scheduler"] = scheduler
+        lcm["holding_at_end"] = bool(robot.GetOutputPort("holding").Eval(context)[0])
+        lcm["timeout_events"] = int(self.ports["timeouts"].Eval(context)[0])
+        lcm["clamped_ticks"] = int(self.ports["clamped_ticks"].Eval(context)[0])
+        if s0_us is None:
+            return RobotRun(None, lcm, interrupted)
+        s0 = s0_us * 1e-6
+        result = run_result(self.scenario, robot, context, wall_start, MakePaulPath(self.scenario).duration, start_time=s0)
+        outcome, ended = _outcome(robot, context, s0, options.timeout)
+        if outcome.startswith("held") and self.commands.expired:
+            outcome += f" ({self.commands.expired_why()})"
+        lcm["outcome"] = outcome
+        if ended is not None:  # what follows the stop or the hold is not tracking
+            lcm["drift_after_mm"] = _drift_after(result, ended)
+            result = tracked_until(result, ended)
+        return RobotRun(checked_divergence(result), lcm, interrupted, outcome)
+
+
 def _run_robot(scenario: Scenario, options: RobotOptions, say: Callable) -> RobotRun:
     wall_start = time.perf_counter()
     scheduler = request_realtime()  # first: LCM's receive thread inherits it
-    bus = open_bus(options.url)
-    franka = options.protocol == "franka"
-    robot = MakeLcmRobot(scenario, options.timeout, protocol=options.protocol)
-    n = robot.GetSubsystemByName("station").GetOutputPort("actuation_applied").size()
-    faults, channels = options.faults, options.channels
-    status_link = Link(bus, channels.status, faults.status, faults.seed, 0)
-    wrench_link = Link(bus, channels.wrench, faults.wrench, faults.seed, 1)
-    simulator = Simulator(robot)
-    context = simulator.get_mutable_context()
-    commands = _FrankaCommands(n, options.timeout, options.lockstep) if franka else _Commands(n, options.timeout)
-    driver_timing = options.timing == "driver"
-    bus.Subscribe(channels.command, commands.handler)
-    command_input = robot.GetInputPort("lcmt_panda_command")
-    command_input.FixValue(context, AbstractValue.Make(lcmt_panda_command().encode()))
-    ports = {name: robot.GetOutputPort(name)
-             for name in ("lcmt_panda_status", "lcmt_force_torque", "timeouts", "clamped_ticks", "stop")}
-    simulator.Initialize()
+    loop = _RobotLoop(scenario, options, say)
     gc.disable()  # a collection can take milliseconds: none in the loop
-
-    dS = scenario.sensor.period
-    dS_us = round(dS * 1e6)
-    read = TickOffsets(scenario)[0]
-    duration_us = round((MakePaulPath(scenario).duration + scenario.trajectory.settle_time) * 1e6)
-    sent_at, slot_ends, missed, timeouts, s0_us = {}, {}, [], 0, None
-    interrupted = controller_gone = False
-    slot = dS / options.rate  # wall s per tick
-    slot_end = time.perf_counter() + slot
-    k = 0
-    servo_us = round(scenario.controller.servo_period * 1e6)
-    first_stamp_us = (1 - scenario.delays.state_ticks) * dS_us  # the first status's
-
-    followed = None  # the bytes of the command the driver follows
-
-    def follow():  # the newest command, if newer: the driver follows it from its next tick
-        nonlocal s0_us, followed
-        if commands.latest_data is followed:
-            return
-        followed = commands.latest_data
-        command_input.FixValue(context, AbstractValue.Make(followed))
-        if s0_us is None:  # the controller starts on a servo tick; Franka's command names none
-            on_servo_tick = max(commands.latest_stamp // servo_us * servo_us, first_stamp_us)  # a status was sent there
-            s0_us = on_servo_tick if franka else commands.latest_stamp
-
+    interrupted = False
     try:
-        while s0_us is None or k * dS_us < s0_us + duration_us:
-            check_interrupt()
-            k += 1
-            simulator.AdvanceTo(k * dS + read)
-            now = time.perf_counter()
-            wrench_link.send(ports["lcmt_force_torque"].Eval(context), now)
-            status = ports["lcmt_panda_status"].Eval(context)
-            stamp_us = (k - scenario.delays.state_ticks) * dS_us  # the status's own sample
-            wall_us = wall_utime()
-            if franka:  # its driver stamps a status with its wall clock
-                status = restamped(status, wall_us)
-            commands.status_sent(wall_us, stamp_us, k * dS_us)
-            status_link.send(status, now)
-            sent_at[k * dS_us] = now
-            if driver_timing:  # publish, poll once (all that is queued), follow the newest command received
-                while bus.HandleSubscriptions(0) > 0:  # it handles one message a call
-                    pass
-                commands.take(say)
-                if commands.latest is not None:
-                    follow()
-            count = int(ports["timeouts"].Eval(context)[0])
-            if count > timeouts:
-                timeouts = count
-                say(f"rmfc: robot: t = {k * dS:.3f} s: no command newer than {options.timeout * 1e3:g} ms; "
-                    f"holding (timeout {count})")
-            slot_ends[k * dS_us] = slot_end
-            if time.perf_counter() > slot_end:  # the work overran its slot: slip, never burst
-                missed.append(k * dS_us)
-                slot_end = time.perf_counter()
-            # The controller answers no status past the end, nor after the robot stopped.
-            lockstep = options.lockstep and not controller_gone and (
-                s0_us is None or k * dS_us < s0_us + duration_us and not ports["stop"].Eval(context)[0]
-            )
-            started = s0_us is not None  # before the first command, a tick waits only briefly
-            answered = _collect(bus, (status_link, wrench_link), commands, None if driver_timing else follow, slot_end, say,
-                                (stamp_us, LOCKSTEP_WAIT if started else LOCKSTEP_START) if lockstep else None)
-            if not answered and started:
-                controller_gone = True
-                say(f"rmfc: robot: t = {k * dS:.3f} s: no answer for {LOCKSTEP_WAIT:g} s; running on")
-            slot_end = max(slot_end + slot, time.perf_counter()) if options.lockstep else slot_end + slot
-            if s0_us is None and time.perf_counter() - wall_start > options.wait:
-                raise NoController(
-                    f"no command on {channels.command} within {options.wait:g} s "
-                    f"(is `rmfc control` running on {options.url}?)"
-                )
-        for link in (wrench_link, status_link):
-            link.drain()
+        loop.run(wall_start)
     except KeyboardInterrupt:
         interrupted = True
     finally:
         gc.enable()
-    end_us = k * dS_us if interrupted or s0_us is None else s0_us + duration_us
-    lcm = _lcm_record(options, status_link, wrench_link, commands, sent_at, slot_ends, missed, s0_us, end_us, dS_us)
-    lcm["scheduler"] = scheduler
-    lcm["holding_at_end"] = bool(robot.GetOutputPort("holding").Eval(context)[0])
-    lcm["timeout_events"] = int(ports["timeouts"].Eval(context)[0])
-    lcm["clamped_ticks"] = int(ports["clamped_ticks"].Eval(context)[0])
-    if s0_us is None:
-        return RobotRun(None, lcm, interrupted)
-    s0 = s0_us * 1e-6
-    result = run_result(scenario, robot, context, wall_start, MakePaulPath(scenario).duration, start_time=s0)
-    outcome, ended = _outcome(robot, context, s0, options.timeout)
-    if outcome.startswith("held") and commands.expired:
-        outcome += f" ({commands.expired_why()})"
-    lcm["outcome"] = outcome
-    if ended is not None:  # what follows the stop or the hold is not tracking
-        lcm["drift_after_mm"] = _drift_after(result, ended)
-        result = tracked_until(result, ended)
-    return RobotRun(checked_divergence(result), lcm, interrupted, outcome)
+    return loop.finish(wall_start, scheduler, interrupted)
 
 
 def _outcome(robot, context, s0: float, timeout: float):
@@ -348,7 +278,7 @@ def _drift_after(result: RunResult, t_end: float) -> float:
     return float(np.max(np.linalg.norm(p[:, after] - p[:, after][:, :1], axis=0)) * 1e3)
 
 
-def _collect(bus, links, commands: _Commands, take, slot_end: float, say, lockstep=None) -> bool:
+def _collect(bus, links, commands: RmfcCommands, take, slot_end: float, say, lockstep=None) -> bool:
     """Takes the commands (``take()`` on each newer one, unless ``take`` is None: the
     driver's timing follows them at the next tick's poll) until the slot ends; in
     lock-step, ``(stamp_us, patience)``, until one answers the status of ``stamp_us``,

@@ -1,10 +1,13 @@
 """``docs/scenario.md``, written from the scenario's dataclasses (a test keeps it current)::
 
-    python -m rmfc.app.schema_doc > docs/scenario.md
+    python -m rmfc.app.schema_doc --write          # from any directory, into the checkout's docs/
+    python -m rmfc.app.schema_doc > docs/scenario.md  # the same, from the repository's root
 """
 
 import dataclasses
 import inspect
+import sys
+from pathlib import Path
 from typing import get_args
 
 from rmfc.scenario import ControllerCommon, Scenario
@@ -17,8 +20,9 @@ INTRO = """# The scenario schema
 edit by hand.*
 
 A scenario is the `rmfc.scenario.Scenario` dataclass, loaded strictly with Drake's
-`yaml_load_typed` after a check that names the key's path, refuses a key given twice and
-a number where an integer belongs. A missing key keeps its default, which is the paper's
+`yaml_load_typed`, as sweeps, faults files and `--set` values are, beside a thin check that
+names the key's path, refuses a key given twice and a number where an integer belongs,
+and reads YAML 1.2's numbers (`1e-4`). A missing key keeps its default, which is the paper's
 scenario; [`scenarios/paper.yaml`](../scenarios/paper.yaml) writes it out with comments.
 The shipped scenarios are the files in [`scenarios/`](../scenarios/), each named without
 its path (`rmfc run iiwa_like`).
@@ -27,8 +31,9 @@ A section chosen by a YAML tag holds one of several configs: the controller's ki
 (`controller: !Osc {}`) and, for RMFC, the block of each slot
 (`estimator: !LoadMatched {ratio: 0.14, skip_stale: true}`). Untagged, it is the first
 config listed (the paper's). In a sweep or `Scenario.with_` the override
-`controller.estimator: "!Feedforward {}"` switches a slot, and `controller.kind: osc` the
-controller's kind, keeping the keys every kind has. A key of the schema before each slot
+`controller.estimator: "!Feedforward {}"` switches a slot (untagged, `{ratio: 0.2}` sets
+keys of its current block), and `controller.kind: osc` the controller's kind, keeping the
+keys every kind has. A key of the schema before each slot
 had one tag (`controller.loop_gain`, ...) is refused with the key that replaced it.
 
 Bounds are checked by one walker over these fields (`rmfc.schema.check_fields`);
@@ -118,5 +123,28 @@ def schema_markdown() -> str:
     return "\n".join(out).rstrip() + "\n"
 
 
+def page_path() -> Path:
+    """docs/scenario.md of the source checkout this package runs from (``app/`` sits at the
+    repository's root, beside ``docs/``)."""
+    docs = Path(__file__).resolve().parents[1] / "docs"
+    if not docs.is_dir():
+        raise SystemExit(f"rmfc.app.schema_doc: no docs/ beside {Path(__file__).resolve().parent} "
+                         "(an installed package, not a checkout): print it instead, without --write")
+    return docs / "scenario.md"
+
+
+def main(argv=None) -> None:
+    """Prints the page; with ``--write``, writes it into the checkout's docs/scenario.md."""
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv != ["--write"]:
+        raise SystemExit("usage: python -m rmfc.app.schema_doc [--write]")
+    if argv:
+        path = page_path()
+        path.write_text(schema_markdown())
+        print(f"wrote {path}")
+    else:
+        print(schema_markdown(), end="")
+
+
 if __name__ == "__main__":
-    print(schema_markdown(), end="")
+    main()

@@ -70,9 +70,10 @@ def main(argv=None) -> int:
     outcomes = ", ".join(r["outcome"] for r, _ in records)
     pace = "real time" if args.rate == 1.0 else f"{args.rate:g} of real time"
     ticks = ", ".join(sorted({c["controller_tick"] for _, c in records}))
+    loops = ", ".join(sorted({c["loop"] for _, c in records}))
     body = (
         f"`{args.scenario}`{' (quick: a 0.7 s path)' if args.quick else ''}, fault-free, the robot at {pace}, "
-        f"the controller's tick {ticks}, "
+        f"the controller's tick {ticks} ({loops} loop), "
         f"{runs} run{'s' if runs > 1 else ''} ({outcomes}).\n\n"
         "| figure | median | range | target | met |\n|---|---|---|---|---|\n" + "\n".join(rows) + "\n"
     )

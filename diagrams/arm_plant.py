@@ -15,10 +15,8 @@ from pydrake.systems.framework import DiagramBuilder
 from rmfc.load import LoadModel
 from rmfc.spatial import gravity_holding_wrench
 from rmfc.models import add_model_packages
-from rmfc.models.contact import AddContactScene
 from rmfc.models.payload import AddCubePayload
-from rmfc.contact_config import NoContact, Surface
-from rmfc.contact_task import surface_pose
+from rmfc.contact_config import NoContact
 from rmfc.scenario import PayloadConfig, Scenario, ScenarioError
 from rmfc.systems.lcm.joint_gravity import gravity_torque
 from rmfc.diagrams.arm_model import DriveJoints, JointToParent, MountHand, ParseModel, WeldBase
@@ -142,8 +140,7 @@ def AddArmPlant(builder, scenario: Scenario) -> ArmPlant:
         beyond_sensor.append(AddCubePayload(plant, hand.body_frame(), payload, instance))
     X_SC = RigidTransform(np.asarray(scenario.controller.p_SC, dtype=float))
     control_point = plant.AddFrame(FixedOffsetFrame("control_point", hand.body_frame(), X_SC))
-    if isinstance(scenario.contact, Surface):
-        AddContactScene(plant, hand.body_frame(), X_SC, surface_pose(scenario.contact, true=True), scenario.contact)
+    scenario.contact.add_to_plant(plant, hand.body_frame(), X_SC)  # a task's face and probe
     plant.Finalize()
     _require_serial(plant, base.body(), hand)
     _require_actuated(plant, instance, config.model)

@@ -3,18 +3,15 @@
 from __future__ import annotations
 
 import dataclasses
-import functools
 from typing import Callable, Dict, Optional
 
 import numpy as np
 from pydrake.systems.framework import System
 
-from rmfc.controller_config import SLOT_CONFIGS, Rmfc
-from rmfc.contact_config import ContactConfig, Surface
-from rmfc.contact_task import face_normal
+from rmfc.controller_config import PAYLOAD_SOURCES, SLOT_CONFIGS, Rmfc
+from rmfc.contact_config import ContactConfig
 from rmfc.load import LoadModel
 from rmfc.scenario import Scenario, ScenarioError
-from rmfc.systems.contact.hybrid_force_task import HybridForceTask
 from rmfc.systems.stages.jacobian_transpose_map import JacobianTransposeMap
 from rmfc.systems.stages.mass_centre_error import MassCentreError
 from rmfc.systems.stages.wrist_gravity_model import WristGravityModel
@@ -61,19 +58,12 @@ class StageArgs:
         """The load as stages 1 and 2 servo it: at its mass centre M (the paper's) or,
         with a force task, at the control point C, where the probe touches
         (``LoadModel.at``): a servo at M would let the hand pivot about a probe that
-        friction holds."""
-        if isinstance(self.contact, Surface):
-            return self.load.at(self.control_point.GetFixedPoseInBodyFrame())
-        return self.load
+        friction holds: the contact task's ``servo_load``."""
+        return self.contact.servo_load(self.load, self.control_point.GetFixedPoseInBodyFrame())
 
 
 def _mass_centre_error(a: StageArgs):
     return MassCentreError(a.plant, a.sensor_frame, a.servo_load().X_SM, a.control_point.GetFixedPoseInBodyFrame())
-
-
-def _force_task(a: StageArgs, config: Surface):
-    return HybridForceTask(a.plant, a.sensor_frame, a.control_point, face_normal(config),
-                           config.normal_damping * a.load.mass, config.damping_time)
 
 
 #: scenario slot key -> the controller slot its block fills. The factory is the config's
@@ -81,11 +71,11 @@ def _force_task(a: StageArgs, config: Surface):
 SLOT_OF_KEY = {key: {"tare": "sensor_tare"}.get(key, key) for key in SLOT_CONFIGS}
 
 
-def ForceTaskFactory(config: Surface):
+def ForceTaskFactory(config):
     """The force task's block factory, taking StageArgs only (``contact: !Surface``). The
     one slot whose block no config of its own chooses: ``contact`` is the task (the face,
-    the force), and with a face there is one force task."""
-    return functools.partial(_force_task, config=config)
+    the force), and with a face there is one force task (``Surface.build_force_task``)."""
+    return config.build_force_task
 
 
 def DefaultBlocks(scenario: Scenario) -> Dict[str, Callable[[StageArgs], System]]:
@@ -100,8 +90,7 @@ def DefaultBlocks(scenario: Scenario) -> Dict[str, Callable[[StageArgs], System]
         config = getattr(ctrl, key)
         if hasattr(config, "build"):
             blocks[slot] = config.build
-    if isinstance(scenario.contact, Surface):
-        blocks["force_task"] = ForceTaskFactory(scenario.contact)
+    blocks |= scenario.contact.blocks()  # a contact task's force_task
     return {slot: blocks[slot] for slot in SLOTS if slot in blocks}
 
 
@@ -110,7 +99,7 @@ def ControllerLoad(model: ControllerModel, identified: Optional[LoadModel]) -> L
     online, which starts from it) or, for ``identified``, the identification's result,
     which the caller runs first (``rmfc.diagrams.IdentifiedLoad``)."""
     source = model.scenario.payload.source
-    if source != "identified":
+    if not PAYLOAD_SOURCES[source].identifies:
         if identified is not None:
             raise ScenarioError(f"payload.source: {source}, but an identified load was given")
         return model.arm.load

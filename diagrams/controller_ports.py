@@ -89,14 +89,16 @@ def _unused_input(builder: DiagramBuilder, name: str, n: int):
 
 
 def ReadsReports(controller: Diagram) -> bool:
-    """Whether a controller Diagram (``BuildController``'s) reads ``REPORT_INPUTS``: a
-    controller that does not sinks them unread."""
-    return not controller.HasSubsystemNamed(f"unused_{REPORT_INPUTS[0]}")
+    """Whether a controller Diagram reads ``REPORT_INPUTS``, by what ``BuildController``
+    recorded of its wiring (``controller.reads``; one built otherwise is taken to read
+    every input): a controller that does not sinks them unread."""
+    return bool(set(REPORT_INPUTS) & getattr(controller, "reads", set(CONTROLLER_INPUTS)))
 
 
 def BuildController(builder: DiagramBuilder, model: ControllerModel, readers: dict, outputs: dict, name: str) -> Diagram:
     """Exports ``readers[input name]`` (lists of input ports) as the controller inputs and
-    ``outputs`` (name -> output port, ``actuation`` first) and builds the Diagram ``name``."""
+    ``outputs`` (name -> output port, ``actuation`` first) and builds the Diagram ``name``,
+    whose ``reads`` is the set of the inputs something reads (the others are sunk)."""
     n = model.arm.plant.num_velocities()
     for port_name in CONTROLLER_INPUTS:
         ports = readers.get(port_name) or [_unused_input(builder, port_name, n)]
@@ -107,4 +109,5 @@ def BuildController(builder: DiagramBuilder, model: ControllerModel, readers: di
         builder.ExportOutput(port, port_name)
     diagram = builder.Build()
     diagram.set_name(name)
+    diagram.reads = frozenset(port_name for port_name in CONTROLLER_INPUTS if readers.get(port_name))
     return diagram

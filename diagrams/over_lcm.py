@@ -112,9 +112,9 @@ def MakeLcmRobot(scenario: Scenario, timeout: float = COMMAND_TIMEOUT, gains: Ho
 def _applied_wrench_state(controller: Diagram):
     """(system, discrete state group) of F_aw in an RMFC controller Diagram, stage or
     fused (``controller_tick``), or None for a controller without one."""
-    if controller.HasSubsystemNamed("fused_tick"):
+    if controller.HasSubsystemNamed("fused_tick"):  # None with the open loop, which has no F_aw state
         fused = controller.GetSubsystemByName("fused_tick")
-        return fused, fused.applied_state
+        return None if fused.applied_state is None else (fused, fused.applied_state)
     estimator = controller.GetSubsystemByName("estimator") if controller.HasSubsystemNamed("estimator") else None
     return (estimator, 0) if isinstance(estimator, ForceConvergentEstimator) else None
 

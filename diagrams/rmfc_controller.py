@@ -7,18 +7,25 @@ from typing import Optional
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Adder
 
-from rmfc.contact_config import Surface
+from rmfc.controller_config import PAYLOAD_SOURCES
 from rmfc.load import LoadModel
 from rmfc.scenario import Scenario, ScenarioError
-from rmfc.systems.extensions.online_payload_estimator import OnlinePayloadEstimator
-from rmfc.systems.robust.applied_wrench_model import AppliedWrenchModel
-from rmfc.systems.robust.sample_aligner import SampleAligner
+from rmfc.systems.extensions.null_space_posture import NullSpacePosture
+from rmfc.systems.robust.applied_wrench_model import AppliedWrenchModel, AppliedWrenchStep
+from rmfc.systems.robust.delay_tolerant_estimator import DelayTolerantEstimator
+from rmfc.systems.robust.load_matched_estimator import LoadMatchedEstimator
+from rmfc.systems.robust.mass_centre_pid_servo import MassCentrePidServo
+from rmfc.systems.robust.sample_aligner import AlignSamples, SampleAligner
+from rmfc.systems.contact.hybrid_force_task import HybridForceTask
+from rmfc.systems.robust.sensor_tare import SensorTare
 from rmfc.systems.stages.force_convergent_estimator import ForceConvergentEstimator
-from rmfc.systems.stages.fused_tick import FusedRmfcTick, RmfcTick
+from rmfc.systems.stages.fused_system import FusedRmfcTick
+from rmfc.systems.stages.fused_tick import RmfcTick
 from rmfc.systems.stages.jacobian_transpose_map import JacobianTransposeMap
 from rmfc.systems.stages.mass_centre_error import MassCentreError
 from rmfc.systems.stages.mass_centre_servo import MassCentreServo
 from rmfc.systems.stages.wrist_gravity_model import WristGravityModel
+from rmfc.systems.stages.wrist_wrench_feedforward import WristWrenchFeedforward
 from rmfc.diagrams.blocks import ControllerLoad, DefaultBlocks, StageArgsOf
 from rmfc.diagrams.controller_ports import (
     REPORT_INPUTS,
@@ -28,7 +35,8 @@ from rmfc.diagrams.controller_ports import (
     MakeControllerModel,
     ServoSampler,
 )
-from rmfc.diagrams.slots import LOAD, SLOTS, BlockError, BlockName, CheckBlock
+from rmfc.diagrams.slots import FEATURE_BLOCKS, SLOTS, BlockError, BlockName, CheckBlock
+from rmfc.diagrams.wiring import Wiring
 
 
 def _resolve_blocks(scenario: Scenario, blocks: Optional[dict]) -> dict:
@@ -51,32 +59,26 @@ def _add_stages(builder, model: ControllerModel, load: LoadModel, blocks: Option
     return {slot: builder.AddNamedSystem(slot, block) for slot, block in _make_stages(model, load, blocks).items()}
 
 
-def _add_null_space(builder, model: ControllerModel, stage: dict, readers):
+def _add_null_space(builder, model: ControllerModel, stage: dict):
     """J^T F_aw, plus the ``null_space`` block's torques when there is one."""
     actuation = stage["jacobian_transpose"].GetOutputPort("actuation")
     if "null_space" not in stage:
         return actuation
-    term = stage["null_space"]
-    readers["estimated_state"].append(term.GetInputPort("estimated_state"))
     total = builder.AddNamedSystem("actuation_sum", Adder(2, model.arm.plant.num_actuators()))
     builder.Connect(actuation, total.get_input_port(0))
-    builder.Connect(term.GetOutputPort("actuation"), total.get_input_port(1))
+    builder.Connect(stage["null_space"].GetOutputPort("actuation"), total.get_input_port(1))
     return total.get_output_port()
 
 
-def _add_online_estimator(builder, model: ControllerModel, gravity, readers) -> dict:
-    """RLS on the sensor while the arm moves; its estimate feeds the gravity model."""
-    scenario = model.scenario
-    online = builder.AddNamedSystem(
-        "payload_estimator",
-        OnlinePayloadEstimator(
-            model.arm.plant, model.arm.sensor_frame, scenario.sensor.period, model.arm.load,
-            offset=model.read_offset,  # after the samples, before the compare-add
-        ),
-    )
-    readers["estimated_state"].append(online.GetInputPort("estimated_state"))
-    readers["wrist_wrench"].append(online.GetInputPort("F_S_measured"))
-    _connect_load(builder, online.GetOutputPort("load_mass_com"), [gravity], "payload.source online")
+def _add_payload_estimator(builder, model: ControllerModel, wiring: Wiring) -> dict:
+    """The payload source's block, if it has one (``payload.source: online``: RLS on the
+    sensor while the arm moves), whose estimate feeds the gravity model."""
+    source = model.scenario.payload.source
+    block = PAYLOAD_SOURCES[source]().build(model)
+    if block is None:
+        return {}
+    online = builder.AddNamedSystem("payload_estimator", block)
+    wiring.add("payload_estimator", FEATURE_BLOCKS["payload_estimator"], online, f"payload.source {source}")
     return {"load_mass_com": online.GetOutputPort("load_mass_com")}
 
 
@@ -84,11 +86,12 @@ def _add_online_estimator(builder, model: ControllerModel, gravity, readers) -> 
 ALIGNER_DEPTH = 32
 
 
-def _add_in_flight_model(builder, model: ControllerModel, stage: dict, readers: dict) -> None:
+def _add_in_flight_model(builder, model: ControllerModel, wiring: Wiring) -> None:
     """The delay-tolerant loop's inputs: the wrench and status of one instant
     (``aligner``), and what was applied then and what the sensor reads of it
-    (``applied_wrench``). Whatever read the newest wrench reads the aligned one, and
-    the gravity model the aligned state, so that F_o is the reading of one instant."""
+    (``applied_wrench``). The aligner provides the newest wrench and the state of its
+    instant (``FEATURE_BLOCKS``), so whatever reads those reads the aligned ones and F_o
+    is the reading of one instant."""
     arm, dS = model.arm, model.scenario.sensor.period
     F0 = arm.gravity_wrench(arm.load, model.q0)
     aligner = builder.AddNamedSystem("aligner", SampleAligner(
@@ -97,55 +100,27 @@ def _add_in_flight_model(builder, model: ControllerModel, stage: dict, readers: 
     applied = builder.AddNamedSystem("applied_wrench", AppliedWrenchModel(
         arm.plant, arm.sensor_frame, arm.load.spatial_inertia_matrix()
     ))
-    for port in readers["wrist_wrench"]:
-        builder.Connect(aligner.GetOutputPort("F_S_measured"), port)
-    gravity_state = stage["wrist_gravity"].GetInputPort("estimated_state")
-    readers["estimated_state"] = [p for p in readers["estimated_state"] if p is not gravity_state]
-    for sink in (gravity_state, applied.GetInputPort("estimated_state")):
-        builder.Connect(aligner.GetOutputPort("estimated_state"), sink)
-    builder.Connect(aligner.GetOutputPort("actuation_reported_aligned"), applied.GetInputPort("actuation_reported"))
-    for name in ("F_S_reported", "sensor_share"):
-        builder.Connect(applied.GetOutputPort(name), stage["estimator"].GetInputPort(name))
-    readers["wrist_wrench"] = [aligner.GetInputPort("wrist_wrench")]
-    readers["estimated_state"].append(aligner.GetInputPort("estimated_state"))
-    for name in REPORT_INPUTS:
-        readers[name] = [aligner.GetInputPort(name)]
+    wiring.add("aligner", FEATURE_BLOCKS["aligner"], aligner)
+    wiring.add("applied_wrench", FEATURE_BLOCKS["applied_wrench"], applied)
 
 
-def _connect_force_task(builder, servo_encoders, stage: dict, readers: dict, applied):
-    """The force task between the servo and the estimator, reading the state at the
-    servo's instants as the servo does; returns F_aw with the task's damping added."""
-    task = stage["force_task"]
-    builder.Connect(stage["servo"].GetOutputPort("F_S_desired"), task.GetInputPort("F_S_motion"))
-    builder.Connect(servo_encoders.get_output_port(), task.GetInputPort("estimated_state"))
-    readers["force_command"] = [task.GetInputPort("force_command")]
-    readers["V_WC_desired"].append(task.GetInputPort("V_WC_desired"))
-    builder.Connect(applied, task.GetInputPort("F_S_applied"))
-    return task.GetOutputPort("F_S_damped")
+def _check_force_task(scenario: Scenario, stage: dict) -> None:
+    """A ``force_task`` block (between the servo and the estimator, its ports declared in
+    its slot) needs a contact task whose source commands its force."""
+    if "force_task" in stage and "force_task" not in scenario.contact.blocks():
+        raise BlockError(f"blocks['force_task'] ({BlockName(stage['force_task'])}): needs contact: !Surface, "
+                         "whose task source commands its force_command")
 
 
-def _connect_tare(builder, model: ControllerModel, stage: dict, readers: dict) -> None:
+def _connect_tare(model: ControllerModel, stage: dict, wiring: Wiring) -> None:
+    """The tare provides the estimator's reading (its slot's contract); with !Weigh its
+    mass replaces the model's, for every block that declares ``load_mass_com``."""
     tare = stage["sensor_tare"]
-    readers["wrist_wrench"] = [tare.GetInputPort("F_S_raw")]
-    readers["estimated_state"].append(tare.GetInputPort("estimated_state"))
-    builder.Connect(tare.GetOutputPort("F_S_measured"), stage["estimator"].GetInputPort("F_S_measured"))
-    if model.scenario.controller.tare.weigh:  # its mass replaces the model's
+    if model.scenario.controller.tare.weigh:
         if not tare.HasOutputPort("load_mass_com"):
             raise BlockError(f"blocks['sensor_tare'] ({BlockName(tare)}): controller.tare !Weigh reads "
                              "its optional output 'load_mass_com', which it lacks")
-        sinks = [stage[s] for s in ("wrist_gravity", "estimator", "servo")]
-        _connect_load(builder, tare.GetOutputPort("load_mass_com"), sinks, "controller.tare !Weigh")
-
-
-def _connect_load(builder, source, sinks, why: str) -> None:
-    """A weighed load to each block that takes its slot's optional ``load_mass_com``;
-    the gravity model (the first sink) must: the load is what it models."""
-    (name,) = LOAD
-    if not sinks[0].HasInputPort(name):
-        raise BlockError(f"blocks['wrist_gravity'] ({BlockName(sinks[0])}): {why} feeds its {name!r}, which it lacks")
-    for sink in sinks:
-        if sink.HasInputPort(name):
-            builder.Connect(source, sink.GetInputPort(name))
+        wiring.provide("load_mass_com", tare.GetOutputPort("load_mass_com"), "controller.tare !Weigh")
 
 
 def MakeRmfcController(scenario: Optional[Scenario] = None, blocks: Optional[dict] = None,
@@ -206,50 +181,29 @@ def MakeRmfcController(scenario: Optional[Scenario] = None, blocks: Optional[dic
     scenario = scenario or Scenario()
     model = MakeControllerModel(scenario)
     builder = DiagramBuilder()
+    wiring = Wiring(builder)
     servo_encoders = AddServoSampler(builder, model)
+    wiring.read(servo_encoders.get_input_port(), "estimated_state")
+    wiring.provide("servo_state", servo_encoders.get_output_port())
     stage = _add_stages(builder, model, ControllerLoad(model, load), blocks)
-    # F_mw: the servo's, or with a force task the servo's with the face's normal handed
-    # over to the commanded force.
-    desired = stage.get("force_task", stage["servo"]).GetOutputPort("F_S_desired")
-    pairs = (
-        ("mass_centre_error", "X_me", "servo"), ("mass_centre_error", "Xdot_me", "servo"),
-        ("mass_centre_error", "Xddot_md", "servo"),
-        ("wrist_gravity", "F_S_gravity", "estimator"),
-    )
-    for source, port, sink in pairs:
-        builder.Connect(stage[source].GetOutputPort(port), stage[sink].GetInputPort(port))
-    builder.Connect(desired, stage["estimator"].GetInputPort("F_S_desired"))
-    applied = stage["estimator"].GetOutputPort("F_S_applied")
-    builder.Connect(servo_encoders.get_output_port(), stage["mass_centre_error"].GetInputPort("estimated_state"))
-    error = stage["mass_centre_error"]
-    readers = {
-        "estimated_state": [
-            servo_encoders.get_input_port(),
-            stage["wrist_gravity"].GetInputPort("estimated_state"),
-            stage["jacobian_transpose"].GetInputPort("estimated_state"),
-        ],
-        "wrist_wrench": [stage["estimator"].GetInputPort("F_S_measured")],
-        **{name: [error.GetInputPort(name)] for name in ("X_WC_desired", "V_WC_desired", "A_WC_desired")},
-    }
-    if "force_task" in stage:
-        if not isinstance(scenario.contact, Surface):
-            raise BlockError(f"blocks['force_task'] ({BlockName(stage['force_task'])}): needs contact: !Surface, "
-                             "whose task source commands its force_command")
-        applied = _connect_force_task(builder, servo_encoders, stage, readers, applied)
-    builder.Connect(applied, stage["jacobian_transpose"].GetInputPort("F_S_applied"))
+    _check_force_task(scenario, stage)
+    for slot, block in stage.items():  # each block reads and provides what its slot declares
+        wiring.add(slot, SLOTS[slot], block)
     if "sensor_tare" in stage:  # the raw reading is tared before the force loop reads it
-        _connect_tare(builder, model, stage, readers)
-    if stage["estimator"].HasInputPort("F_S_reported"):  # it compares against the wrench in flight
-        _add_in_flight_model(builder, model, stage, readers)
-    actuation = _add_null_space(builder, model, stage, readers)
+        _connect_tare(model, stage, wiring)
+    if wiring.is_read("F_S_reported"):  # a block compares against the wrench in flight
+        _add_in_flight_model(builder, model, wiring)
+    actuation = _add_null_space(builder, model, stage)
     outputs = {
         "actuation": actuation,
-        "F_S_desired": desired,
+        # F_mw: the servo's, or with a force task the servo's with the face's normal
+        # handed over to the commanded force.
+        "F_S_desired": wiring.source("F_S_desired"),
         "F_S_observed": stage["estimator"].GetOutputPort("F_S_observed"),
         "F_S_applied": stage["estimator"].GetOutputPort("F_S_applied"),
     }
-    if scenario.payload.source == "online":
-        outputs |= _add_online_estimator(builder, model, stage["wrist_gravity"], readers)
+    outputs |= _add_payload_estimator(builder, model, wiring)
+    readers = wiring.connect()
     return BuildController(builder, model, readers, outputs, "rmfc_controller")
 
 
@@ -262,26 +216,45 @@ class FusedRefused(ScenarioError):
         self.reason = reason
 
 
-#: slot -> the block whose step ``FusedRmfcTick`` runs in that slot (the paper's), in
-#: the order of ``RmfcTick``'s arguments.
+#: slot -> the blocks whose steps ``FusedRmfcTick`` runs in that slot; the first five
+#: slots, in the order of ``RmfcTick``'s arguments, are every controller's.
 FUSED_BLOCKS = {
-    "mass_centre_error": MassCentreError, "servo": MassCentreServo, "wrist_gravity": WristGravityModel,
-    "estimator": ForceConvergentEstimator, "jacobian_transpose": JacobianTransposeMap,
+    "mass_centre_error": (MassCentreError,), "servo": (MassCentreServo, MassCentrePidServo),
+    "wrist_gravity": (WristGravityModel,),
+    "estimator": (ForceConvergentEstimator, LoadMatchedEstimator, DelayTolerantEstimator, WristWrenchFeedforward),
+    "jacobian_transpose": (JacobianTransposeMap,), "null_space": (NullSpacePosture,),
+    "sensor_tare": (SensorTare,), "force_task": (HybridForceTask,),
 }
+
+
+def _in_flight_steps(model: ControllerModel) -> tuple:
+    """(``AlignSamples``, ``AppliedWrenchStep``): the steps of ``_add_in_flight_model``'s
+    ``aligner`` and ``applied_wrench``, of the same arguments."""
+    arm, dS = model.arm, model.scenario.sensor.period
+    F0 = arm.gravity_wrench(arm.load, model.q0)
+    aligner = AlignSamples(dS, 1.5 * model.read_offset, ALIGNER_DEPTH, model.x0, arm.holding_torque(model.q0), F0)
+    return aligner, AppliedWrenchStep(arm.plant, arm.sensor_frame, arm.load.spatial_inertia_matrix())
 
 
 def _fused_tick(model: ControllerModel, load: Optional[LoadModel], blocks: Optional[dict]) -> FusedRmfcTick:
     """The steps of the blocks ``MakeRmfcController`` would wire, as one FusedRmfcTick;
     a block without a step the fused tick runs is refused in one line naming it."""
-    if model.scenario.payload.source == "online":
-        raise FusedRefused("payload.source online adds payload_estimator "
-                           "(rmfc.systems.extensions.online_payload_estimator.OnlinePayloadEstimator), which has no step")
     stage = _make_stages(model, ControllerLoad(model, load), blocks)
+    _check_force_task(model.scenario, stage)
     for slot, block in stage.items():
-        if type(block) is not FUSED_BLOCKS.get(slot):
+        if type(block) not in FUSED_BLOCKS.get(slot, ()):
             raise FusedRefused(f"blocks[{slot!r}] ({BlockName(block)}) has no step the fused tick runs")
+
+    def step_of(slot: str):  # the step of the block in an optional slot, or None without one
+        return stage[slot].step if slot in stage else None
+
+    # The delay-tolerant compare-add reads the wrench in flight (MakeRmfcController's test).
+    in_flight = _in_flight_steps(model) if stage["estimator"].HasInputPort("F_S_reported") else None
+    online = PAYLOAD_SOURCES[model.scenario.payload.source]().build(model)  # a block, or None
     plant = model.arm.plant
-    tick = RmfcTick(plant, ServoSampler(model).step, *(stage[slot].step for slot in FUSED_BLOCKS))
+    tick = RmfcTick(plant, ServoSampler(model).step, *(stage[slot].step for slot in list(FUSED_BLOCKS)[:5]),
+                    in_flight=in_flight, null_space=step_of("null_space"), tare=step_of("sensor_tare"),
+                    online=online and online.step, force_task=step_of("force_task"))
     return FusedRmfcTick(tick, plant.num_multibody_states(), plant.num_actuators())
 
 
@@ -291,12 +264,15 @@ def MakeFusedRmfcController(scenario: Scenario, blocks: Optional[dict] = None,
     and the same outputs, from one system, ``fused_tick`` (a ``FusedRmfcTick`` running
     the steps of the blocks ``MakeRmfcController`` would wire), beside an
     ``unused_<input>`` sink for each input it does not read. A block without a step the
-    fused tick runs (``FUSED_BLOCKS``: a kind with none yet, or a LeafSystem of one's
-    own) is refused with a FusedRefused, in one line that names it."""
+    fused tick runs (``FUSED_BLOCKS``: a LeafSystem of one's own) is refused with a FusedRefused, in one line that names
+    it."""
     model = MakeControllerModel(scenario)
     builder = DiagramBuilder()
     fused = builder.AddNamedSystem("fused_tick", _fused_tick(model, load, blocks))
     readers = {name: [fused.GetInputPort(name)]
-               for name in ("estimated_state", "wrist_wrench", "X_WC_desired", "V_WC_desired", "A_WC_desired")}
-    outputs = {name: fused.GetOutputPort(name) for name in ("actuation", "F_S_desired", "F_S_observed", "F_S_applied")}
+               for name in ("estimated_state", "wrist_wrench", "X_WC_desired", "V_WC_desired", "A_WC_desired",
+                            *REPORT_INPUTS, "force_command") if fused.HasInputPort(name)}
+    outputs = {name: fused.GetOutputPort(name)
+               for name in ("actuation", "F_S_desired", "F_S_observed", "F_S_applied", "load_mass_com")
+               if fused.HasOutputPort(name)}
     return BuildController(builder, model, readers, outputs, "rmfc_controller")

@@ -8,18 +8,12 @@ import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
-from rmfc.contact_config import Surface
 from rmfc.scenario import Scenario, ScenarioError, validate
 from rmfc.systems.monitoring.meshcat_overlay import MeshcatOverlay
 from rmfc.diagrams.arm_plant import AddArmPlant
-from rmfc.diagrams.baselines import (
-    MakeJointInverseDynamicsController,
-    MakeJtGravityController,
-    MakeOscController,
-)
-from rmfc.diagrams.controller_ports import FORCE_INPUTS, REPORT_INPUTS, TRAJECTORY_INPUTS, ReadsReports
-from rmfc.diagrams.payload_experiment import IdentifiedLoad
-from rmfc.diagrams.rmfc_controller import FusedRefused, MakeFusedRmfcController, MakeRmfcController
+from rmfc.diagrams.controller_kit import ControllerKit
+from rmfc.diagrams.controller_ports import REPORT_INPUTS, TRAJECTORY_INPUTS, ReadsReports
+from rmfc.diagrams.rmfc_controller import FusedRefused
 from rmfc.diagrams.slots import BlockError
 from rmfc.diagrams.signal_log import LogSignals
 from rmfc.diagrams.station import MakeArmStation, TorqueLimits
@@ -31,25 +25,16 @@ from rmfc.diagrams.trajectory import (
     MakeTrajectorySource,
 )
 
-# controller.kind -> the builder of its controller Diagram (all with the same ports).
-CONTROLLERS = {
-    "rmfc": MakeRmfcController,
-    "osc": MakeOscController,
-    "jt_gravity": MakeJtGravityController,
-    "joint_inverse_dynamics": MakeJointInverseDynamicsController,
-}
-
 # The station's outputs logged beside its state, and the controller's when it has them.
 LOGGED_STATION_OUTPUTS = ("actuation_applied", "sensor_dropouts")
 LOGGED_CONTROLLER_OUTPUTS = ("actuation", "F_S_desired", "F_S_observed", "F_S_applied", "load_mass_com")
-# A contact task's, beside the station's true contact force f_W_contact.
-LOGGED_TASK_OUTPUTS = ("force_command", "phase")
 
 
 def MakeController(scenario: Scenario, blocks: Optional[dict] = None) -> Diagram:
-    """The controller Diagram of ``scenario.controller``; ``blocks`` only for RMFC, whose
-    ``controller_tick`` chooses its stage Diagram (``MakeRmfcController``, the reference)
-    or its fused tick (``MakeFusedRmfcController``).
+    """The controller Diagram of ``scenario.controller``, which its config builds
+    (``build(ControllerKit)``); ``blocks`` only for RMFC, whose ``controller_tick``
+    chooses its stage Diagram (``MakeRmfcController``, the reference) or its fused tick
+    (``MakeFusedRmfcController``).
 
     With ``payload.source: identified`` the identification experiment runs here, on the
     simulated arm, before the controller is built from its result: the controller
@@ -58,13 +43,9 @@ def MakeController(scenario: Scenario, blocks: Optional[dict] = None) -> Diagram
     kind = scenario.controller.kind
     if blocks and kind != "rmfc":
         raise BlockError(f"blocks: only the rmfc controller has stages to swap, not {kind}")
-    fused = scenario.controller_tick == "fused"
-    if kind != "rmfc":
-        if fused:
-            raise FusedRefused(f"controller !{type(scenario.controller).__name__} has no step the fused tick runs")
-        return CONTROLLERS[kind](scenario)
-    load = IdentifiedLoad(scenario) if scenario.payload.source == "identified" else None
-    return (MakeFusedRmfcController if fused else MakeRmfcController)(scenario, blocks, load)
+    if kind != "rmfc" and scenario.controller_tick == "fused":
+        raise FusedRefused(f"controller !{type(scenario.controller).__name__} has no step the fused tick runs")
+    return scenario.controller.build(ControllerKit(scenario, blocks))
 
 
 def CheckScenario(scenario: Scenario) -> np.ndarray:
@@ -80,8 +61,7 @@ def CheckScenario(scenario: Scenario) -> np.ndarray:
     _require_invertible_mass_matrix(scenario, arm, q0)
     CheckPathFeasible(scenario, arm, q0)
     limits = TorqueLimits(scenario, arm)
-    if isinstance(scenario.contact, Surface):
-        CheckContactForce(scenario, arm, limits, q0)
+    CheckContactForce(scenario, arm, limits, q0)
     return q0
 
 
@@ -113,16 +93,6 @@ def _add_overlay(builder, scenario, station, trajectory, controller, meshcat):
     for name in ("F_S_desired", "F_S_observed"):  # a controller without them: no arrows
         if controller.HasOutputPort(name):
             builder.Connect(controller.GetOutputPort(name), overlay.GetInputPort(name))
-
-
-def _connect_task(builder, station, trajectory, controller) -> None:
-    if not controller.HasOutputPort("F_S_observed"):
-        raise ScenarioError(f"contact: the task's guarded approach reads F_S_observed, which controller "
-                            f"{controller.get_name()} lacks")
-    builder.Connect(station.GetOutputPort("estimated_state"), trajectory.GetInputPort("estimated_state"))
-    builder.Connect(controller.GetOutputPort("F_S_observed"), trajectory.GetInputPort("F_S_observed"))
-    for name in FORCE_INPUTS:
-        builder.Connect(trajectory.GetOutputPort(name), controller.GetInputPort(name))
 
 
 def AddClosedLoop(builder, scenario: Scenario, meshcat=None, blocks: Optional[dict] = None):
@@ -161,16 +131,14 @@ def MakeRmfcDiagram(scenario: Scenario = None, meshcat=None, blocks: Optional[di
     trajectory = builder.AddNamedSystem("trajectory", MakeTrajectorySource(scenario))
     for name in TRAJECTORY_INPUTS:
         builder.Connect(trajectory.GetOutputPort(name), controller.GetInputPort(name))
-    contact = trajectory.HasOutputPort("force_command")
-    if contact:  # the task's source reads what the controller reads, and commands the force
-        _connect_task(builder, station, trajectory, controller)
+    # a contact task's source reads what the controller reads, and commands the force
+    task_logged = scenario.contact.add_to_loop(builder, station, trajectory, controller)
 
     dS = scenario.sensor.period
     LogVectorOutput(station.GetOutputPort("state"), builder, dS).set_name("state_log")
     LogSignals(builder, [station.GetOutputPort(name) for name in LOGGED_STATION_OUTPUTS] + [
         controller.GetOutputPort(name) for name in LOGGED_CONTROLLER_OUTPUTS if controller.HasOutputPort(name)
-    ] + ([station.GetOutputPort("f_W_contact")] + [trajectory.GetOutputPort(name) for name in LOGGED_TASK_OUTPUTS]
-         if contact else []), dS)
+    ] + task_logged, dS)
     builder.ExportOutput(station.GetOutputPort("state"), "plant_state")
     builder.ExportOutput(trajectory.GetOutputPort("X_WC_desired"), "X_WC_desired")
     builder.ExportOutput(controller.GetOutputPort("actuation"), "actuation")

@@ -4,43 +4,17 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.geometry import MeshcatVisualizer
-from pydrake.multibody.meshcat import ContactVisualizer, ContactVisualizerParams
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Saturation
 
+from rmfc.controller_config import SENSOR_MODELS
 from rmfc.scenario import Scenario, ScenarioError, validate
 from rmfc.sensor_faults import SensorFaults
-from rmfc.contact_config import Surface
-from rmfc.systems.contact.contact_force_meter import ContactForceMeter
-from rmfc.systems.sensors.paper_wrist_sensor import PaperWristSensor
-from rmfc.systems.sensors.physical_wrist_sensor import PhysicalWristSensor
 from rmfc.systems.sensors.sample_stamps import SampleStamps
 from rmfc.systems.sensors.tick_delay import TickDelay
 from rmfc.systems.sensors.zero_order_sampler import SampleAndHold
 from rmfc.diagrams.arm_plant import AddArmPlant, ArmPlant
 from rmfc.diagrams.trajectory import InitialPositions
-
-
-# The contact-force arrows: drawn every 20 ms, 10 N to 10 cm.
-CONTACT_DRAW_PERIOD = 0.02
-CONTACT_NEWTONS_PER_METRE = 100.0
-
-
-def _physical_sensor(scenario: Scenario, arm: ArmPlant, F0, faults):
-    return PhysicalWristSensor(arm.plant, arm.weld, scenario.sensor.period, F0, faults), (
-        arm.plant.get_reaction_forces_output_port()
-    )
-
-
-def _paper_sensor(scenario: Scenario, arm: ArmPlant, F0, faults):
-    sensor = PaperWristSensor(
-        arm.plant, arm.sensor_frame, arm.load, scenario.sensor.period, F0, arm.gravity(), faults
-    )
-    return sensor, arm.plant.get_state_output_port()
-
-
-# sensor.model -> (the sensor system, the plant output that feeds it).
-SENSOR_MODELS = {"physical": _physical_sensor, "paper": _paper_sensor}
 
 
 def TorqueLimits(scenario: Scenario, arm: ArmPlant) -> np.ndarray:
@@ -156,7 +130,7 @@ def MakeArmStation(scenario: Scenario = None, meshcat=None, reports: bool = Fals
     builder.Connect(plant.get_state_output_port(), encoders.get_input_port())
     F0 = arm.gravity_wrench(arm.load, q0)
     faults = SensorFaults.from_config(scenario.sensor)
-    sensor, source = SENSOR_MODELS[scenario.sensor.model](scenario, arm, F0, faults)
+    sensor, source = SENSOR_MODELS[scenario.sensor.model]().build(arm, dS, F0, faults)
     sensor = builder.AddNamedSystem("wrist_sensor", sensor)
     builder.Connect(source, sensor.get_input_port())
     limits = TorqueLimits(scenario, arm)
@@ -187,17 +161,12 @@ def MakeArmStation(scenario: Scenario = None, meshcat=None, reports: bool = Fals
     if reports:
         _export_reports(builder, scenario, saturation.get_output_port(), tau0)
     builder.ExportOutput(sensor.GetOutputPort("dropouts"), "sensor_dropouts")
-    if isinstance(scenario.contact, Surface):
-        meter = builder.AddNamedSystem("contact_force", ContactForceMeter(plant, arm.sensor_frame.body(), dS))
-        builder.Connect(plant.get_contact_results_output_port(), meter.get_input_port())
-        builder.ExportOutput(meter.get_output_port(), "f_W_contact")
+    scenario.contact.add_to_station(builder, plant, arm.sensor_frame.body(), dS)  # a task's f_W_contact
     builder.ExportOutput(arm.scene_graph.get_query_output_port(), "query_object")
     if meshcat is not None:
         visualizer = builder.AddNamedSystem("meshcat_visualizer", MeshcatVisualizer(meshcat))
         builder.Connect(arm.scene_graph.get_query_output_port(), visualizer.GetInputPort("query_object"))
-        if isinstance(scenario.contact, Surface):  # the contact forces, as arrows
-            ContactVisualizer.AddToBuilder(builder, plant, meshcat, ContactVisualizerParams(
-                publish_period=CONTACT_DRAW_PERIOD, newtons_per_meter=CONTACT_NEWTONS_PER_METRE))
+        scenario.contact.add_to_meshcat(builder, plant, meshcat)  # a task's contact forces, as arrows
     station = builder.Build()
     station.set_name("station")
     return station

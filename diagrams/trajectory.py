@@ -5,14 +5,10 @@ from __future__ import annotations
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from rmfc.contact_config import Surface
-from rmfc.contact_task import PHASES, ContactPlan
 from rmfc.ik import solve_pose_ik
 from rmfc.paul import PaulPath
-from rmfc.scenario import Scenario, ScenarioError, set_point_pose, set_point_poses
+from rmfc.scenario import Scenario, ScenarioError, set_point_poses
 from rmfc.spatial import rotation_vector
-from rmfc.systems.contact.contact_task_source import ContactTaskSource
-from rmfc.systems.stages.paul_trajectory_source import PaulTrajectorySource
 from rmfc.diagrams.arm_plant import ArmPlant, ControlArm
 
 # How far along the path (s) the reachability check looks between IK solutions.
@@ -27,10 +23,9 @@ def MakePaulPath(scenario: Scenario) -> PaulPath:
 def MakePath(scenario: Scenario):
     """The scenario's path: Paul's through the set points or, for a contact task, its
     nominal plan (``ContactPlan``, the contact where the controller believes the face).
-    Both have ``duration``, ``evaluate(t)`` and ``sample(times)``."""
-    if isinstance(scenario.contact, Surface):
-        return ContactPlan(scenario.contact, set_point_pose(scenario, 0))
-    return MakePaulPath(scenario)
+    Both have ``duration``, ``evaluate(t)`` and ``sample(times)``: the contact task's
+    ``path``."""
+    return scenario.contact.path(set_point_poses(scenario), scenario.trajectory)
 
 
 def MakeTrajectorySource(scenario: Scenario, start_time: float = 0.0):
@@ -43,14 +38,7 @@ def MakeTrajectorySource(scenario: Scenario, start_time: float = 0.0):
     ``F_S_observed``.
     """
     period = scenario.controller.servo_period
-    if isinstance(scenario.contact, Surface):
-        if start_time:
-            raise ScenarioError("contact: a contact task starts with its run (start_time 0)")
-        arm = ControlArm(scenario)
-        source = ContactTaskSource(MakePath(scenario), arm.plant, arm.sensor_frame, arm.control_point, period)
-        source.owner = arm.owner  # the model plant's builder lives as long as the source
-    else:
-        source = PaulTrajectorySource(MakePaulPath(scenario), period, start_time)
+    source = scenario.contact.trajectory_source(MakePath(scenario), period, start_time, lambda: ControlArm(scenario))
     source.set_name("trajectory")
     return source
 
@@ -87,13 +75,7 @@ def InitialPositions(scenario: Scenario, arm: ArmPlant) -> np.ndarray:
 
 
 def _segment_name(scenario: Scenario, t: float) -> str:
-    if isinstance(scenario.contact, Surface):
-        plan = MakePath(scenario)
-        return f"contact phase {PHASES[int(plan.phase_index(t - plan.nominal_contact_time))]}"
-    traj = scenario.trajectory
-    names = [p.name for p in traj.set_points]
-    i = int(np.clip((t - traj.transition_time) // traj.segment_time, 0, len(names) - 2))
-    return f"between {names[i]} and {names[i + 1]}"
+    return scenario.contact.segment_name(MakePath(scenario), scenario.trajectory, t)
 
 
 # What decides a path check: the arm, its control point and the path (not the load).
@@ -160,29 +142,31 @@ def _require_within(plant, where: str, excess, says) -> None:
 
 
 def CheckContactForce(scenario: Scenario, arm: ArmPlant, limits, q0) -> None:
-    """Raises ScenarioError when a contact task's force is beyond what the wrist sensor
+    """Raises ScenarioError when a contact task's force (its ``press``; none in free space) is beyond what the wrist sensor
     reads (its saturation, else the robot's reflex range) or what the actuators give
     (the torques that press with it at the nominal contact, with the arm's own weight)."""
-    config, plant = scenario.contact, arm.plant
-    sensor = scenario.sensor
+    plan = MakePath(scenario)
+    press = scenario.contact.press(plan)
+    if press is None:  # free space: nothing pressed
+        return
+    force, X_WC, n = press
+    plant, sensor = arm.plant, scenario.sensor
     weight = arm.load.mass * np.linalg.norm(arm.gravity())
     reach = min(sensor.saturation[3:]) if sensor.saturation else scenario.reflexes.max_force
-    if config.force + weight > reach:
+    if force + weight > reach:
         raise ScenarioError(
-            f"contact.force: {config.force:g} N with the load's weight ({weight:.1f} N) is beyond the "
+            f"contact.force: {force:g} N with the load's weight ({weight:.1f} N) is beyond the "
             f"wrist sensor's range, {reach:g} N ({'sensor.saturation' if sensor.saturation else 'reflexes.max_force'})")
-    plan = MakePath(scenario)
-    X_WC = plan.evaluate(plan.nominal_contact_time)[0]
     q, _ = _ik(arm, X_WC, q0)
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, q)
     J = plant.CalcJacobianTranslationalVelocity(
         context, JacobianWrtVariable.kV, arm.control_point, np.zeros(3), plant.world_frame(), plant.world_frame())
-    tau = arm.holding_torque(q) + plant.MakeActuationMatrix().T @ (J.T @ (-config.force * plan.n))
+    tau = arm.holding_torque(q) + plant.MakeActuationMatrix().T @ (J.T @ (-force * n))
     over = np.abs(tau) / limits
     j = int(np.argmax(over))
     if over[j] > 1:
         joint = plant.get_joint_actuator(plant.GetJointActuatorIndices()[j]).joint().name()
         raise ScenarioError(
-            f"contact.force: {config.force:g} N at the nominal contact needs {abs(tau[j]):.1f} N m (N) on {joint}, "
+            f"contact.force: {force:g} N at the nominal contact needs {abs(tau[j]):.1f} N m (N) on {joint}, "
             f"beyond its torque limit {limits[j]:g}")

@@ -20,7 +20,6 @@ from __future__ import annotations
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
-from rmfc.contact_config import Surface
 from rmfc.paul import PathSamples
 
 PHASES = ("approach", "ramp_up", "press", "slide", "hold", "ramp_down", "lift", "done")
@@ -28,14 +27,14 @@ PHASES = ("approach", "ramp_up", "press", "slide", "hold", "ramp_down", "lift", 
 FORCE_PHASES = ("ramp_up", "press", "slide", "hold", "ramp_down")
 
 
-def surface_pose(config: Surface, true: bool = False) -> RigidTransform:
+def surface_pose(config: "rmfc.contact_config.Surface", true: bool = False) -> RigidTransform:
     """X_WF of the face's frame F: as the controller believes it, or (``true``) as the
     simulated box has it, tilted by ``config.tilt`` about F's x."""
     X_WF = RigidTransform(RollPitchYaw(config.rpy), np.asarray(config.position, float))
     return X_WF @ RigidTransform(RotationMatrix.MakeXRotation(config.tilt)) if true else X_WF
 
 
-def face_normal(config: Surface, true: bool = False) -> np.ndarray:
+def face_normal(config: "rmfc.contact_config.Surface", true: bool = False) -> np.ndarray:
     """n, the face's outward normal in W (3): as the controller believes it, or (``true``)
     as the simulated box has it."""
     return surface_pose(config, true).rotation().matrix()[:, 2]
@@ -91,7 +90,7 @@ def smoothstep_rates(h):
 class ContactPlan:
     """The phases of a contact task from the start pose ``X_WC0`` (C at rest above the face)."""
 
-    def __init__(self, config: Surface, X_WC0: RigidTransform):
+    def __init__(self, config: "rmfc.contact_config.Surface", X_WC0: RigidTransform):
         self.config = config
         X_WF = surface_pose(config)
         self.R_WF = X_WF.rotation().matrix()

@@ -1,34 +1,44 @@
-"""The controller section: its kinds, and for RMFC the block of each slot, chosen by tag.
+"""The controller section: its kinds, and for RMFC the block of each slot, chosen by tag;
+and the tables of the choices a scenario names by a string.
 
-Each slot's config is a tagged union: ``estimator: !LoadMatched {ratio: 0.14}``;
-untagged, the first member (the paper's block). A config lives in the module of the
-block it builds (``block``, the LeafSystem; ``build``, its factory) and carries its own
-parameters with their units and bounds; a kind is registered by its name in its slot's
-Union below. Values the paper leaves open carry this software's defaults and are marked
+One pattern for every choice: a kind is a class in the module of its block, which builds
+it (``block``, the LeafSystem; ``build``, its factory) and carries its own parameters with
+their units and bounds, and it is registered by its name in one table below: a slot's
+Union (``estimator: !LoadMatched {ratio: 0.14}``; untagged, the first member, the
+paper's block), ``ControllerConfig`` (the controller's kind, whose ``build`` makes its
+Diagram), ``SENSOR_MODELS`` and ``PAYLOAD_SOURCES`` (keys that stay strings, as the files
+have them). The contact task's Union is ``rmfc.contact_config.ContactConfig``. The schema
+page, the loader, the overrides and the messages read these tables, and nothing else lists
+their members. Values the paper leaves open carry this software's defaults and are marked
 *open*.
 """
 
 import dataclasses
 from typing import ClassVar, Union, get_args
 
+from rmfc.controller_common import (  # noqa: F401 (what every kind has, re-exported)
+    INCH,
+    MAX_LENGTH,
+    MAX_MASS,
+    MAX_PERIOD,
+    ControllerCommon,
+    LoadErrorConfig,
+)
 from rmfc.schema import param, section
+from rmfc.systems.baselines.hybrid_operational_space_controller import Osc
+from rmfc.systems.baselines.jacobian_transpose_pd import JtGravity
+from rmfc.systems.baselines.joint_reference_ik import JointInverseDynamics
 from rmfc.systems.extensions.null_space_posture import DynamicNullSpace, NoNullSpace, SimpleNullSpace
+from rmfc.systems.extensions.online_payload_estimator import Online
 from rmfc.systems.robust.delay_tolerant_estimator import DelayTolerant
 from rmfc.systems.robust.load_matched_estimator import LoadMatched
 from rmfc.systems.robust.mass_centre_pid_servo import Pid
 from rmfc.systems.robust.sensor_tare import AtRest, NoTare, Weigh
+from rmfc.systems.sensors.paper_wrist_sensor import Paper
+from rmfc.systems.sensors.physical_wrist_sensor import Physical
 from rmfc.systems.stages.force_convergent_estimator import ForceConvergent
 from rmfc.systems.stages.mass_centre_servo import CappedZeta, DampingConfig, PaperZeta, Pd, UnitDamping  # noqa: F401
 from rmfc.systems.stages.wrist_wrench_feedforward import Feedforward, NoEstimator
-
-INCH = 0.0254
-MAX_MASS = 1000.0  # kg
-MAX_LENGTH = 10.0  # m, of an offset on the hand (payload, control point)
-MAX_PERIOD = 1.0  # s, of the sensor and the servo
-
-
-def _offset(default, doc):
-    return param(default, doc, "m", -MAX_LENGTH, MAX_LENGTH, size=3)
 
 
 # --- each slot's kinds: the first is the paper's (or none), what an untagged key means ---
@@ -42,35 +52,12 @@ NullSpaceConfig = Union[NoNullSpace, SimpleNullSpace, DynamicNullSpace]
 SLOT_CONFIGS = {"servo": ServoConfig, "estimator": EstimatorConfig, "tare": TareConfig, "null_space": NullSpaceConfig}
 
 
+def tags(union) -> str:
+    """``!A | !B | ...``: the tags of a Union's members, in its order (for messages)."""
+    return " | ".join(f"!{member.__name__}" for member in get_args(union))
+
+
 # --- the controller kinds -----------------------------------------------------------
-
-@dataclasses.dataclass
-class LoadErrorConfig:
-    """How wrongly the controller knows the payload (the hand it knows exactly).
-
-    The simulated plant keeps the true payload; every controller uses the wrong one.
-    """
-
-    mass_factor: float = param(1.0, "controller's payload mass = factor x the true one", "", 0, 100, low_open=True)
-    com_offset: list[float] = _offset([0.0, 0.0, 0.0], "controller's payload centre of mass offset, in S")
-    inertia_factor: float = param(1.0, "controller's principal moments = factor x true ones", "", 0, 100, low_open=True)
-
-
-@dataclasses.dataclass
-class ControllerCommon:
-    """What every controller kind has: its servo period, gain, payload belief and C."""
-
-    #: Whether it closes a force task's force on the sensor (``contact: !Surface``).
-    force_loop: ClassVar[bool] = False
-
-    servo_period: float = param(2e-3, "dt, the servo's period, a multiple of sensor.period (open)", "s", 0, MAX_PERIOD, low_open=True)
-    # wn = 20 (our choice; the paper gives no wn) leaves the no-load case unstable: with
-    # zeta = 42.5 the velocity loop's Kv dt = 2 zeta wn dt = 3.4 > 2. 10 gives Kv dt =
-    # 1.7 for the lightest load (docs/algorithm.md, "Stability notes").
-    wn: float = param(10.0, "servo natural frequency (open)", "rad/s", 0, 1e4, low_open=True)
-    load_error: LoadErrorConfig = section(LoadErrorConfig, "the controller's belief about the payload")
-    p_SC: list[float] = _offset([INCH, INCH, 0.1616], "control point C in S = E, with E's orientation")
-
 
 @dataclasses.dataclass
 class Rmfc(ControllerCommon):
@@ -86,51 +73,89 @@ class Rmfc(ControllerCommon):
     tare: TareConfig = section(NoTare, "the sensor_tare slot; untagged, none (the paper's)")
     null_space: NullSpaceConfig = section(NoNullSpace, "redundancy (n > 6), added to J^T's torques; untagged, none (the paper's)")
 
+    def model_knowledge(self, contact) -> str:
+        return "load only (mass, centre of mass, inertia beyond the sensor) + arm kinematics"
 
-@dataclasses.dataclass
-class Osc(ControllerCommon):
-    """Baseline: Khatib's operational-space controller on the full model (``!Osc``)."""
-
-    kind: ClassVar[str] = "osc"
-    force_loop: ClassVar[bool] = True  # the hybrid OSC, with a force task
-
-
-@dataclasses.dataclass
-class JtGravity(ControllerCommon):
-    """Baseline: J^T PD with the model's gravity, FZI / Franka style (``!JtGravity``)."""
-
-    kind: ClassVar[str] = "jt_gravity"
+    def build(self, kit):
+        """The stage Diagram (``MakeRmfcController``) or, for ``controller_tick: fused``,
+        the fused tick, each slot's block from its config (``kit``: a ``ControllerKit``)."""
+        return kit.rmfc()
 
 
-@dataclasses.dataclass
-class JointInverseDynamics(ControllerCommon):
-    """Baseline: IK to joint references, then Drake's InverseDynamicsController
-    (``!JointInverseDynamics``)."""
-
-    kind: ClassVar[str] = "joint_inverse_dynamics"
-
-
-#: The controller section: one of the kinds, chosen by its YAML tag (untagged: Rmfc).
+#: The controller section: one of the kinds, chosen by its YAML tag (untagged: Rmfc). A
+#: kind is a config in the module of its block (``rmfc.controller_common``).
 ControllerConfig = Union[Rmfc, Osc, JtGravity, JointInverseDynamics]
 
 #: controller.kind -> its config class.
 CONTROLLER_KINDS = {kind.kind: kind for kind in get_args(ControllerConfig)}
 
+
+# --- the choices a scenario names by a string ---------------------------------------
+# ``sensor.model: physical`` and ``payload.source: online`` stay strings, as the files
+# have them; each name is a class in the module of its block (``name``, ``doc``, and what
+# it builds), and the table below is the one list: its keys are the key's choices.
+
+class Configured:
+    """``payload.source: configured``: the payload section, through controller.load_error."""
+
+    name: ClassVar[str] = "configured"
+    doc: ClassVar[str] = "this section, through controller.load_error"
+    identifies: ClassVar[bool] = False  # whether it finds the load before the run
+
+    def identify(self, kit):
+        return None  # the model's load
+
+    def build(self, model):
+        return None  # nothing beside the stages
+
+
+class Identified:
+    """``payload.source: identified``: static poses on the simulated arm before the run
+    (``rmfc.diagrams.IdentifiedLoad``), the controller built from their result."""
+
+    name: ClassVar[str] = "identified"
+    doc: ClassVar[str] = "static poses before the run"
+    identifies: ClassVar[bool] = True
+
+    def identify(self, kit):
+        """The identified load (``kit.identified_load()``), which the stages are built with."""
+        return kit.identified_load()
+
+    def build(self, model):
+        return None
+
+
+def by_name(*choices) -> dict:
+    """name -> class, of classes that a string key names."""
+    return {choice.name: choice for choice in choices}
+
+
+def choices_doc(table: dict) -> str:
+    """``a (its doc) | b (its doc)``: a string key's choices, for its field's doc."""
+    return " | ".join(f"{name} ({choice.doc})" for name, choice in table.items())
+
+
+#: sensor.model -> the wrist-sensor model (``build``: the sensor and the plant output it reads).
+SENSOR_MODELS = by_name(Physical, Paper)
+#: payload.source -> what RMFC uses as the load (``identify``: a load found before the run;
+#: ``build``: a block beside the stages).
+PAYLOAD_SOURCES = by_name(Configured, Identified, Online)
+
 _NEW = {  # "controller.<key>" of the schema before each slot was chosen by one tag
-    "estimator": "controller.estimator: !ForceConvergent | !LoadMatched | !DelayTolerant | !Feedforward | !NoEstimator (e.g. `estimator: !Feedforward {}`)",
-    "damping": "controller.servo.damping: !PaperZeta | !UnitDamping | !CappedZeta (e.g. `servo: !Pd {damping: !UnitDamping {}}`)",
+    "estimator": f"controller.estimator: {tags(EstimatorConfig)} (e.g. `estimator: !Feedforward {{}}`)",
+    "damping": f"controller.servo.damping: {tags(DampingConfig)} (e.g. `servo: !Pd {{damping: !UnitDamping {{}}}}`)",
     "zeta_max": "controller.servo.damping.zeta_max (`servo: !Pd {damping: !CappedZeta {zeta_max: 20}}`)",
     "loop_gain": "controller.estimator: !LoadMatched {ratio: 0.14} for load_matched, !ForceConvergent {} (the default) for fixed",
     "loop_gain_ratio": "controller.estimator.ratio (`estimator: !LoadMatched {ratio: 0.14}`)",
     "skip_stale": "controller.estimator.skip_stale (`estimator: !LoadMatched {skip_stale: true}`)",
     "add_gain": "controller.estimator.add_gain (`estimator: !ForceConvergent {add_gain: 1.0}`; min_gain for !LoadMatched)",
-    "tare": "controller.tare: !NoTare | !AtRest | !Weigh (e.g. `tare: !Weigh {samples: 100}`)",
+    "tare": f"controller.tare: {tags(TareConfig)} (e.g. `tare: !Weigh {{samples: 100}}`)",
     "tare_samples": "controller.tare.samples (`tare: !AtRest {samples: 100}`)",
-    "servo": "controller.servo: !Pd | !Pid (e.g. `servo: !Pid {integral_time: 0.5}`)",
+    "servo": f"controller.servo: {tags(ServoConfig)} (e.g. `servo: !Pid {{integral_time: 0.5}}`)",
     "integral_time": "controller.servo.integral_time (`servo: !Pid {integral_time: 0.5}`)",
     "integral_scaling": "controller.servo.integral_scaling (`servo: !Pid {integral_scaling: payload_share}`)",
     "integral_limit": "controller.servo.integral_limit (`servo: !Pid {integral_limit: [200, 5]}`)",
-    "null_space": "controller.null_space: !NoNullSpace | !SimpleNullSpace | !DynamicNullSpace",
+    "null_space": f"controller.null_space: {tags(NullSpaceConfig)}",
     "null_space_stiffness": "controller.null_space.stiffness (`null_space: !SimpleNullSpace {stiffness: 20}`)",
     "null_space_damping": "controller.null_space.damping (`null_space: !SimpleNullSpace {damping: 4}`)",
 }

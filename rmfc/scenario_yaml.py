@@ -8,15 +8,8 @@ first kind.
 
 import yaml
 
-from rmfc.scenario import Scenario, scenario_record
-
-
-class _TaggedMapping(dict):
-    """A section chosen by tag, written ``!Tag {...}``."""
-
-    def __init__(self, tag: str = "", data=()):
-        super().__init__(data)
-        self.tag = tag
+from rmfc.scenario import Scenario
+from rmfc.schema import TAG, record
 
 
 class _Dumper(yaml.SafeDumper):
@@ -24,8 +17,11 @@ class _Dumper(yaml.SafeDumper):
     whenever the reader could take them for a number."""
 
 
-def _represent_tagged(dumper, data):
-    return dumper.represent_mapping(f"!{data.tag}", dict(data))
+def _represent_dict(dumper, data):
+    """A mapping; a section chosen by tag (its ``_tag`` key) written ``!Tag {...}``."""
+    if TAG in data:
+        return dumper.represent_mapping(data[TAG], {k: v for k, v in data.items() if k != TAG})
+    return dumper.represent_dict(data)
 
 
 def _represent_str(dumper, text):
@@ -45,22 +41,11 @@ def _represent_list(dumper, items):
     return dumper.represent_sequence("tag:yaml.org,2002:seq", items, flow_style=flow)
 
 
-_Dumper.add_representer(_TaggedMapping, _represent_tagged)
+_Dumper.add_representer(dict, _represent_dict)
 _Dumper.add_representer(str, _represent_str)
 _Dumper.add_representer(list, _represent_list)
 
 
-def _yaml_data(node):
-    """A scenario record as YAML data: each section chosen by tag as a tagged mapping
-    (the record's ``tag`` key, and the controller's ``kind``, are not scenario keys)."""
-    if isinstance(node, list):
-        return [_yaml_data(x) for x in node]
-    if not isinstance(node, dict):
-        return node
-    data = {k: _yaml_data(v) for k, v in node.items() if k not in ("tag", "kind")}
-    return _TaggedMapping(node["tag"], data) if "tag" in node else data
-
-
 def scenario_yaml(scenario: Scenario) -> str:
     """``scenario`` as the text of a scenario file."""
-    return yaml.dump(_yaml_data(scenario_record(scenario)), Dumper=_Dumper, sort_keys=False, width=100)
+    return yaml.dump(record(scenario, TAG), Dumper=_Dumper, sort_keys=False, width=100)

@@ -1,10 +1,11 @@
 """Typed configuration: fields that carry their bounds, one walker that checks them, and
-the strict pre-check of YAML that Drake's loader lacks.
+the thin checks beside Drake's YAML loader.
 
-Drake's ``yaml_load_typed`` reads a dataclass schema, picks a ``Union``'s member by its
-``!Tag`` (untagged: the first member) and refuses unknown keys, but it names neither
-the key's path nor a key given twice, and it turns ``N: 2.7`` into an int. The
-pre-check here does those three; the rest is Drake's.
+Drake's ``yaml_load_typed`` loads every YAML input: it reads a dataclass schema, picks a
+``Union``'s member by its ``!Tag`` (untagged: the first member) and refuses unknown keys,
+but it names neither the key's path nor a key given twice, and it turns ``N: 2.0`` into
+an int. The checks here, over the data of Drake's ``yaml_load_data``, do those; Drake's
+loader then builds the config.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import re
 from typing import Optional, Union, get_args, get_origin
 
 import yaml
+from pydrake.common.yaml import yaml_load_data
 
 
 class ScenarioError(ValueError):
@@ -111,27 +113,26 @@ def non_finite(node, path: str = ""):
     return None
 
 
-# --- The strict pre-check of YAML data ---------------------------------------------
-
-@dataclasses.dataclass
-class Tagged:
-    """A YAML value with a ``!Tag`` (Drake's loader picks a Union's member by it)."""
-
-    tag: str
-    value: object
-
-
-class _StrictLoader(yaml.SafeLoader):
-    """PyYAML's safe loader, keeping ``!Tag`` values."""
+# --- The thin checks beside Drake's loader ------------------------------------------
+# Drake's ``yaml_load_data`` gives a ``!Tag`` as a ``_tag`` key of its mapping; this is
+# the key a config's data carries its tag in (``record(config, TAG)``).
+TAG = "_tag"
+# YAML 1.2's floats: Drake's loader reads ``1e-4`` as a float into a float field, but
+# as the string '1e-4' without a schema (YAML 1.1 wants a dot and a signed exponent).
+_FLOAT_12 = re.compile(r"[-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?")
 
 
-def _refuse_duplicate_keys(node, path: str = "", seen=None) -> None:
+def _refuse_what_drake_keeps(node, path: str = "", seen=None) -> None:
     """ScenarioError naming the key path of a key given twice in one mapping (PyYAML and
-    Drake keep the last). A node an alias repeats is checked once."""
+    Drake keep the last), or of a tag without a mapping (Drake's loader needs one). A
+    node an alias repeats is checked once."""
     seen = set() if seen is None else seen
     if id(node) in seen:
         return
     seen.add(id(node))
+    if node.tag.startswith("!") and not isinstance(node, yaml.MappingNode):
+        where = f"{path}: " if path else ""  # an override's value: its path is the override's
+        raise ScenarioError(f"{where}{node.tag} needs a mapping after it: {node.tag} {{}}")
     if isinstance(node, yaml.MappingNode):
         lines = {}
         for key_node, value_node in node.value:
@@ -140,31 +141,10 @@ def _refuse_duplicate_keys(node, path: str = "", seen=None) -> None:
             if key_node.value in lines:
                 raise ScenarioError(f"{where}: duplicate key (lines {lines[key_node.value]} and {line})")
             lines[key_node.value] = line
-            _refuse_duplicate_keys(value_node, where, seen)
+            _refuse_what_drake_keeps(value_node, where, seen)
     elif isinstance(node, yaml.SequenceNode):
         for i, item in enumerate(node.value):
-            _refuse_duplicate_keys(item, f"{path}[{i}]", seen)
-
-
-def _construct_tagged(loader, suffix, node):
-    if isinstance(node, yaml.MappingNode):
-        return Tagged(suffix, loader.construct_mapping(node, deep=True))
-    if isinstance(node, yaml.SequenceNode):
-        return Tagged(suffix, loader.construct_sequence(node, deep=True))
-    return Tagged(suffix, loader.construct_scalar(node))
-
-
-_StrictLoader.add_multi_constructor("!", _construct_tagged)
-# YAML 1.2's floats, as Drake's loader reads them: 1e-4 is a float (PyYAML's 1.1 rules
-# need a dot, and would read it as a string).
-_StrictLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?(?:[eE][-+]?[0-9]+)?
-                |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
-                |[-+]?\.(?:inf|Inf|INF)
-                |\.(?:nan|NaN|NAN))$""", re.X),
-    list("-+0123456789."),
-)
+            _refuse_what_drake_keeps(item, f"{path}[{i}]", seen)
 
 
 def _yaml_message(e: yaml.YAMLError) -> str:
@@ -180,19 +160,16 @@ def _yaml_message(e: yaml.YAMLError) -> str:
 
 
 def read_yaml(text: str):
-    """YAML data, ``!Tag`` values kept; ScenarioError for a duplicate key or bad YAML."""
+    """YAML text as Drake's ``yaml_load_data`` reads it (a ``!Tag`` as the mapping's
+    ``_tag``, keys starting with ``_`` kept, so that they are refused as unknown);
+    ScenarioError for a key given twice, a tag without a mapping, or bad YAML."""
     try:
-        loader = _StrictLoader(text)
-    except yaml.YAMLError as e:  # a character YAML does not allow
-        raise ScenarioError(_yaml_message(e)) from None
-    try:
-        node = loader.get_single_node()
-        _refuse_duplicate_keys(node)
-        return loader.construct_document(node) if node is not None else None
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        if node is not None:
+            _refuse_what_drake_keeps(node)
+        return yaml_load_data(text, private=True)
     except yaml.YAMLError as e:
         raise ScenarioError(_yaml_message(e)) from None
-    finally:
-        loader.dispose()
 
 
 _SCALARS = (int, float, str, bool)
@@ -203,30 +180,30 @@ def is_union_of_sections(kind) -> bool:
 
 
 def _is_a(value, kind) -> bool:
-    if kind is float:  # YAML writes 1 for 1.0
-        return isinstance(value, (int, float)) and not isinstance(value, bool)
+    if kind is float:  # YAML writes 1 for 1.0, and Drake's loader reads 1e-4 as a float here
+        return (isinstance(value, (int, float)) and not isinstance(value, bool)) or (
+            isinstance(value, str) and _FLOAT_12.fullmatch(value) is not None)
     return isinstance(value, kind) and (kind is bool or not isinstance(value, bool))
 
 
-def union_member(value, kind, where: str):
-    """(the member of Union ``kind`` that ``value`` selects, the untagged value)."""
+def union_member(value: dict, kind, where: str):
+    """The member of Union ``kind`` that the data ``value`` selects: its tag's, else the first."""
     members = get_args(kind)
-    if not isinstance(value, Tagged):
-        return members[0], value
-    by_name = {member.__name__: member for member in members}
-    if value.tag not in by_name:
-        raise ScenarioError(f"{where}: !{value.tag} is not one of {', '.join(f'!{n}' for n in by_name)}")
-    if value.value == "":  # Drake's loader needs a mapping after the tag, even an empty one
-        raise ScenarioError(f"{where}: !{value.tag} needs a mapping after it: !{value.tag} {{}}")
-    return by_name[value.tag], value.value
+    if TAG not in value:
+        return members[0]
+    by_name = {f"!{member.__name__}": member for member in members}
+    if value[TAG] not in by_name:
+        raise ScenarioError(f"{where}: {value[TAG]} is not one of {', '.join(by_name)}")
+    return by_name[value[TAG]]
 
 
 def check_keys(data, schema, path: str, old_keys: dict) -> None:
-    """Rejects keys that ``schema`` (a dataclass) lacks and values of the wrong type,
-    naming the dotted path. ``old_keys``: schema name -> {old key: what replaced it};
-    an old key, or an old-form value of a section chosen by tag, is named with it."""
-    if isinstance(data, Tagged):
-        raise ScenarioError(f"{path or 'top level'}: a tag (!{data.tag}) is not allowed here")
+    """Rejects keys that ``schema`` (a dataclass) lacks and values of the wrong type in
+    the data of ``read_yaml``, naming the dotted path: what Drake's loader reports
+    without the path, or takes. ``old_keys``: schema name -> {old key: what replaced
+    it}; an old key, or an old-form value of a section chosen by tag, is named with it."""
+    if isinstance(data, dict) and TAG in data:
+        raise ScenarioError(f"{path or 'top level'}: a tag ({data[TAG]}) is not allowed here")
     if not isinstance(data, dict):
         raise ScenarioError(f"{path or 'top level'}: expected a mapping, got {data!r}")
     fields = {f.name: f.type for f in dataclasses.fields(schema)}
@@ -244,15 +221,17 @@ def check_keys(data, schema, path: str, old_keys: dict) -> None:
 
 
 def check_value(value, kind, where: str, old_keys: dict, old_form: Optional[str] = None) -> None:
-    """Rejects a value that is not of ``kind``; ``old_form`` names what replaced a
-    plain value where a section chosen by tag now belongs."""
+    """Rejects data that is not of ``kind``; ``old_form`` names what replaced a plain
+    value where a section chosen by tag now belongs."""
     if is_union_of_sections(kind):
         if isinstance(value, str) and old_form:
             raise ScenarioError(f"{where}: {value!r} is the old form; now {old_form}")
-        if not isinstance(value, (Tagged, dict)):
+        if not isinstance(value, dict):
             tags = " | ".join(f"!{m.__name__}" for m in get_args(kind))
             raise ScenarioError(f"{where}: expected a tag and a mapping ({tags}), got {value!r}")
-        kind, value = union_member(value, kind, where)
+        kind, value = union_member(value, kind, where), {k: v for k, v in value.items() if k != TAG}
+    elif isinstance(value, dict) and TAG in value:
+        raise ScenarioError(f"{where}: a tag ({value[TAG]}) is not allowed here")
     if kind in _SCALARS:
         if not _is_a(value, kind):
             raise ScenarioError(f"{where}: expected {kind.__name__}, got {value!r}")
@@ -265,46 +244,30 @@ def check_value(value, kind, where: str, old_keys: dict, old_form: Optional[str]
             check_value(item, get_args(kind)[0], f"{where}[{i}]", old_keys)
 
 
-def from_data(value, kind, where: str, old_keys: dict, old_form: Optional[str] = None):
-    """Checked data (``check_value``) as ``kind``: a section is built on its defaults."""
-    check_value(value, kind, where, old_keys, old_form)
-    return _built(value, kind, where)
-
-
-def _built(value, kind, where: str):
-    """Data that ``check_value`` accepted, as ``kind`` (checked once, at the top)."""
-    if is_union_of_sections(kind):
-        kind, value = union_member(value, kind, where)
-    if dataclasses.is_dataclass(kind):
-        types = {f.name: f.type for f in dataclasses.fields(kind)}
-        return kind(**{k: _built(v, types[k], f"{where}.{k}") for k, v in value.items()})
-    if get_origin(kind) is list:
-        return [_built(v, get_args(kind)[0], f"{where}[{i}]") for i, v in enumerate(value)]
-    return float(value) if kind is float else value
-
-
-def record(node):
-    """A config as plain data (JSON-ready); a section chosen by tag carries it as ``tag``."""
+def record(node, tag: str = "tag"):
+    """A config as plain data; a section chosen by tag carries its tag: as ``tag: Name``
+    (JSON-ready), or with ``tag=TAG`` as ``_tag: !Name``, the data that Drake's
+    ``yaml_load_data`` reads and its ``yaml_dump`` writes."""
     if isinstance(node, list):
-        return [record(x) for x in node]
+        return [record(x, tag) for x in node]
     if not dataclasses.is_dataclass(node):
         return node
     data = {}
     for f in dataclasses.fields(node):
-        value = record(getattr(node, f.name))
-        data[f.name] = {"tag": type(getattr(node, f.name)).__name__, **value} if is_union_of_sections(f.type) else value
+        value, name = record(getattr(node, f.name), tag), type(getattr(node, f.name)).__name__
+        data[f.name] = {tag: f"!{name}" if tag == TAG else name, **value} if is_union_of_sections(f.type) else value
     return data
 
 
 def yaml_text(value) -> str:
     """Data read by ``read_yaml`` written back as one line of YAML, tags kept: how an
     override of a section chosen by tag travels (sweep records are JSON)."""
-    if isinstance(value, Tagged):
-        return f"!{value.tag} {yaml_text(value.value)}"
+    if isinstance(value, dict) and TAG in value:
+        return f"{value[TAG]} {yaml_text({k: v for k, v in value.items() if k != TAG})}"
     if isinstance(value, dict):
         return "{" + ", ".join(f"{k}: {yaml_text(v)}" for k, v in value.items()) + "}"
     if isinstance(value, list):
         return "[" + ", ".join(yaml_text(v) for v in value) + "]"
-    if isinstance(value, float):  # YAML's spelling, which read_yaml reads back as a float
+    if isinstance(value, float):  # YAML's spelling, which a float field reads back to the bit
         return ".nan" if value != value else {math.inf: ".inf", -math.inf: "-.inf"}.get(value, repr(value))
     return json.dumps(value)

@@ -47,12 +47,12 @@ payload:
   p_SP: [0.0, 0.0, 0.1108]      # m, cube centre in the sensor frame S: 0.06 + 0.0508
   rpy_SP: [0.0, 0.0, 0.0]       # rad, cube orientation in S
   inertia: []                   # kg m^2, principal moments about the cube centre; [] = solid cube
-  # What RMFC uses as the load: configured (this section) | identified (static poses
-  # before the run, `rmfc identify`) | online (recursive least squares while moving).
+  # What RMFC uses as the load: configured (this section); the other sources are listed
+  # in docs/scenario.md (`payload.source`).
   source: configured
 
-# The controller's kind is its tag: !Rmfc (the default, also when untagged), or a
-# baseline: !Osc, !JtGravity, !JointInverseDynamics. A key of another kind is an error.
+# The controller's kind is its tag: !Rmfc (the default, also when untagged) or a baseline,
+# each listed in docs/scenario.md (`controller`). A key of another kind is an error.
 controller: !Rmfc
   N: 2                   # compare-add steps per servo period, 1 .. servo_period/sensor.period
   servo_period: 0.002    # s, dt (open)
@@ -61,24 +61,21 @@ controller: !Rmfc
   wn: 10.0
   m_g: 0.0               # kg, drives' reflected mass in m_a = sum m_i + m_g (open)
   p_SC: [0.0254, 0.0254, 0.1616]  # m, control point C in S (= E), with E's orientation
-  # Each slot's block, chosen by its tag (a script can swap any: MakeRmfcController(blocks=...)):
-  # stage 2: !Pd | !Pid; its damping: !PaperZeta (zeta = (m_a + m_e)/m_e) | !UnitDamping | !CappedZeta
-  servo: !Pd {damping: !PaperZeta {}}
-  # stage 4: !ForceConvergent | !LoadMatched | !DelayTolerant | !Feedforward (F_mw + F_gw) | !NoEstimator (F_mw)
-  estimator: !ForceConvergent
+  # Each slot's block, chosen by its tag (a script can swap any: MakeRmfcController(blocks=...)).
+  # Here the paper's; every slot's tags and their keys are listed in docs/scenario.md.
+  servo: !Pd {damping: !PaperZeta {}}   # stage 2; its damping zeta = (m_a + m_e)/m_e
+  estimator: !ForceConvergent           # stage 4
     add_gain: 1.0        # gain of the compare-add step (not in the paper)
-  tare: !NoTare {}       # !NoTare | !AtRest | !Weigh
-  # Redundancy (n > 6): !NoNullSpace | !SimpleNullSpace (I - J^+ J) | !DynamicNullSpace
-  # (dynamically consistent), each {stiffness: 20.0 N m/rad, damping: 4.0 N m s/rad}
-  null_space: !NoNullSpace {}
+  tare: !NoTare {}       # no tare (the paper's)
+  null_space: !NoNullSpace {}           # redundancy (n > 6): none (the paper's arm has 6 joints)
   load_error:            # how wrongly every controller knows the payload (the plant keeps the truth)
     mass_factor: 1.0
     com_offset: [0.0, 0.0, 0.0]   # m, in S
     inertia_factor: 1.0
 
 sensor:
-  # physical: the wrench the plant's sensor weld transmits; paper: the paper's eq. 20
-  # estimate M (Xdot_ma(t) - Xdot_ma(t - dS)) / dS from the measured twist.
+  # physical: the wrench the plant's sensor weld transmits; the other models are listed
+  # in docs/scenario.md (`sensor.model`).
   model: physical
   period: 0.001          # s, dS: encoders and wrist sensor are sampled every dS
   # Faults, all off: six numbers each, [moment (N m); force (N)] in S.

@@ -3,10 +3,14 @@
 
 from __future__ import annotations
 
+import dataclasses
+from typing import ClassVar
+
 import numpy as np
 from pydrake.systems.framework import BasicVector
 
 from rmfc.contact_task import pressed_force
+from rmfc.controller_common import ControllerCommon
 from rmfc.systems.baselines.operational_space_controller import OperationalSpaceController
 
 
@@ -94,3 +98,34 @@ class HybridOperationalSpaceController(OperationalSpaceController):
         F = Lambda @ a_star
         F[3:] -= s * (f_d + self._b * v_n + z) * n
         return F
+
+
+@dataclasses.dataclass
+class Osc(ControllerCommon):
+    """Baseline: Khatib's operational-space controller on the full model (``!Osc``)."""
+
+    kind: ClassVar[str] = "osc"
+    force_loop: ClassVar[bool] = True  # the hybrid OSC, with a force task
+    #: Its block with a force task; in free space, its base ``OperationalSpaceController``.
+    block: ClassVar[type] = HybridOperationalSpaceController
+
+    def model_knowledge(self, contact) -> str:
+        """The OSC's, or with a force task the hybrid OSC's."""
+        hybrid = contact.hybrid_task(1.0) is not None
+        return (HybridOperationalSpaceController if hybrid else OperationalSpaceController).MODEL_KNOWLEDGE
+
+    def build(self, kit):
+        """OSC (robosuite's), or with a force task the hybrid OSC with RMFC's force-task
+        parameters, with RMFC's ports. ``kit``: a ``ControllerKit``."""
+        model = kit.model
+        arm = model.arm
+        arm.plant.SetDefaultPositions(model.q0)  # the posture of the null-space term
+        task = kit.scenario.contact.hybrid_task(arm.load.mass)
+        if task is None:
+            system = OperationalSpaceController(arm.plant, arm.control_point, self.wn)
+        else:
+            system = HybridOperationalSpaceController(
+                arm.plant, arm.control_point, self.wn, arm.sensor_frame, task["n_W"], task["normal_damping"],
+                task["damping_time"], self.servo_period, model.compute_offset,
+            )
+        return kit.task_space("osc", system)

@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
+from typing import ClassVar
+
 import numpy as np
 
-from rmfc.systems.baselines.operational_space_controller import TaskSpaceController
+from rmfc.controller_common import ControllerCommon
+from rmfc.systems.baselines.operational_space_controller import TaskSpaceController, task_space_inertia
 
 
 class JacobianTransposePD(TaskSpaceController):
@@ -68,3 +72,24 @@ class JacobianTransposePD(TaskSpaceController):
         F_W = R @ (self._K_C @ (R.T @ e) + self._D_C @ (R.T @ V_error))
         tau_g = self._plant.CalcGravityGeneralizedForces(self._plant_context)
         return J.T @ F_W - tau_g
+
+
+@dataclasses.dataclass
+class JtGravity(ControllerCommon):
+    """Baseline: J^T PD with the model's gravity, FZI / Franka style (``!JtGravity``)."""
+
+    kind: ClassVar[str] = "jt_gravity"
+    block: ClassVar[type] = JacobianTransposePD
+
+    def model_knowledge(self, contact) -> str:
+        return JacobianTransposePD.MODEL_KNOWLEDGE
+
+    def build(self, kit):
+        """Jᵀ PD with model gravity, with RMFC's ports; the stiffness tuned once, at the
+        start pose, in C's frame (as a user would). ``kit``: a ``ControllerKit``."""
+        model = kit.model
+        plant, C = model.arm.plant, model.arm.control_point
+        context = plant.CreateDefaultContext()
+        plant.SetPositions(context, model.q0)
+        Lambda0 = task_space_inertia(plant, context, C, expressed_in=C)
+        return kit.task_space("jt_gravity", JacobianTransposePD(plant, C, self.wn, Lambda0))

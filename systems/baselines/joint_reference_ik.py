@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import dataclasses
+from typing import ClassVar
+
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import BasicVector
+from pydrake.systems.controllers import InverseDynamicsController
+from pydrake.systems.framework import BasicVector, DiagramBuilder
 
+from rmfc.controller_common import ControllerCommon
 from rmfc.leaf_system import LeafSystem
 from rmfc.ik import solve_pose_ik
 from rmfc.systems.stages.paul_trajectory_source import DeclareDesiredMotionInputPorts
@@ -92,3 +97,43 @@ class JointReferenceIK(LeafSystem):
         a = J_pinv @ (self._A_WC_d.Eval(context) - Jdot_v)
         discrete_state.get_mutable_vector(self._desired).set_value(np.concatenate([q, v]))
         discrete_state.get_mutable_vector(self._acceleration).set_value(a)
+
+
+@dataclasses.dataclass
+class JointInverseDynamics(ControllerCommon):
+    """Baseline: IK to joint references, then Drake's InverseDynamicsController
+    (``!JointInverseDynamics``)."""
+
+    kind: ClassVar[str] = "joint_inverse_dynamics"
+    block: ClassVar[type] = JointReferenceIK
+
+    def model_knowledge(self, contact) -> str:
+        return JointReferenceIK.MODEL_KNOWLEDGE
+
+    def build(self, kit):
+        """IK of the desired motion to joint references each servo period, then Drake's
+        InverseDynamicsController with kp = wn², kd = 2 wn per joint; RMFC's ports.
+        ``kit``: a ``ControllerKit``."""
+        model = kit.model
+        plant = model.arm.plant
+        n = plant.num_positions()
+        builder = DiagramBuilder()
+        sampler = kit.add_servo_sampler(builder)
+        references = builder.AddNamedSystem(
+            "joint_references",
+            JointReferenceIK(plant, model.arm.control_point, model.q0, self.servo_period, model.read_offset),
+        )
+        wn = self.wn
+        controller = builder.AddNamedSystem(
+            "inverse_dynamics",
+            InverseDynamicsController(plant, [wn**2] * n, [0.0] * n, [2 * wn] * n, True),
+        )
+        builder.Connect(sampler.get_output_port(), controller.get_input_port_estimated_state())
+        builder.Connect(references.GetOutputPort("desired_state"), controller.get_input_port_desired_state())
+        builder.Connect(
+            references.GetOutputPort("desired_acceleration"), controller.get_input_port_desired_acceleration()
+        )
+        readers = {"estimated_state": [sampler.get_input_port()]}
+        readers |= {port: [references.GetInputPort(port)] for port in kit.trajectory_inputs}
+        outputs = {"actuation": controller.get_output_port_control()} | kit.observed_wrench(builder, readers)
+        return kit.finish(builder, readers, outputs, "joint_inverse_dynamics_controller")

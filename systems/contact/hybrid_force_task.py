@@ -11,6 +11,50 @@ from pydrake.systems.framework import ValueProducer
 from rmfc.leaf_system import LeafSystem
 
 
+class HybridForceStep:
+    """The force task's arithmetic, framework apart: ``F_S_desired`` and the damping that
+    ``F_S_damped`` adds to F_aw, of the servo's sampled state ``x`` = [q; v] and the
+    command [s; f_d], with the plant's kinematics on a context it is handed
+    (``HybridForceTask`` gives the formulas, the arguments and units)."""
+
+    def __init__(self, plant, sensor_frame, control_point, n_W, normal_damping: float, damping_time: float):
+        self._plant = plant
+        self._S, self._C, self._W = sensor_frame, control_point, plant.world_frame()
+        self._p_SC = control_point.GetFixedPoseInBodyFrame().translation()
+        self._n_W = np.asarray(n_W, float) / np.linalg.norm(n_W)
+        self._b, self._tau = normal_damping, damping_time
+
+    def _R_WS(self, plant_context, x) -> np.ndarray:
+        self._plant.SetPositionsAndVelocities(plant_context, x)
+        return self._S.CalcPoseInWorld(plant_context).rotation().matrix()
+
+    def _at_C(self, f_S) -> np.ndarray:
+        """The force ``f_S`` (in S) acting at C, as a wrench about S."""
+        return np.concatenate([np.cross(self._p_SC, f_S), f_S])
+
+    def desired(self, plant_context, F, x, command) -> np.ndarray:
+        """F_S_desired of the servo's wrench ``F`` (F_S_motion)."""
+        s, f_d = command
+        if s == 0.0:
+            return F
+        n_S = self._R_WS(plant_context, x).T @ self._n_W
+        v_n = self._n_W @ self._C.CalcSpatialVelocityInWorld(plant_context).translational()
+        return F + self._at_C(-s * ((n_S @ F[3:]) + f_d + self._b * v_n) * n_S)
+
+    def damping(self, plant_context, x, command, V_WC_desired) -> np.ndarray:
+        """What ``F_S_damped`` adds to F_aw."""
+        s, _ = command
+        if s == 0.0:
+            return np.zeros(6)
+        R_WS = self._R_WS(plant_context, x)
+        plant, c = self._plant, plant_context
+        J = plant.CalcJacobianTranslationalVelocity(c, JacobianWrtVariable.kV, self._C, np.zeros(3), self._W, self._W)
+        Lambda = np.linalg.inv(J @ np.linalg.solve(plant.CalcMassMatrix(c), J.T))
+        v_d, n = V_WC_desired[3:], self._n_W
+        v_error = J @ plant.GetVelocities(c) - (v_d - n * (n @ v_d))
+        return self._at_C(-s / self._tau * (R_WS.T @ (Lambda @ v_error)))
+
+
 class HybridForceTask(LeafSystem):
     """The servo's wrench with the face's normal handed over to a commanded force.
 
@@ -58,17 +102,14 @@ class HybridForceTask(LeafSystem):
 
     ``estimated_state`` is [q; v] (2n), sampled with the servo's; ``V_WC_desired``
     [w; v] of C in W, the trajectory's. The damping is computed once per servo sample
-    (a cache entry); ``F_S_damped`` adds it to F_aw at each compare-add.
+    (a cache entry); ``F_S_damped`` adds it to F_aw at each compare-add. The arithmetic
+    is ``step`` (``HybridForceStep``, whose arguments it takes).
     """
 
     def __init__(self, plant, sensor_frame, control_point, n_W, normal_damping: float, damping_time: float):
         super().__init__()
-        self._plant = plant
+        self.step = HybridForceStep(plant, sensor_frame, control_point, n_W, normal_damping, damping_time)
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only
-        self._S, self._C, self._W = sensor_frame, control_point, plant.world_frame()
-        self._p_SC = control_point.GetFixedPoseInBodyFrame().translation()
-        self._n_W = np.asarray(n_W, float) / np.linalg.norm(n_W)
-        self._b, self._tau = normal_damping, damping_time
         self._motion = self.DeclareVectorInputPort("F_S_motion", 6)
         self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
         self._command = self.DeclareVectorInputPort("force_command", 2)
@@ -83,33 +124,10 @@ class HybridForceTask(LeafSystem):
             "F_S_damped", 6, lambda c, o: o.SetFromVector(self._F_aw.Eval(c) + self._damping.Eval(c)),
             {ticket(self._F_aw.get_index()), self._damping.ticket()})
 
-    def _R_WS(self, context) -> np.ndarray:
-        self._plant.SetPositionsAndVelocities(self._plant_context, self._state.Eval(context))
-        return self._S.CalcPoseInWorld(self._plant_context).rotation().matrix()
-
-    def _at_C(self, f_S) -> np.ndarray:
-        """The force ``f_S`` (in S) acting at C, as a wrench about S."""
-        return np.concatenate([np.cross(self._p_SC, f_S), f_S])
-
     def _calc_desired(self, context, output):
-        F = self._motion.Eval(context)
-        s, f_d = self._command.Eval(context)
-        if s == 0.0:
-            output.SetFromVector(F)
-            return
-        n_S = self._R_WS(context).T @ self._n_W
-        v_n = self._n_W @ self._C.CalcSpatialVelocityInWorld(self._plant_context).translational()
-        output.SetFromVector(F + self._at_C(-s * ((n_S @ F[3:]) + f_d + self._b * v_n) * n_S))
+        output.SetFromVector(self.step.desired(self._plant_context, self._motion.Eval(context),
+                                               self._state.Eval(context), self._command.Eval(context)))
 
     def _calc_damping(self, context, value):
-        s, _ = self._command.Eval(context)
-        if s == 0.0:
-            value.set_value(np.zeros(6))
-            return
-        R_WS = self._R_WS(context)
-        plant, c = self._plant, self._plant_context
-        J = plant.CalcJacobianTranslationalVelocity(c, JacobianWrtVariable.kV, self._C, np.zeros(3), self._W, self._W)
-        Lambda = np.linalg.inv(J @ np.linalg.solve(plant.CalcMassMatrix(c), J.T))
-        v_d, n = self._V_d.Eval(context)[3:], self._n_W
-        v_error = J @ plant.GetVelocities(c) - (v_d - n * (n @ v_d))
-        value.set_value(self._at_C(-s / self._tau * (R_WS.T @ (Lambda @ v_error))))
+        value.set_value(self.step.damping(self._plant_context, self._state.Eval(context),
+                                          self._command.Eval(context), self._V_d.Eval(context)))

@@ -26,6 +26,31 @@ def _dynamic_projector(plant, context, J):
 PROJECTORS = {"simple": _simple_projector, "dynamic": _dynamic_projector}
 
 
+class NullSpaceStep:
+    """The null-space term's arithmetic, framework apart: ``tau_0`` of the joint state,
+    with the plant's kinematics on a context it is handed (``NullSpacePosture`` gives
+    the formula, the arguments and units)."""
+
+    def __init__(self, plant, sensor_frame, posture, stiffness: float, damping: float, projector: str):
+        self._plant = plant
+        self._S = sensor_frame
+        self._posture = np.asarray(posture, dtype=float)
+        self._K, self._D = stiffness, damping
+        self._projector = PROJECTORS[projector]
+        self._B_T = plant.MakeActuationMatrix().T
+
+    def __call__(self, plant_context, x) -> np.ndarray:
+        """The term's actuation at ``x`` = [q; v], set on ``plant_context``."""
+        plant, pc = self._plant, plant_context
+        plant.SetPositionsAndVelocities(pc, x)
+        q, v = x[: plant.num_positions()], x[plant.num_positions():]
+        J = plant.CalcJacobianSpatialVelocity(
+            pc, JacobianWrtVariable.kV, self._S, np.zeros(3), plant.world_frame(), self._S
+        )
+        tau_0 = self._K * (self._posture - q) - self._D * v
+        return self._B_T @ (self._projector(plant, pc, J) @ tau_0)
+
+
 class NullSpacePosture(LeafSystem):
     """``tau_0 = N^T (K (q_posture - q) - D v)``: holds the self-motion of an arm with
     more joints than the task has directions, without disturbing the wrist.
@@ -49,32 +74,21 @@ class NullSpacePosture(LeafSystem):
         posture: q_posture (rad or m), shape (n,).
         stiffness: K (N m/rad, N/m), scalar; damping: D (N m s/rad), scalar.
         projector: ``simple`` or ``dynamic``.
+
+    The arithmetic is ``step`` (``NullSpaceStep``, whose arguments it takes).
     """
 
     def __init__(self, plant, sensor_frame, posture, stiffness: float, damping: float, projector: str):
         super().__init__()
-        self._plant = plant
+        self.step = NullSpaceStep(plant, sensor_frame, posture, stiffness, damping, projector)
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only
-        self._S = sensor_frame
-        self._posture = np.asarray(posture, dtype=float)
-        self._K, self._D = stiffness, damping
-        self._projector = PROJECTORS[projector]
-        self._B_T = plant.MakeActuationMatrix().T
         self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
         self.DeclareVectorOutputPort(
             "actuation", plant.num_actuators(), self._calc, {self.all_input_ports_ticket()}
         )
 
     def _calc(self, context, output):
-        plant, pc = self._plant, self._plant_context
-        x = self._state.Eval(context)
-        plant.SetPositionsAndVelocities(pc, x)
-        q, v = x[: plant.num_positions()], x[plant.num_positions():]
-        J = plant.CalcJacobianSpatialVelocity(
-            pc, JacobianWrtVariable.kV, self._S, np.zeros(3), plant.world_frame(), self._S
-        )
-        tau_0 = self._K * (self._posture - q) - self._D * v
-        output.SetFromVector(self._B_T @ (self._projector(plant, pc, J) @ tau_0))
+        output.SetFromVector(self.step(self._plant_context, self._state.Eval(context)))
 
 
 # --- its configs (``null_space: !SimpleNullSpace {}``) ------------------------------

@@ -2,12 +2,76 @@
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 from pydrake.systems.framework import BasicVector
 
 from rmfc.leaf_system import LeafSystem
 from rmfc.identify import parameters_of_load, wrench_regressor
 from rmfc.load import LoadModel
+
+
+class OnlinePayloadStep:
+    """The online estimator's arithmetic and instants, framework apart: one RLS tick
+    every ``period`` at ``offset``, with the plant's kinematics on a context it is
+    handed (``OnlinePayloadEstimator`` gives the formulas, the arguments and units).
+    ``initial`` holds each state group's value at the start, by name: ``phi``, ``b``
+    (with ``estimate_bias``), ``P`` and ``twist``."""
+
+    def __init__(self, plant, sensor_frame, period: float, initial_load: LoadModel, forgetting: float = 1.0,
+                 initial_covariance=10.0, measurement_std=(0.005, 0.05), estimate_bias: bool = False,
+                 sensor_bias=(0.0,) * 6, gravity=(0.0, 0.0, -9.81), offset: float = 0.0):
+        if not 0.0 < forgetting <= 1.0:
+            raise ValueError(f"forgetting = {forgetting} must be in (0, 1]")
+        self._plant = plant
+        self._S = sensor_frame
+        self.period, self.offset = period, offset
+        self._lambda = forgetting
+        self._g_W = np.asarray(gravity, dtype=float)
+        self._bias = np.asarray(sensor_bias, dtype=float)
+        self._estimate_bias = estimate_bias
+        size = 16 if estimate_bias else 10
+        std_n, std_f = measurement_std
+        self._R = np.diag(np.repeat([std_n**2, std_f**2], 3))
+        self.initial = {"phi": parameters_of_load(initial_load), **({"b": self._bias} if estimate_bias else {}),
+                        "P": _covariance(initial_covariance, size).ravel(), "twist": np.zeros(7)}
+
+    @staticmethod
+    def mass_com(phi) -> np.ndarray:
+        """[m, p_SM_S] of phi (the centre zero while m <= 0)."""
+        m = phi[0]
+        return np.concatenate([[m], phi[1:4] / m if m > 0 else np.zeros(3)])
+
+    def __call__(self, plant_context, held: dict, x, F_S_measured) -> dict:
+        """The groups one tick changes (name -> value), from the ``held`` ones, the state
+        ``x`` = [q; v] and the reading."""
+        self._plant.SetPositionsAndVelocities(plant_context, x)
+        R_SW = self._S.CalcPoseInWorld(plant_context).rotation().inverse().matrix()
+        V_WS = self._S.CalcSpatialVelocityInWorld(plant_context).get_coeffs()
+        previous = held["twist"]
+        updated = {"twist": np.append(V_WS, 1.0)}
+        if previous[6] == 0.0:
+            return updated  # no previous twist yet: nothing to difference
+        A_WS = (V_WS - previous[:6]) / self.period
+        Y = wrench_regressor(
+            R_SW @ V_WS[:3], R_SW @ A_WS[:3], R_SW @ A_WS[3:], R_SW @ self._g_W
+        )
+        theta = held["phi"]
+        if self._estimate_bias:
+            Y = np.hstack([Y, np.eye(6)])
+            theta = np.concatenate([theta, held["b"]])
+            reading = F_S_measured
+        else:
+            reading = F_S_measured - self._bias
+        n = len(theta)
+        P = held["P"].reshape(n, n)
+        theta, P = _rls_step(theta, P, Y, reading, self._R, self._lambda)
+        updated["phi"] = theta[:10]
+        if self._estimate_bias:
+            updated["b"] = theta[10:]
+        updated["P"] = P.ravel()
+        return updated
 
 
 class OnlinePayloadEstimator(LeafSystem):
@@ -66,6 +130,9 @@ class OnlinePayloadEstimator(LeafSystem):
         gravity: gravity in W (m/s^2), shape (3,).
         offset: time (s) of the first update; samplers that update at the same instants
             are read one tick late unless this is a small positive delay.
+
+    The arithmetic and instants are ``step`` (``OnlinePayloadStep``, whose arguments it
+    takes).
     """
 
     def __init__(
@@ -83,68 +150,30 @@ class OnlinePayloadEstimator(LeafSystem):
         offset: float = 0.0,
     ):
         super().__init__()
-        if not 0.0 < forgetting <= 1.0:
-            raise ValueError(f"forgetting = {forgetting} must be in (0, 1]")
-        self._plant = plant
+        self.step = OnlinePayloadStep(plant, sensor_frame, period, initial_load, forgetting, initial_covariance,
+                                      measurement_std, estimate_bias, sensor_bias, gravity, offset)
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only
-        self._S = sensor_frame
-        self._period = period
-        self._lambda = forgetting
-        self._g_W = np.asarray(gravity, dtype=float)
-        self._bias = np.asarray(sensor_bias, dtype=float)
-        self._estimate_bias = estimate_bias
-        size = 16 if estimate_bias else 10
-        std_n, std_f = measurement_std
-        self._R = np.diag(np.repeat([std_n**2, std_f**2], 3))
-
         self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
         self._F = self.DeclareVectorInputPort("F_S_measured", 6)
-        self._phi = self.DeclareDiscreteState(BasicVector(parameters_of_load(initial_load)))
-        self._b = self.DeclareDiscreteState(BasicVector(self._bias)) if estimate_bias else None
-        self._P = self.DeclareDiscreteState(
-            BasicVector(_covariance(initial_covariance, size).ravel())
-        )
-        self._twist = self.DeclareDiscreteState(BasicVector(np.zeros(7)))
+        self._groups = {name: self.DeclareDiscreteState(BasicVector(value)) for name, value in self.step.initial.items()}
         self.DeclarePeriodicDiscreteUpdateEvent(period, offset, self._update)
 
+        self._phi = self._groups["phi"]
         self.DeclareStateOutputPort("load_parameters", self._phi)
         self.DeclareVectorOutputPort(
             "load_mass_com", 4, self._calc_mass_com, {self.discrete_state_ticket(self._phi)}
         )
         if estimate_bias:
-            self.DeclareStateOutputPort("sensor_bias", self._b)
+            self.DeclareStateOutputPort("sensor_bias", self._groups["b"])
 
     def _calc_mass_com(self, context, output):
-        phi = context.get_discrete_state(self._phi).value()
-        m = phi[0]
-        output.SetFromVector(np.concatenate([[m], phi[1:4] / m if m > 0 else np.zeros(3)]))
+        output.SetFromVector(self.step.mass_com(context.get_discrete_state(self._phi).value()))
 
     def _update(self, context, discrete_state):
-        self._plant.SetPositionsAndVelocities(self._plant_context, self._state.Eval(context))
-        R_SW = self._S.CalcPoseInWorld(self._plant_context).rotation().inverse().matrix()
-        V_WS = self._S.CalcSpatialVelocityInWorld(self._plant_context).get_coeffs()
-        previous = context.get_discrete_state(self._twist).value()
-        discrete_state.get_mutable_vector(self._twist).set_value(np.append(V_WS, 1.0))
-        if previous[6] == 0.0:
-            return  # no previous twist yet: nothing to difference
-        A_WS = (V_WS - previous[:6]) / self._period
-        Y = wrench_regressor(
-            R_SW @ V_WS[:3], R_SW @ A_WS[:3], R_SW @ A_WS[3:], R_SW @ self._g_W
-        )
-        theta = context.get_discrete_state(self._phi).value()
-        if self._estimate_bias:
-            Y = np.hstack([Y, np.eye(6)])
-            theta = np.concatenate([theta, context.get_discrete_state(self._b).value()])
-            reading = self._F.Eval(context)
-        else:
-            reading = self._F.Eval(context) - self._bias
-        n = len(theta)
-        P = context.get_discrete_state(self._P).value().reshape(n, n)
-        theta, P = _rls_step(theta, P, Y, reading, self._R, self._lambda)
-        discrete_state.get_mutable_vector(self._phi).set_value(theta[:10])
-        if self._estimate_bias:
-            discrete_state.get_mutable_vector(self._b).set_value(theta[10:])
-        discrete_state.get_mutable_vector(self._P).set_value(P.ravel())
+        held = {name: context.get_discrete_state(group).value() for name, group in self._groups.items()}
+        updated = self.step(self._plant_context, held, self._state.Eval(context), self._F.Eval(context))
+        for name, value in updated.items():
+            discrete_state.get_mutable_vector(self._groups[name]).set_value(value)
 
 
 def _covariance(initial_covariance, size: int) -> np.ndarray:
@@ -171,3 +200,25 @@ def _rls_step(theta, P, H, y, R, forgetting):
     I_KH = np.eye(len(theta)) - K @ H
     P = (I_KH @ P @ I_KH.T + forgetting * K @ R @ K.T) / forgetting
     return theta, 0.5 * (P + P.T)
+
+
+class Online:
+    """``payload.source: online``: RLS on the sensor while the arm moves; the estimate
+    feeds the gravity model (``payload_estimator``, beside RMFC's stages)."""
+
+    name: ClassVar[str] = "online"
+    doc: ClassVar[str] = "RLS"
+    identifies: ClassVar[bool] = False  # it starts from the model's load
+    block: ClassVar[type] = OnlinePayloadEstimator
+
+    def identify(self, kit):
+        """No load found before the run: the model's, which the estimate starts from."""
+        return None
+
+    def build(self, model) -> OnlinePayloadEstimator:
+        """The estimator, from ``model`` (``rmfc.diagrams.controller_ports.ControllerModel``)."""
+        arm = model.arm
+        return OnlinePayloadEstimator(
+            arm.plant, arm.sensor_frame, model.scenario.sensor.period, arm.load,
+            offset=model.read_offset,  # after the samples, before the compare-add
+        )

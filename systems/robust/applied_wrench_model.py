@@ -24,6 +24,36 @@ def wrench_of_forces(J_S: np.ndarray, generalized_forces) -> np.ndarray:
     return np.linalg.solve(J_S @ J_S.T, J_S @ generalized_forces)
 
 
+class AppliedWrenchStep:
+    """The in-flight model's arithmetic, framework apart: J_S at q, and of it
+    ``F_S_reported`` and ``sensor_share`` (``AppliedWrenchModel`` gives the formulas,
+    the arguments and units), with the plant's kinematics on a context it is handed."""
+
+    def __init__(self, plant, sensor_frame, M_e):
+        self._plant = plant
+        self._S, self._n, self._B = sensor_frame, plant.num_positions(), plant.MakeActuationMatrix()
+        self._M_e = np.asarray(M_e, dtype=float)
+
+    def jacobian(self, plant_context, q) -> np.ndarray:
+        """J_S at ``q``, set on ``plant_context``."""
+        self._plant.SetPositions(plant_context, q)
+        return sensor_jacobian(self._plant, plant_context, self._S)
+
+    def reported(self, J_S, tau) -> np.ndarray:
+        """F_S_reported of the reported actuator torques ``tau``."""
+        return wrench_of_forces(J_S, self._B @ tau)
+
+    def share(self, plant_context, J_S) -> np.ndarray:
+        """sensor_share (36, row-major), with ``plant_context`` at the q of ``J_S``."""
+        M = self._plant.CalcMassMatrix(plant_context)
+        return (self._M_e @ J_S @ np.linalg.solve(M, J_S.T)).ravel()
+
+    def __call__(self, plant_context, x, tau) -> tuple:
+        """(F_S_reported, sensor_share) of the state ``x`` = [q; v] and ``tau``."""
+        J_S = self.jacobian(plant_context, x[: self._n])
+        return self.reported(J_S, tau), self.share(plant_context, J_S)
+
+
 class AppliedWrenchModel(LeafSystem):
     """What the delay-tolerant estimator needs to know of the wrench in flight
     (docs/algorithm.md, section 20).
@@ -57,15 +87,15 @@ class AppliedWrenchModel(LeafSystem):
 
     ``estimated_state`` is [q; v] of the sample the torques were reported with (2n);
     ``actuation_reported`` one torque per actuator (n; N m, N); ``F_S_reported`` is
-    [moment; force] about S in S (N m, N).
+    [moment; force] about S in S (N m, N). The arithmetic is ``step``
+    (``AppliedWrenchStep``, whose arguments it takes).
     """
 
     def __init__(self, plant, sensor_frame, M_e):
         super().__init__()
-        self._plant = plant
+        self.step = AppliedWrenchStep(plant, sensor_frame, M_e)
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only
-        self._S, self._n, self._B = sensor_frame, plant.num_positions(), plant.MakeActuationMatrix()
-        self._M_e = np.asarray(M_e, dtype=float)
+        self._n = plant.num_positions()
         self._memo = (None, None)  # (q, J_S at q): a cache, never state
         self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
         self._tau = self.DeclareVectorInputPort("actuation_reported", plant.num_actuators())
@@ -79,14 +109,12 @@ class AppliedWrenchModel(LeafSystem):
         it at each sample)."""
         q = self._state.Eval(context)[: self._n]
         if self._memo[0] is None or not np.array_equal(self._memo[0], q):
-            self._plant.SetPositions(self._plant_context, q)
-            self._memo = (q.copy(), sensor_jacobian(self._plant, self._plant_context, self._S))
+            self._memo = (q.copy(), self.step.jacobian(self._plant_context, q))
         return self._memo[1]
 
     def _calc_reported(self, context, output):
-        output.SetFromVector(wrench_of_forces(self._jacobian(context), self._B @ self._tau.Eval(context)))
+        output.SetFromVector(self.step.reported(self._jacobian(context), self._tau.Eval(context)))
 
     def _calc_share(self, context, output):
         J_S = self._jacobian(context)  # and the plant context at its q
-        M = self._plant.CalcMassMatrix(self._plant_context)
-        output.SetFromVector((self._M_e @ J_S @ np.linalg.solve(M, J_S.T)).ravel())
+        output.SetFromVector(self.step.share(self._plant_context, J_S))

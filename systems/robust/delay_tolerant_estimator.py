@@ -3,7 +3,21 @@
 import dataclasses
 from typing import ClassVar
 
-from rmfc.systems.stages.force_convergent_estimator import ForceConvergent, ForceConvergentEstimator
+import numpy as np
+
+from rmfc.leaf_system import LeafSystem
+from rmfc.systems.stages.force_convergent_estimator import ForceCompareAdd, ForceConvergent, ForceConvergentEstimator
+
+
+class InFlightCompareAdd(ForceCompareAdd):
+    """The compare-add against the wrench in flight, framework apart
+    (``DelayTolerantEstimator`` gives the rule, the arguments and units)."""
+
+    def __call__(self, F_aw, F_mw, F_o, F_rep, sensor_share) -> np.ndarray:
+        """The next F_aw, for the reported wrench and the sensor's share (36, row-major)."""
+        in_flight = F_aw - F_rep
+        predicted = F_o + sensor_share.reshape(6, 6) @ in_flight
+        return F_aw + self.gain * (F_mw - predicted)
 
 
 class DelayTolerantEstimator(ForceConvergentEstimator):
@@ -33,6 +47,7 @@ class DelayTolerantEstimator(ForceConvergentEstimator):
     step instead of circling a loop d + 1 ticks long. A hold or a clamp on the robot
     side is in ``F_rep``: the estimate does not wind up while the robot holds, and
     resumes where the reading says. Wrenches are [moment; force] about S, in S (N m, N).
+    The arithmetic is ``step`` (``InFlightCompareAdd``).
 
     Args:
         servo_period: dt (s).
@@ -45,15 +60,15 @@ class DelayTolerantEstimator(ForceConvergentEstimator):
 
     def __init__(self, servo_period: float, sensor_period: float, N: int, initial_F_S_applied,
                  gain: float = 1.0, compute_offset: float = 1e-5):
-        super().__init__(servo_period, sensor_period, N, initial_F_S_applied, gain, compute_offset)
+        LeafSystem.__init__(self)  # the base's ports and events, for this step
+        self._declare(InFlightCompareAdd(servo_period, sensor_period, N, initial_F_S_applied, gain, compute_offset))
         self._F_rep = self.DeclareVectorInputPort("F_S_reported", 6)
         self._share = self.DeclareVectorInputPort("sensor_share", 36)
 
     def _compare_add(self, context, discrete_state):
-        F_aw = discrete_state.get_mutable_value()  # the update starts from the held F_aw
-        in_flight = F_aw - self._F_rep.Eval(context)
-        predicted = self._observed(context) + self._share.Eval(context).reshape(6, 6) @ in_flight
-        F_aw += self.step.gain * (self._F_mw.Eval(context) - predicted)
+        # The update starts from the held F_aw.
+        discrete_state.set_value(self.step(discrete_state.value(), self._F_mw.Eval(context), self._observed(context),
+                                           self._F_rep.Eval(context), self._share.Eval(context)))
 
 
 @dataclasses.dataclass

@@ -6,8 +6,39 @@ from typing import ClassVar
 import numpy as np
 from pydrake.systems.framework import BasicVector
 
+from rmfc.leaf_system import LeafSystem
 from rmfc.schema import ByTag, param
-from rmfc.systems.stages.force_convergent_estimator import ForceConvergentEstimator
+from rmfc.systems.stages.force_convergent_estimator import ForceCompareAdd, ForceConvergentEstimator
+
+
+class LoadMatchedCompareAdd(ForceCompareAdd):
+    """The load-matched compare-add, framework apart: ``ForceCompareAdd``'s with the gain
+    of the load's mass, and the test of a held sample (``LoadMatchedEstimator`` gives the
+    rule, the arguments and units). ``initial_last`` is the last sample's state at the
+    start, one no sample equals."""
+
+    def __init__(self, servo_period: float, sensor_period: float, N: int, initial_F_S_applied,
+                 arm_mass: float, load_mass: float, ratio: float, min_gain: float = 1.0,
+                 max_gain: float = np.inf, compute_offset: float = 1e-5, skip_stale: bool = False):
+        super().__init__(servo_period, sensor_period, N, initial_F_S_applied, min_gain, compute_offset)
+        self._arm_mass, self._load_mass = arm_mass, load_mass
+        self._ratio, self._min_gain, self._max_gain = ratio, min_gain, max_gain
+        self.skip_stale, self.initial_last = skip_stale, np.full(6, np.nan)
+
+    def gain_of(self, m_e: float) -> float:
+        """g for a load of ``m_e`` kg beyond the sensor."""
+        return min(self._max_gain, max(self._min_gain, self._ratio * (self._arm_mass + m_e) / m_e))
+
+    def stale(self, sample, last) -> bool:
+        """Whether to skip the compare-add: ``sample`` is bit for bit ``last``, the one the
+        previous step used, and held samples are skipped."""
+        return self.skip_stale and np.array_equal(sample, last)
+
+    def __call__(self, F_aw, F_mw, F_o, m_e=None) -> np.ndarray:
+        """The next F_aw, for a weighed load of ``m_e`` kg (None: the model's)."""
+        m_e = self._load_mass if m_e is None else m_e
+        error = F_mw - F_o
+        return F_aw + self.gain_of(max(m_e, 1e-3)) * error
 
 
 class LoadMatchedEstimator(ForceConvergentEstimator):
@@ -38,7 +69,8 @@ class LoadMatchedEstimator(ForceConvergentEstimator):
     bit for bit the one the previous step used (a sample the sensor lost and held: a
     live reading with any noise never repeats exactly) is skipped: it would add the same
     mismatch twice, doubling the step. Wrenches are [moment; force] about S, in S
-    (N m, N). State (discrete): F_aw (6) and the last sample used (6).
+    (N m, N). State (discrete): F_aw (6) and the last sample used (6). The arithmetic is
+    ``step`` (``LoadMatchedCompareAdd``, whose arguments it takes).
 
     Args:
         servo_period: dt (s).
@@ -59,28 +91,26 @@ class LoadMatchedEstimator(ForceConvergentEstimator):
     def __init__(self, servo_period: float, sensor_period: float, N: int, initial_F_S_applied,
                  arm_mass: float, load_mass: float, ratio: float, min_gain: float = 1.0,
                  max_gain: float = np.inf, compute_offset: float = 1e-5, skip_stale: bool = False):
-        super().__init__(servo_period, sensor_period, N, initial_F_S_applied,
-                         gain=min_gain, compute_offset=compute_offset)
-        self._arm_mass, self._load_mass = arm_mass, load_mass
-        self._ratio, self._min_gain, self._max_gain = ratio, min_gain, max_gain
+        LeafSystem.__init__(self)  # the base's ports and events, for this step
+        self._declare(LoadMatchedCompareAdd(servo_period, sensor_period, N, initial_F_S_applied, arm_mass,
+                                            load_mass, ratio, min_gain, max_gain, compute_offset, skip_stale))
         self._load_input = self.DeclareVectorInputPort("load_mass_com", 4)
-        self._skip_stale = skip_stale
-        self._last = self.DeclareDiscreteState(BasicVector(np.full(6, np.nan)))
+        self._last = self.DeclareDiscreteState(BasicVector(self.step.initial_last))
         self.DeclareForcedDiscreteUpdateEvent(self._compare_add)  # one step, on request (tests)
 
     def gain(self, m_e: float) -> float:
         """g for a load of ``m_e`` kg beyond the sensor."""
-        return min(self._max_gain, max(self._min_gain, self._ratio * (self._arm_mass + m_e) / m_e))
+        return self.step.gain_of(m_e)
 
     def _compare_add(self, context, discrete_state):
-        m_e = self._load_input.Eval(context)[0] if self._load_input.HasValue(context) else self._load_mass
+        m_e = self._load_input.Eval(context)[0] if self._load_input.HasValue(context) else None
         sample = self._F_meas.Eval(context)
-        if self._skip_stale and np.array_equal(sample, context.get_discrete_state(self._last).value()):
+        if self.step.stale(sample, context.get_discrete_state(self._last).value()):
             return  # the sensor's held sample: nothing new to compare
         discrete_state.get_mutable_vector(self._last).set_value(sample)
         F_aw = context.get_discrete_state(0).value()  # the base's F_aw
-        error = self._F_mw.Eval(context) - self._observed(context)
-        discrete_state.get_mutable_vector(0).set_value(F_aw + self.gain(max(m_e, 1e-3)) * error)
+        discrete_state.get_mutable_vector(0).set_value(self.step(F_aw, self._F_mw.Eval(context),
+                                                                 self._observed(context), m_e))
 
 
 @dataclasses.dataclass

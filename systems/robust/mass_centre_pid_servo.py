@@ -11,7 +11,53 @@ from rmfc.leaf_system import LeafSystem
 from rmfc.load import LoadModel
 from rmfc.schema import ByTag, param, section
 from rmfc.spatial import wrench_transfer_matrix
+from rmfc.systems.sensors.zero_order_sampler import Sampling
 from rmfc.systems.stages.mass_centre_servo import DampingConfig, PaperZeta, paper_zeta, servo_zeta
+
+
+class MassCentrePidStep:
+    """The PID servo's arithmetic and instants, framework apart: F_mw of the three errors
+    and the integral ``z``, and ``z``'s update every ``integral.period`` at
+    ``integral.offset`` (``MassCentrePidServo`` gives the law, the arguments and units).
+    ``m_e`` (kg), where a method takes it, is a weighed load's mass, None for the model's.
+    """
+
+    def __init__(self, load: LoadModel, wn: float, zeta: float, servo_period: float,
+                 integral_time: float, integral_limit, offset: float = 0.0, zeta_of_mass=None,
+                 hand_mass: float = 0.0):
+        if integral_time <= 0:
+            raise ValueError(f"integral_time = {integral_time} must be > 0")
+        self._WM = wrench_transfer_matrix(load.X_SM) @ load.mass_matrix()
+        self._load, self._wn = load, wn
+        self._zeta_of_mass = zeta_of_mass or (lambda m_e: zeta)
+        self._Kp = wn**2
+        self._Kv = 2.0 * zeta * wn
+        self._Ki_full = self._Kp / integral_time
+        self._hand_mass = hand_mass
+        self._Ki = self._Ki_full * self._share(load.mass)
+        self._dt = servo_period
+        self._limit = np.repeat(np.asarray(integral_limit, dtype=float), 3)
+        self.integral = Sampling(servo_period, offset, np.zeros(6))  # z's instants, z(0)
+
+    def _share(self, m_e: float) -> float:
+        return max(m_e - self._hand_mass, 0.0) / m_e
+
+    def integrate(self, z, X_me, m_e=None) -> np.ndarray:
+        """The next z."""
+        Ki = self._Ki if m_e is None else self._Ki_full * self._share(m_e)
+        z = z + self._dt * X_me
+        if Ki > 0:  # the clamp (anti-windup): |Ki z| <= integral_limit per axis
+            z = np.clip(z, -self._limit / Ki, self._limit / Ki)
+        return z
+
+    def __call__(self, X_me, Xdot_me, Xddot_md, z, m_e=None) -> np.ndarray:
+        WM, Kv, Ki = self._WM, self._Kv, self._Ki
+        if m_e is not None:  # a weighed load: M, zeta and Ki for its mass
+            WM = self._WM * (m_e / self._load.mass)
+            Kv = 2.0 * self._zeta_of_mass(m_e) * self._wn
+            Ki = self._Ki_full * self._share(m_e)
+        Xddot_ma = -Kv * Xdot_me - self._Kp * X_me - Ki * z + Xddot_md
+        return WM @ Xddot_ma
 
 
 class MassCentrePidServo(LeafSystem):
@@ -55,66 +101,42 @@ class MassCentrePidServo(LeafSystem):
             whatever the load.
 
     Inputs are 6-vectors [rotational; translational] in M (rad, m, rad/s, m/s, rad/s^2,
-    m/s^2), from MassCentreError.
+    m/s^2), from MassCentreError. The arithmetic and the integral's instants are ``step``
+    (``MassCentrePidStep``, whose arguments it takes).
     """
 
     def __init__(self, load: LoadModel, wn: float, zeta: float, servo_period: float,
                  integral_time: float, integral_limit, offset: float = 0.0, zeta_of_mass=None,
                  hand_mass: float = 0.0):
         super().__init__()
-        if integral_time <= 0:
-            raise ValueError(f"integral_time = {integral_time} must be > 0")
-        self._W = wrench_transfer_matrix(load.X_SM)
-        self._WM = self._W @ load.mass_matrix()
-        self._load, self._wn = load, wn
-        self._zeta_of_mass = zeta_of_mass or (lambda m_e: zeta)
-        self._Kp = wn**2
-        self._Kv = 2.0 * zeta * wn
-        self._Ki_full = self._Kp / integral_time
-        self._hand_mass = hand_mass
-        self._Ki = self._Ki_full * self._share(load.mass)
-        self._dt = servo_period
-        self._limit = np.repeat(np.asarray(integral_limit, dtype=float), 3)
+        self.step = MassCentrePidStep(load, wn, zeta, servo_period, integral_time, integral_limit, offset,
+                                      zeta_of_mass, hand_mass)
         self._X_me = self.DeclareVectorInputPort("X_me", 6)
         self._Xdot_me = self.DeclareVectorInputPort("Xdot_me", 6)
         self._Xddot_md = self.DeclareVectorInputPort("Xddot_md", 6)
         self._load_input = self.DeclareVectorInputPort("load_mass_com", 4)
-        self._z = self.DeclareDiscreteState(BasicVector(np.zeros(6)))
-        self.DeclarePeriodicDiscreteUpdateEvent(servo_period, offset, self._integrate)
+        integral = self.step.integral
+        self._z = self.DeclareDiscreteState(BasicVector(integral.initial_value))
+        self.DeclarePeriodicDiscreteUpdateEvent(integral.period, integral.offset, self._integrate)
         self.DeclareForcedDiscreteUpdateEvent(self._integrate)  # one tick, on request (tests)
         self.DeclareVectorOutputPort(
             "F_S_desired", 6, self._calc,
             {self.all_input_ports_ticket(), self.discrete_state_ticket(self._z)},
         )
 
-    def _share(self, m_e: float) -> float:
-        return max(m_e - self._hand_mass, 0.0) / m_e
-
     def _weighed_mass(self, context):
         return max(self._load_input.Eval(context)[0], 1e-3) if self._load_input.HasValue(context) else None
 
     def _integrate(self, context, discrete_state):
-        m_e = self._weighed_mass(context)
-        Ki = self._Ki if m_e is None else self._Ki_full * self._share(m_e)
-        z = context.get_discrete_state(self._z).value() + self._dt * self._X_me.Eval(context)
-        if Ki > 0:  # the clamp (anti-windup): |Ki z| <= integral_limit per axis
-            z = np.clip(z, -self._limit / Ki, self._limit / Ki)
-        discrete_state.get_mutable_vector(self._z).set_value(z)
+        z = context.get_discrete_state(self._z).value()
+        discrete_state.get_mutable_vector(self._z).set_value(
+            self.step.integrate(z, self._X_me.Eval(context), self._weighed_mass(context)))
 
     def _calc(self, context, output):
-        WM, Kv, Ki = self._WM, self._Kv, self._Ki
-        m_e = self._weighed_mass(context)
-        if m_e is not None:  # a weighed load: M, zeta and Ki for its mass
-            WM = self._WM * (m_e / self._load.mass)
-            Kv = 2.0 * self._zeta_of_mass(m_e) * self._wn
-            Ki = self._Ki_full * self._share(m_e)
-        Xddot_ma = (
-            -Kv * self._Xdot_me.Eval(context)
-            - self._Kp * self._X_me.Eval(context)
-            - Ki * context.get_discrete_state(self._z).value()
-            + self._Xddot_md.Eval(context)
-        )
-        output.SetFromVector(WM @ Xddot_ma)
+        output.SetFromVector(self.step(
+            self._X_me.Eval(context), self._Xdot_me.Eval(context), self._Xddot_md.Eval(context),
+            context.get_discrete_state(self._z).value(), self._weighed_mass(context),
+        ))
 
 
 @dataclasses.dataclass

@@ -16,6 +16,79 @@ from rmfc.spatial import cross, gravity_holding_map
 STATE = {"offset": 6, "load": 4, "reading_sum": 6, "gravity_sum": 3, "momentum_0": 6, "ticks": 1}
 
 
+class TareStep:
+    """The tare's arithmetic and instants, framework apart: the next state groups
+    (``STATE``) of one tick, every ``period`` at ``offset``, with the plant's kinematics
+    on a context it is handed (``SensorTare`` gives the formulas, the arguments and
+    units). ``initial`` holds each group's value at the start."""
+
+    def __init__(self, plant, sensor_frame, load: LoadModel, period: float, samples: int,
+                 weigh: bool = False, hand: LoadModel = None, gravity=(0.0, 0.0, -9.81),
+                 offset: float = 0.0):
+        if samples < 1:
+            raise ValueError(f"samples = {samples} must be >= 1")
+        self._plant = plant
+        self._S = sensor_frame
+        self._load = load
+        self._p_SM = load.X_SM.translation()
+        self._hand = None
+        if hand is not None and load.mass > hand.mass:  # the payload's own mass and centre
+            m_p = load.mass - hand.mass
+            p_p = (load.mass * self._p_SM - hand.mass * hand.X_SM.translation()) / m_p
+            self._hand = (hand.mass, hand.X_SM.translation(), p_p)
+        self._R_SM = load.X_SM.rotation().matrix()
+        self._I_SM = self._R_SM @ np.diag(load.I_M) @ self._R_SM.T  # about M, in S
+        self._g_W = np.asarray(gravity, dtype=float)
+        self.period, self.offset = period, offset
+        self._samples = samples
+        self.weigh = weigh  # its load feeds the blocks that take one
+        initial = {"load": np.concatenate([[load.mass], self._p_SM])}
+        self.initial = {name: initial.get(name, np.zeros(size)) for name, size in STATE.items()}
+
+    def tared(self, ticks) -> bool:
+        """Whether the ``ticks`` taken (its group) are all: offset and mass are held."""
+        return int(ticks[0]) >= self._samples
+
+    def _kinematics(self, plant_context, x):
+        """(gravity in S, momentum h = [L about M; m v_WM] in W, R_WS) at the state ``x``."""
+        self._plant.SetPositionsAndVelocities(plant_context, x)
+        R_WS = self._S.CalcPoseInWorld(plant_context).rotation().matrix()
+        V_WS = self._S.CalcSpatialVelocityInWorld(plant_context).get_coeffs()
+        w_W = V_WS[:3]
+        v_WM = V_WS[3:] + cross(w_W, R_WS @ self._p_SM)
+        L_W = R_WS @ self._I_SM @ (R_WS.T @ w_W)
+        return self._g_W @ R_WS, np.concatenate([L_W, self._load.mass * v_WM]), R_WS
+
+    def __call__(self, plant_context, held: dict, reading, x_state) -> dict:
+        """The groups after one tick of a tare not yet done, from the ``held`` ones (name
+        -> value), the raw ``reading`` and the state ``x_state`` = [q; v]."""
+        k = int(held["ticks"][0])
+        x = {name: value.copy() for name, value in held.items()}
+        g_S, h, R_WS = self._kinematics(plant_context, x_state)
+        if k == 0:
+            x["momentum_0"] = h
+            c, g_bar = reading, g_S
+        else:
+            # The mean net wrench over ticks 0..k-1 is the change of momentum over
+            # (t_k - t_0): about M, in W; moved to S's origin and expressed in S.
+            impulse_W = (h - x["momentum_0"]) / (k * self.period)
+            f_S = R_WS.T @ impulse_W[3:]
+            impulse_S = np.concatenate([R_WS.T @ impulse_W[:3] + cross(self._p_SM, f_S), f_S])
+            c, g_bar = x["reading_sum"] / k - impulse_S, x["gravity_sum"] / k
+        mass, p_SM = self._load.mass, self._p_SM
+        if self.weigh:
+            mass = max(-(c[3:] @ g_bar) / (g_bar @ g_bar), 0.1)
+            if self._hand is not None:
+                m_h, p_h, p_p = self._hand
+                p_SM = (m_h * p_h + (mass - m_h) * p_p) / mass
+        x["offset"] = c - gravity_holding_map(mass, p_SM) @ g_bar
+        x["load"] = np.concatenate([[mass], p_SM])
+        x["reading_sum"] += reading
+        x["gravity_sum"] += g_S
+        x["ticks"] = np.array([k + 1.0])
+        return x
+
+
 class SensorTare(LeafSystem):
     """Removes the sensor's offset, measured over the first ticks of the run.
 
@@ -65,36 +138,20 @@ class SensorTare(LeafSystem):
         gravity: gravity in W (m/s^2), shape (3,).
         offset: time (s) of the first update after t = 0, after the sensor's sample
             and before the compare-add reads the output.
+
+    The arithmetic and instants are ``step`` (``TareStep``, whose arguments it takes).
     """
 
     def __init__(self, plant, sensor_frame, load: LoadModel, period: float, samples: int,
                  weigh: bool = False, hand: LoadModel = None, gravity=(0.0, 0.0, -9.81),
                  offset: float = 0.0):
         super().__init__()
-        if samples < 1:
-            raise ValueError(f"samples = {samples} must be >= 1")
-        self._plant = plant
+        self.step = TareStep(plant, sensor_frame, load, period, samples, weigh, hand, gravity, offset)
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only
-        self._S = sensor_frame
-        self._load = load
-        self._p_SM = load.X_SM.translation()
-        self._hand = None
-        if hand is not None and load.mass > hand.mass:  # the payload's own mass and centre
-            m_p = load.mass - hand.mass
-            p_p = (load.mass * self._p_SM - hand.mass * hand.X_SM.translation()) / m_p
-            self._hand = (hand.mass, hand.X_SM.translation(), p_p)
-        self._R_SM = load.X_SM.rotation().matrix()
-        self._I_SM = self._R_SM @ np.diag(load.I_M) @ self._R_SM.T  # about M, in S
-        self._g_W = np.asarray(gravity, dtype=float)
-        self._period = period
-        self._samples = samples
-        self._weigh = weigh
         self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
         self._raw = self.DeclareVectorInputPort("F_S_raw", 6)
-        initial = {"load": np.concatenate([[load.mass], self._p_SM])}
         self._groups = {
-            name: self.DeclareDiscreteState(BasicVector(initial.get(name, np.zeros(size))))
-            for name, size in STATE.items()
+            name: self.DeclareDiscreteState(BasicVector(value)) for name, value in self.step.initial.items()
         }
         self.DeclarePeriodicDiscreteUpdateEvent(period, offset, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)  # one tick, on request (tests)
@@ -112,45 +169,11 @@ class SensorTare(LeafSystem):
     def _held(self, context, name: str) -> np.ndarray:
         return context.get_discrete_state(self._groups[name]).value()
 
-    def _kinematics(self, context):
-        """(gravity in S, momentum h = [L about M; m v_WM] in W, R_WS) from the encoders."""
-        self._plant.SetPositionsAndVelocities(self._plant_context, self._state.Eval(context))
-        R_WS = self._S.CalcPoseInWorld(self._plant_context).rotation().matrix()
-        V_WS = self._S.CalcSpatialVelocityInWorld(self._plant_context).get_coeffs()
-        w_W = V_WS[:3]
-        v_WM = V_WS[3:] + cross(w_W, R_WS @ self._p_SM)
-        L_W = R_WS @ self._I_SM @ (R_WS.T @ w_W)
-        return self._g_W @ R_WS, np.concatenate([L_W, self._load.mass * v_WM]), R_WS
-
     def _update(self, context, discrete_state):
-        k = int(self._held(context, "ticks")[0])
-        if k >= self._samples:
+        if self.step.tared(self._held(context, "ticks")):
             return  # tared: offset and mass are held from now on
-        x = {name: self._held(context, name).copy() for name in STATE}
-        reading = self._raw.Eval(context)
-        g_S, h, R_WS = self._kinematics(context)
-        if k == 0:
-            x["momentum_0"] = h
-            c, g_bar = reading, g_S
-        else:
-            # The mean net wrench over ticks 0..k-1 is the change of momentum over
-            # (t_k - t_0): about M, in W; moved to S's origin and expressed in S.
-            impulse_W = (h - x["momentum_0"]) / (k * self._period)
-            f_S = R_WS.T @ impulse_W[3:]
-            impulse_S = np.concatenate([R_WS.T @ impulse_W[:3] + cross(self._p_SM, f_S), f_S])
-            c, g_bar = x["reading_sum"] / k - impulse_S, x["gravity_sum"] / k
-        mass, p_SM = self._load.mass, self._p_SM
-        if self._weigh:
-            mass = max(-(c[3:] @ g_bar) / (g_bar @ g_bar), 0.1)
-            if self._hand is not None:
-                m_h, p_h, p_p = self._hand
-                p_SM = (m_h * p_h + (mass - m_h) * p_p) / mass
-        x["offset"] = c - gravity_holding_map(mass, p_SM) @ g_bar
-        x["load"] = np.concatenate([[mass], p_SM])
-        x["reading_sum"] += reading
-        x["gravity_sum"] += g_S
-        x["ticks"] = np.array([k + 1.0])
-        for name, value in x.items():
+        held = {name: self._held(context, name) for name in STATE}
+        for name, value in self.step(self._plant_context, held, self._raw.Eval(context), self._state.Eval(context)).items():
             discrete_state.get_mutable_vector(self._groups[name]).set_value(value)
 
 

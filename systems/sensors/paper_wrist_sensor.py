@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 from pydrake.systems.framework import BasicVector
 
@@ -94,3 +96,18 @@ class PaperWristSensor(LeafSystem):
         discrete_state.get_mutable_vector(self._V_prev).set_value(V_WM)
         discrete_state.get_mutable_vector(self._reading).set_value(reading)
         discrete_state.get_mutable_vector(self._dropouts).set_value([dropouts])
+
+
+class Paper:
+    """``sensor.model: paper``: the paper's eq. 20, from the plant's state."""
+
+    name: ClassVar[str] = "paper"
+    doc: ClassVar[str] = "the paper's eq. 20"
+    block: ClassVar[type] = PaperWristSensor
+
+    def build(self, arm, period: float, initial_F_S_measured, faults):
+        """(the sensor, the plant output that feeds it), for ``arm``
+        (``rmfc.diagrams.arm_plant.ArmPlant``, the simulated one)."""
+        sensor = PaperWristSensor(arm.plant, arm.sensor_frame, arm.load, period, initial_F_S_measured,
+                                  arm.gravity(), faults)
+        return sensor, arm.plant.get_state_output_port()

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 from pydrake.systems.framework import BasicVector
 
@@ -68,3 +70,17 @@ class PhysicalWristSensor(LeafSystem):
         discrete_state.set_value(self._reading, reading)
         if dropped:
             discrete_state.set_value(self._dropped, context.get_discrete_state(self._dropped).value() + 1.0)
+
+
+class Physical:
+    """``sensor.model: physical``: the wrench the plant's sensor weld transmits."""
+
+    name: ClassVar[str] = "physical"
+    doc: ClassVar[str] = "plant reaction wrench"
+    block: ClassVar[type] = PhysicalWristSensor
+
+    def build(self, arm, period: float, initial_F_S_measured, faults):
+        """(the sensor, the plant output that feeds it), for ``arm``
+        (``rmfc.diagrams.arm_plant.ArmPlant``, the simulated one)."""
+        sensor = PhysicalWristSensor(arm.plant, arm.weld, period, initial_F_S_measured, faults)
+        return sensor, arm.plant.get_reaction_forces_output_port()

@@ -81,7 +81,12 @@ class ForceConvergentEstimator(LeafSystem):
         compute_offset: float = 1e-5,
     ):
         super().__init__()
-        self.step = ForceCompareAdd(servo_period, sensor_period, N, initial_F_S_applied, gain, compute_offset)
+        self._declare(ForceCompareAdd(servo_period, sensor_period, N, initial_F_S_applied, gain, compute_offset))
+
+    def _declare(self, step: ForceCompareAdd):
+        """The ports, F_aw and the compare-adds of ``step``: a subclass's step, of its own
+        arguments, after ``LeafSystem.__init__``."""
+        self.step = step
         self._F_mw = self.DeclareVectorInputPort("F_S_desired", 6)
         self._F_meas = self.DeclareVectorInputPort("F_S_measured", 6)
         self._F_gw = self.DeclareVectorInputPort("F_S_gravity", 6)

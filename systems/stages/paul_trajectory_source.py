@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
+from typing import ClassVar
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
@@ -9,6 +12,7 @@ from pydrake.systems.framework import BasicVector
 
 from rmfc.leaf_system import LeafSystem
 from rmfc.paul import PaulPath
+from rmfc.schema import ByTag
 
 
 def DeclareDesiredMotionInputPorts(system: LeafSystem, with_acceleration: bool = True) -> tuple:
@@ -97,3 +101,61 @@ class PaulTrajectorySource(LeafSystem):
 
     def _sample(self, context, state):
         self._hold(state, context.get_time(), context.get_numeric_parameter(self._start_time).GetAtIndex(0))
+
+
+@dataclasses.dataclass
+class NoContact(ByTag):
+    """Free space: nothing to touch (the paper's scenario)."""
+
+    # The contact task of free space: Paul's path through the set points, and nothing
+    # added to the plant, the station, the controller or the loop (the methods of
+    # rmfc.systems.contact.surface.Surface, each doing nothing).
+
+    logged_outputs: ClassVar[tuple] = ()
+    reads: ClassVar[tuple] = ()
+
+    def path(self, poses, trajectory) -> PaulPath:
+        """Paul's path through the set points' ``poses``."""
+        return PaulPath(poses, trajectory.segment_time, trajectory.transition_time)
+
+    def trajectory_source(self, path: PaulPath, period: float, start_time: float, control_arm):
+        return PaulTrajectorySource(path, period, start_time)
+
+    def segment_name(self, path: PaulPath, trajectory, t: float) -> str:
+        names = [p.name for p in trajectory.set_points]
+        i = int(np.clip((t - trajectory.transition_time) // trajectory.segment_time, 0, len(names) - 2))
+        return f"between {names[i]} and {names[i + 1]}"
+
+    def press(self, path):
+        return None
+
+    def add_to_plant(self, plant, hand_frame, X_SC) -> None:
+        pass
+
+    def add_to_station(self, builder, plant, hand_body, period: float) -> None:
+        pass
+
+    def add_to_meshcat(self, builder, plant, meshcat) -> None:
+        pass
+
+    def blocks(self) -> dict:
+        return {}
+
+    def servo_load(self, load, X_SC):
+        """The load as stages 1 and 2 servo it: at its mass centre M (the paper's)."""
+        return load
+
+    def hybrid_task(self, load_mass: float):
+        return None
+
+    def require_free_space(self, command: str) -> None:
+        pass
+
+    def check_set_points(self, set_points, check) -> None:
+        check(len(set_points) >= 2, "trajectory.set_points", "needs at least 2")
+
+    def validate(self, scenario, check, X_WC0) -> None:
+        pass
+
+    def add_to_loop(self, builder, station, trajectory, controller) -> list:
+        return []

@@ -3,9 +3,26 @@
 import dataclasses
 from typing import ClassVar
 
+import numpy as np
+
 from rmfc.leaf_system import LeafSystem
 from rmfc.schema import ByTag
+from rmfc.systems.stages.force_convergent_estimator import ForceCompareAdd
 
+
+class OpenLoopStep:
+    """The open loop's arithmetic, framework apart: F_aw of F_mw and F_gw, no state and no
+    instants (``WristWrenchFeedforward`` gives the units)."""
+
+    def __init__(self, gravity_gain: float):
+        self.gravity_gain = gravity_gain
+
+    def applied(self, F_mw, F_gw) -> np.ndarray:
+        """F_aw = F_mw + gravity_gain F_gw."""
+        return F_mw + self.gravity_gain * F_gw
+
+    #: F_o, reported for comparison only: as the force-convergent estimator's.
+    observed = staticmethod(ForceCompareAdd.observed)
 
 
 class WristWrenchFeedforward(LeafSystem):
@@ -30,11 +47,13 @@ class WristWrenchFeedforward(LeafSystem):
 
     Args:
         gravity_gain: 1 to add F_gw, 0 to leave it out.
+
+    The arithmetic is ``step`` (``OpenLoopStep``).
     """
 
     def __init__(self, gravity_gain: float):
         super().__init__()
-        self._gain = gravity_gain
+        self.step = OpenLoopStep(gravity_gain)
         self._F_mw = self.DeclareVectorInputPort("F_S_desired", 6)
         self._F_meas = self.DeclareVectorInputPort("F_S_measured", 6)
         self._F_gw = self.DeclareVectorInputPort("F_S_gravity", 6)
@@ -43,10 +62,10 @@ class WristWrenchFeedforward(LeafSystem):
         self.DeclareVectorOutputPort("F_S_observed", 6, self._calc_observed, inputs)
 
     def _calc_applied(self, context, output):
-        output.SetFromVector(self._F_mw.Eval(context) + self._gain * self._F_gw.Eval(context))
+        output.SetFromVector(self.step.applied(self._F_mw.Eval(context), self._F_gw.Eval(context)))
 
     def _calc_observed(self, context, output):
-        output.SetFromVector(self._F_meas.Eval(context) - self._F_gw.Eval(context))
+        output.SetFromVector(self.step.observed(self._F_meas.Eval(context), self._F_gw.Eval(context)))
 
 
 class _OpenLoop(ByTag):

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from helpers import REPO, require_module
-from rmfc.app import cli
+from rmfc.app import cmd_tools
 from rmfc.app.cli import main
 from rmfc.controller_config import Osc
 from rmfc.diagrams.rmfc_diagram import MakeRmfcDiagram
@@ -218,7 +218,7 @@ def test_set_switches_the_controller_kind_by_its_tag(monkeypatch, capsys):
         built.append((scenario, MakeRmfcDiagram(scenario)))
         return built[-1][1]
 
-    monkeypatch.setattr(cli, "MakeRmfcDiagram", keep)
+    monkeypatch.setattr(cmd_tools, "MakeRmfcDiagram", keep)
     assert main(["check", "paper", "--set", "controller=!Osc {wn: 12}"]) == 0
     assert capsys.readouterr().out == "rmfc: paper: ok (osc, 6 joints)\n"
     ((scenario, diagram),) = built

@@ -9,9 +9,12 @@ import pytest
 
 from contact_reference import BASELINES, METRICS, REFERENCE, SHORT, STIFF, short_run
 from helpers import planned_contact_run
-from rmfc.app import cli
+from rmfc.app import cli, cmd_run, cmd_sweep
 from rmfc.app.contact import contact_metrics, normal_force, probe_depth, verdict
-from rmfc.app.report import contact_comparison_figure, contact_table, write_report, write_sweep_report
+from rmfc.app.exit_codes import MISSED
+from rmfc.app.report import write_report
+from rmfc.app.report_contact import contact_comparison_figure, contact_table
+from rmfc.app.report_sweep import write_sweep_report
 from rmfc.app.sweep import execute, load_result, result_path, run_one
 from rmfc.contact_task import PHASES, face_normal
 from rmfc.models.contact import PROBE_STIFFNESS_RATIO
@@ -250,11 +253,11 @@ def test_a_run_whose_force_task_missed_says_so_in_its_line_and_metrics_and_exits
                                                                                     monkeypatch):
     result, record = stiff_run
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(cli, "simulate", _as(result))
+    monkeypatch.setattr(cmd_run, "simulate", _as(result))
     code = cli.main(["run", "contact", "--out", "o", *_set({**SHORT, "contact.stiffness": 1e6})])
     out, err = capsys.readouterr()
     what = record["contact"]["missed"]
-    assert code == cli.MISSED == 6
+    assert code == MISSED == 6
     assert f"; missed: {what}; table in o/table.md" in out.splitlines()[0]
     assert err == f"rmfc: contact: missed: {what}\n"
     assert json.loads((tmp_path / "o" / "metrics.json").read_text())["runs"][0]["contact"]["missed"] == what
@@ -270,7 +273,7 @@ def test_a_sweep_records_a_missed_force_task_in_its_tables_runs_the_rest_and_exi
         return _as(by_stiffness[scenario.contact.stiffness])(scenario)
 
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(cli, "execute", lambda sweep, out, *args: execute(sweep, out, simulate_fn=simulate_fn))
+    monkeypatch.setattr(cmd_sweep, "execute", lambda sweep, out, *args: execute(sweep, out, simulate_fn=simulate_fn))
     code = cli.main(["sweep", "s.yaml", "--out", "o", *_set(SHORT)])
     out, err = capsys.readouterr()
     what = stiff_run[1]["contact"]["missed"]

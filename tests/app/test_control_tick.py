@@ -21,13 +21,12 @@ def _control_without_robot(tmp_path, *args):
 
 
 def test_a_block_without_a_step_runs_the_stage_diagram_and_says_so(tmp_path):
-    delay_tolerant = ("--set", "controller.estimator=!DelayTolerant {}")
-    done = _control_without_robot(tmp_path, *delay_tolerant)
+    osc = ("--set", "controller=!Osc {}")
+    done = _control_without_robot(tmp_path, *osc)
     assert done.returncode == 1 and "no status on RMFC_STATUS" in done.stderr, done.stderr
     assert done.stdout.splitlines()[0] == (
-        "rmfc: control: controller_tick: fused: blocks['estimator'] "
-        "(rmfc.systems.robust.delay_tolerant_estimator.DelayTolerantEstimator) has no step the fused tick "
-        "runs: running the stage Diagram"), done.stdout
+        "rmfc: control: controller_tick: fused: controller !Osc has no step the fused tick runs: "
+        "running the stage Diagram"), done.stdout
     # Asked for the stage Diagram, it does not try the fused tick.
-    done = _control_without_robot(tmp_path, *delay_tolerant, "--set", "controller_tick=stages")
+    done = _control_without_robot(tmp_path, *osc, "--set", "controller_tick=stages")
     assert done.returncode == 1 and "controller_tick" not in done.stdout, done.stdout

@@ -16,10 +16,12 @@ from pathlib import Path
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from pydrake.common.yaml import yaml_dump
 
 from rmfc.app.cli import main
 from rmfc.models import MODELS_DIR
-from rmfc.scenario import Scenario, scenario_record
+from rmfc.scenario import Scenario
+from rmfc.schema import TAG, record
 
 FUZZ = settings(
     derandomize=True, database=None, deadline=None, print_blob=True,
@@ -28,32 +30,9 @@ FUZZ = settings(
 ERROR_LINE = re.compile(r"^rmfc: error: (?P<file>\S+): (?P<key>[^:]+): (?P<what>.+)$")
 
 
-class Tagged(dict):
-    """A mapping written with a YAML tag, e.g. ``controller: !Osc {...}``."""
-
-    tag = "!Osc"
-
-
-def _tagged(tag):
-    return type("Tagged", (Tagged,), {"tag": tag})
-
-
-yaml.SafeDumper.add_multi_representer(Tagged, lambda d, data: d.represent_mapping(data.tag, dict(data)))
-
-
-def _yaml_data(node):
-    """A scenario record as YAML data: each section chosen by tag written with its tag."""
-    if isinstance(node, list):
-        return [_yaml_data(x) for x in node]
-    if not isinstance(node, dict):
-        return node
-    data = {k: _yaml_data(v) for k, v in node.items() if k not in ("tag", "kind")}
-    return _tagged(f"!{node['tag']}")(data) if "tag" in node else data
-
-
 def _base() -> dict:
     """The paper's scenario as YAML data, on a short path (2 s, within the joints' speed limits) so that builds are quick."""
-    data = _yaml_data(scenario_record(Scenario()))
+    data = record(Scenario(), TAG)  # each section chosen by tag carries it as Drake's data does
     data["trajectory"].update(segment_time=0.6, transition_time=0.1, settle_time=0.0)
     return data
 
@@ -65,8 +44,9 @@ def _leaves(node, path=()):
     """Every key path of the nested mapping, down to scalars and lists."""
     if isinstance(node, dict):
         for key, value in node.items():
-            yield path + (key,)
-            yield from _leaves(value, path + (key,))
+            if key != TAG:
+                yield path + (key,)
+                yield from _leaves(value, path + (key,))
     elif isinstance(node, list) and node and isinstance(node[0], dict):
         for i, item in enumerate(node):
             yield from _leaves(item, path + (i,))
@@ -129,11 +109,11 @@ def mutations(draw):
                 }[choice]
         elif edit == "tag" and isinstance(data.get("controller"), dict):
             tag = draw(st.sampled_from(["!Rmfc", "!Osc", "!JtGravity", "!JointInverseDynamics", "!Pid"]))
-            data["controller"] = _tagged(tag)(data["controller"])
+            data["controller"] = {**data["controller"], TAG: tag}
         elif edit == "tag" and isinstance(parent, dict) and isinstance(parent.get(leaf), dict):
             # a section retagged: another block for its slot, or a tag that is none
             tag = draw(st.sampled_from(["!Pid", "!LoadMatched", "!Weigh", "!CappedZeta", "!DynamicNullSpace", "!Osc"]))
-            parent[leaf] = _tagged(tag)(parent[leaf])
+            parent[leaf] = {**parent[leaf], TAG: tag}
     return data
 
 
@@ -178,7 +158,7 @@ def test_every_scenario_builds_or_is_refused_in_one_line(tmp_path, monkeypatch):
     path = tmp_path / "s.yaml"
 
     def one_case(data):
-        path.write_text(yaml.safe_dump(data, sort_keys=False))
+        path.write_text(yaml_dump(data))
         return _assert_runs_or_refuses(path, monkeypatch)
 
     counts = _fuzz(mutations(), SCENARIO_CASES, one_case)
@@ -229,7 +209,7 @@ def sweeps(draw):
 
 
 def test_every_sweep_loads_or_is_refused_in_one_line(tmp_path, monkeypatch):
-    (tmp_path / "base.yaml").write_text(yaml.safe_dump(BASE, sort_keys=False))
+    (tmp_path / "base.yaml").write_text(yaml_dump(BASE))
     path = tmp_path / "sweep.yaml"
 
     def one_case(data):
@@ -279,7 +259,7 @@ def models(draw):
 
 
 def test_every_model_builds_or_is_refused_in_one_line(tmp_path, monkeypatch):
-    (tmp_path / "s.yaml").write_text(yaml.safe_dump({**BASE, "plant": {**BASE["plant"], "model": "m.urdf"}}, sort_keys=False))
+    (tmp_path / "s.yaml").write_text(yaml_dump({**BASE, "plant": {**BASE["plant"], "model": "m.urdf"}}))
 
     def one_case(text):
         (tmp_path / "m.urdf").write_text(text)

@@ -19,7 +19,8 @@ from pydrake.systems.analysis import Simulator
 
 from lcm_pair import ROBOT_FIRST, run_pair, start_rmfc
 from rmfc.app.lcm_link import wall_utime
-from rmfc.app.robot import EXIT_HELD, EXIT_STOPPED, _FrankaCommands
+from rmfc.app.robot import EXIT_HELD, EXIT_STOPPED
+from rmfc.app.robot_protocol import FrankaCommands
 from rmfc.app.simulate import metrics, run_result
 from rmfc.diagrams.controller_ports import MakeControllerModel
 from rmfc.diagrams.lcm_wire import DefaultChannels
@@ -197,7 +198,7 @@ def _franka_command(torques, utime):
 
 def test_a_franka_command_answers_the_status_it_stamps_and_ages_on_the_wall_clock():
     now = wall_utime()
-    lockstep = _FrankaCommands(6, 0.02, lockstep=True)
+    lockstep = FrankaCommands(6, 0.02, lockstep=True)
     lockstep.status_sent(now - 3_000, 40_000, 40_000)
     lockstep.status_sent(now - 2_000, 41_000, 41_000)
     lockstep.status_sent(now + 5_000, 42_000, 42_000)
@@ -212,14 +213,14 @@ def test_a_franka_command_answers_the_status_it_stamps_and_ages_on_the_wall_cloc
     # The driver's age is |now - utime| on its wall clock, taken when the command arrives:
     # this test's own few microseconds between stamping and taking it stay within a tick.
     tick = 1_000
-    real_time = _FrankaCommands(6, 0.02, lockstep=False)
+    real_time = FrankaCommands(6, 0.02, lockstep=False)
     real_time.status_sent(now - 40_000, 41_000, 42_000)  # a client on its own clock: the status before
     real_time.handler(_franka_command(np.zeros(6), wall_utime() - 30_000))  # stamped 30 ms ago
     assert real_time.take(print)
     age_us = 42_000 - real_time.latest.utime  # the watchdog's age: t - utime
     assert 30_000 <= age_us < 30_000 + tick, age_us  # so a 20 ms timeout holds the arm
     assert real_time.expired == 1 and "older than 20 ms on arrival" in real_time.expired_why()
-    future = _FrankaCommands(6, 0.02, lockstep=False)
+    future = FrankaCommands(6, 0.02, lockstep=False)
     future.status_sent(now, 41_000, 42_000)
     future.handler(_franka_command(np.zeros(6), wall_utime() + 30_000))  # as the driver: |now - utime|
     assert future.take(print)
@@ -227,7 +228,7 @@ def test_a_franka_command_answers_the_status_it_stamps_and_ages_on_the_wall_cloc
     assert 30_000 - tick < age_us <= 30_000, age_us
     # Drake's PandaCommandSender stamps a Simulator's time: 5 ms since its start is no
     # wall-clock stamp, and expires even in lock-step, with the reason on record.
-    other = _FrankaCommands(6, 0.02, lockstep=True)
+    other = FrankaCommands(6, 0.02, lockstep=True)
     other.status_sent(now, 41_000, 42_000)
     other.handler(_franka_command(np.zeros(6), 5_000))
     assert other.take(print) and other.expired == 1
@@ -361,8 +362,8 @@ def test_robot_and_controller_in_lockstep_track_as_one_process_from_the_hold(tmp
     assert lcm["commands_lost"] == 0, lcm
     assert lcm["status_sent"] == lcm["wrench_sent"] >= lcm["ticks"] and lcm["status_dropped"] == 0
     assert "compute p50" in pair.control_stdout
-    # rmfc control's default, the fused tick; the delay-tolerant estimator has no step for it
-    assert pair.control["controller_tick"] == ("stages" if estimator == "DelayTolerant" else "fused")
+    # rmfc control's default, the fused tick (the delay-tolerant estimator's too)
+    assert pair.control["controller_tick"] == "fused"
     # The driver follows a command from the tick after its status, at best: as one process
     # whose torques reach the plant a tick late. The same-tick timing is one process as it is.
     in_process = _from_the_hold(load_scenario(tmp_path / "short8.yaml"), actuation_ticks=int(timing == "driver"))

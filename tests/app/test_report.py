@@ -9,7 +9,7 @@ import pytest
 
 from contact_reference import SHORT
 from helpers import planned_contact_run, synthetic_run
-from rmfc.app import report
+from rmfc.app import report, report_parts, report_sweep
 from rmfc.app.files import write_atomically
 from rmfc.app.report import table_markdown
 from rmfc.app.simulate import metrics
@@ -51,13 +51,13 @@ def drawn(monkeypatch):
     """PNG bytes -> the matplotlib Figure they were rendered from, for each figure the
     report renders while the test runs: what a written file plots."""
     figures = {}
-    render = report._figure_bytes
+    render = report_parts.png
 
     def keep(fig):
         figures[data := render(fig)] = fig
         return data
 
-    monkeypatch.setattr(report, "_figure_bytes", keep)
+    monkeypatch.setattr(report_parts, "png", keep)
     return figures
 
 
@@ -111,7 +111,7 @@ def test_each_figure_of_a_report_plots_the_logs_of_the_runs_it_is_named_for(draw
 def test_a_sweeps_figures_plot_each_runs_peak_and_final_error_against_load_and_n(drawn, rng, tmp_path):
     runs = _grid(rng)
     records = [{**metrics(r), "overrides": {"name": r.scenario.name}} for r in runs.values()]
-    report.write_sweep_report(records, tmp_path)
+    report_sweep.write_sweep_report(records, tmp_path)
     norm_mm = {key: np.linalg.norm(r.p_error, axis=0) * 1e3 for key, r in runs.items()}
     peak, final = ({key: f(x) for key, x in norm_mm.items()} for f in (np.max, lambda x: x[-1]))
     by_load = drawn[(tmp_path / "error_vs_load.png").read_bytes()].axes
@@ -157,7 +157,7 @@ def test_a_contact_runs_figure_plots_its_forces_and_its_tangential_error(drawn, 
 def test_a_sweeps_contact_figure_plots_each_run_against_the_time_since_its_contact(drawn, rng, tmp_path):
     results = [_contact_run(rng, "one"), _contact_run(rng, "two")]
     records = [{**metrics(r), "overrides": {"name": r.scenario.name}} for r in results]  # as a sweep records them
-    report.write_sweep_report(records, tmp_path, results)
+    report_sweep.write_sweep_report(records, tmp_path, results)
     axes = np.reshape(drawn[(tmp_path / "contact_comparison.png").read_bytes()].axes, (2, 2))
     for (left, right), r in zip(axes, results):
         c = r.contact

@@ -7,11 +7,14 @@ from typing import get_args
 import numpy as np
 import pytest
 
-from rmfc.controller_config import CONTROLLER_KINDS, SLOT_CONFIGS, DampingConfig, Pd
+from rmfc.controller_config import (
+    CONTROLLER_KINDS, PAYLOAD_SOURCES, SENSOR_MODELS, SLOT_CONFIGS, ControllerConfig, DampingConfig, Pd,
+)
+from rmfc.contact_config import ContactConfig
 from rmfc.diagrams.blocks import MakeStageArgs
-from rmfc.diagrams.rmfc_diagram import CONTROLLERS
-from rmfc.diagrams.station import SENSOR_MODELS
-from rmfc.scenario import Scenario, SensorConfig
+from rmfc.diagrams.controller_ports import CONTROLLER_INPUTS
+from rmfc.diagrams.rmfc_diagram import MakeController
+from rmfc.scenario import PayloadConfig, Scenario, SensorConfig
 from rmfc.systems.extensions.null_space_posture import PROJECTORS
 from rmfc.systems.stages.mass_centre_servo import servo_zeta
 
@@ -20,10 +23,37 @@ EMPTY = {"NoTare", "NoNullSpace"}
 MEMBERS = [(slot, member) for slot, union in SLOT_CONFIGS.items() for member in get_args(union)]
 
 
-def test_each_kind_and_model_maps_to_one_builder():
-    assert set(CONTROLLER_KINDS) == set(CONTROLLERS)
-    model = next(f for f in dataclasses.fields(SensorConfig) if f.name == "model")
-    assert set(model.metadata["choices"]) == set(SENSOR_MODELS)
+KINDS = get_args(ControllerConfig)
+
+
+@pytest.mark.parametrize("kind", KINDS, ids=[k.__name__ for k in KINDS])
+def test_each_controller_kind_is_a_config_that_builds_its_controller_with_every_controllers_ports(kind):
+    assert CONTROLLER_KINDS[kind.kind] is kind
+    if kind.kind != "rmfc":  # a baseline's config lives with its block
+        assert kind.__module__ == kind.block.__module__
+    assert kind().model_knowledge(Scenario().contact)
+    scenario = Scenario().with_(**{"controller.kind": kind.kind})
+    controller = MakeController(scenario)
+    assert [controller.get_input_port(i).get_name() for i in range(controller.num_input_ports())] == list(CONTROLLER_INPUTS)
+    assert controller.get_output_port(0).get_name() == "actuation"
+
+
+@pytest.mark.parametrize("config, table", [(SensorConfig, SENSOR_MODELS), (PayloadConfig, PAYLOAD_SOURCES)])
+def test_each_string_choice_is_one_class_of_its_table(config, table):
+    field = next(f for f in dataclasses.fields(config) if f.name in ("model", "source"))
+    assert tuple(field.metadata["choices"]) == tuple(table)
+    for name, choice in table.items():
+        assert choice.name == name and choice.doc
+        if hasattr(choice, "block"):  # a choice with a block lives with it
+            assert choice.__module__ == choice.block.__module__
+
+
+@pytest.mark.parametrize("contact", get_args(ContactConfig), ids=[c.__name__ for c in get_args(ContactConfig)])
+def test_each_contact_kind_has_the_contact_task_methods(contact):
+    for name in ("path", "trajectory_source", "segment_name", "press", "add_to_plant", "add_to_station",
+                 "add_to_meshcat", "blocks", "servo_load", "hybrid_task", "require_free_space",
+                 "check_set_points", "validate", "add_to_loop"):
+        assert callable(getattr(contact, name)), name
 
 
 @pytest.mark.parametrize("slot, config", MEMBERS, ids=[m.__name__ for _, m in MEMBERS])

@@ -5,6 +5,7 @@ import dataclasses
 import re
 import sys
 import types
+from pathlib import Path
 from typing import Union, get_args
 
 import numpy as np
@@ -17,15 +18,30 @@ from rmfc.controller_config import EstimatorConfig
 from rmfc.diagrams.blocks import MakeStageArgs
 from rmfc.diagrams.slots import CheckBlock
 from rmfc.scenario import Scenario
-from rmfc.schema import ScenarioError, check_fields, from_data, read_yaml, section
+from rmfc.schema import ScenarioError, check_fields, check_value, read_yaml, section
+
+
+def page_module() -> str:
+    """The code of the page's sections 1 and 2: its one module."""
+    page = (REPO / "docs" / "extending.md").read_text()
+    module_text = page[page.index("## 1. The module"):page.index("## 3. Its registration")]
+    return "\n".join(re.findall(r"```python\n(.*?)```", module_text, re.S))
+
+
+def _registered():
+    """The page's ``Leaky`` in the Union, once the page has been followed; else None."""
+    return next((m for m in get_args(EstimatorConfig) if m.__name__ == "Leaky"), None)
 
 
 @pytest.fixture(scope="module")
 def leaky(request):
-    """The page's module (the code of its sections 1 and 2), imported as one module."""
-    page = (REPO / "docs" / "extending.md").read_text()
-    module_text = page[page.index("## 1. The module"):page.index("## 3. Its registration")]
-    code = "\n".join(re.findall(r"```python\n(.*?)```", module_text, re.S))
+    """The page's module (the code of its sections 1 and 2), imported as one module; once
+    the page is followed, the module it wrote, which must hold that code."""
+    code = page_module()
+    if _registered() is not None:
+        module = sys.modules[_registered().__module__]
+        assert Path(module.__file__).read_text() == code, f"{module.__file__} is not the page's module"
+        return module
     module = types.ModuleType("leaky_estimator")
     sys.modules[module.__name__] = module  # dataclasses look their module up
     request.addfinalizer(lambda: sys.modules.pop(module.__name__))
@@ -50,7 +66,8 @@ def test_the_pages_block_fills_the_estimator_slot_and_leaks_as_its_docstring_say
 
 def test_its_name_in_the_union_is_all_its_tag_needs(leaky):
     """Drake's loader and this repository's pre-check both take the tag from the Union."""
-    registered = Union[(*get_args(EstimatorConfig), leaky.Leaky)]
+    followed = _registered() is not None  # the page followed: its Leaky is in the Union already
+    registered = EstimatorConfig if followed else Union[(*get_args(EstimatorConfig), leaky.Leaky)]
 
     @dataclasses.dataclass
     class Controller:
@@ -59,9 +76,9 @@ def test_its_name_in_the_union_is_all_its_tag_needs(leaky):
     loaded = yaml_load_typed(schema=Controller, data="estimator: !Leaky {leak: 0.001}")
     assert loaded.estimator == leaky.Leaky(add_gain=1.0, leak=0.001)
     assert loaded.estimator.tag == "Leaky"
-    checked = from_data(read_yaml("!Leaky {leak: 0.001}"), registered, "controller.estimator", {})
-    assert checked == loaded.estimator
+    check_value(read_yaml("!Leaky {leak: 0.001}"), registered, "controller.estimator", {})
     with pytest.raises(ScenarioError, match=r"controller\.estimator\.leak: must be in \[0, 1\), got 1"):
-        check_fields(from_data(read_yaml("!Leaky {leak: 1.0}"), registered, "controller.estimator", {}), "controller.estimator")
-    with pytest.raises(ScenarioError, match="Leaky"):  # unregistered, the tag is unknown
-        from_data(read_yaml("!Leaky {leak: 0.001}"), EstimatorConfig, "controller.estimator", {})
+        check_fields(yaml_load_typed(schema=Controller, data="estimator: !Leaky {leak: 1.0}").estimator, "controller.estimator")
+    if not followed:
+        with pytest.raises(ScenarioError, match="Leaky"):  # unregistered, the tag is unknown
+            check_value(read_yaml("!Leaky {leak: 0.001}"), EstimatorConfig, "controller.estimator", {})

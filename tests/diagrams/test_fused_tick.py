@@ -5,9 +5,10 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from rmfc import MakeRmfcDiagram, Scenario
+from rmfc import MakeRmfcDiagram, Scenario, load_scenario
 from rmfc.diagrams.signal_log import LoggedSignals
 from rmfc.scenario import ScenarioError
+from rmfc.systems.extensions.null_space_posture import SimpleNullSpace
 from rmfc.systems.stages.force_convergent_estimator import ForceConvergent, ForceConvergentEstimator
 
 #: The paper's path at the fastest timing the Stanford arm's joint-speed check accepts,
@@ -15,27 +16,86 @@ from rmfc.systems.stages.force_convergent_estimator import ForceConvergent, Forc
 SHORT = {"trajectory.segment_time": 0.6, "trajectory.transition_time": 0.1, "trajectory.settle_time": 0.1}
 
 
-def _run(scenario):
-    """(signals logged every dS, the plant's state logged every dS) of a whole run."""
+def _run(scenario, duration=2.5):
+    """(signals logged every dS, the plant's state logged every dS) of a run of ``duration`` s."""
     diagram = MakeRmfcDiagram(scenario)
     simulator = Simulator(diagram)
-    simulator.AdvanceTo(2.5)
+    simulator.AdvanceTo(duration)
     context = simulator.get_context()
     _, signals = LoggedSignals(diagram, context)
     return signals, diagram.GetSubsystemByName("state_log").FindLog(context).data()
 
 
-@pytest.mark.parametrize("mass", [0.0, 8.0])
-def test_the_fused_tick_commands_the_stage_diagrams_torques_sample_by_sample(mass):
-    scenario = Scenario().with_(**SHORT, **{"payload.mass": mass})
-    stages, stages_state = _run(scenario)
-    fused, fused_state = _run(scenario.with_(controller_tick="fused"))
-    assert stages["actuation"].shape == (6, 2501)
+def _assert_fused_equals_stages(scenario, duration=2.5):
+    """The fused tick's torques, logged wrenches and the plant's state equal the stage
+    Diagram's, sample by sample, to 1e-12 relative."""
+    stages, stages_state = _run(scenario, duration)
+    fused, fused_state = _run(scenario.with_(controller_tick="fused"), duration)
+    samples = round(duration / scenario.sensor.period) + 1
+    assert stages["actuation"].shape[1] == samples
     np.testing.assert_allclose(fused["actuation"], stages["actuation"], rtol=1e-12, atol=0)
     for name in ("F_S_desired", "F_S_observed", "F_S_applied"):  # the logged wrenches too
         np.testing.assert_allclose(fused[name], stages[name], rtol=1e-12, atol=0, err_msg=name)
     # Between the logged samples, every torque the plant applied shows in its state.
     np.testing.assert_allclose(fused_state, stages_state, rtol=1e-12, atol=0)
+
+
+@pytest.mark.parametrize("mass", [0.0, 8.0])
+@pytest.mark.parametrize("blocks", [
+    {},
+    {"controller.servo": "!Pid {}"},
+    {"controller.estimator": "!LoadMatched {skip_stale: true}"},
+    {"controller.estimator": "!DelayTolerant {}"},
+])
+def test_the_fused_tick_commands_the_stage_diagrams_torques_sample_by_sample(mass, blocks):
+    _assert_fused_equals_stages(Scenario().with_(**SHORT, **{"payload.mass": mass}, **blocks))
+
+
+@pytest.mark.parametrize("blocks", [
+    {"controller.servo": "!Pid {damping: !CappedZeta {}, integral_scaling: payload_share}"},
+    {"controller.servo": "!Pd {damping: !UnitDamping {}}", "controller.estimator": "!LoadMatched {}"},
+    {"controller.tare": "!AtRest {}"},
+    {"controller.tare": "!Weigh {}", "controller.estimator": "!LoadMatched {}"},
+    {"controller.tare": "!Weigh {}", "controller.servo": "!Pid {integral_scaling: payload_share}"},
+    {"controller.tare": "!AtRest {samples: 20}", "controller.estimator": "!DelayTolerant {}"},
+    {"payload.source": "online"},
+])
+def test_the_fused_tick_runs_every_block_of_the_robust_variant_as_the_stage_diagram(blocks):
+    """The other kinds and the optional blocks, on the paper's path at 8 kg."""
+    _assert_fused_equals_stages(Scenario().with_(**SHORT, **{"payload.mass": 8.0}, **blocks))
+
+
+@pytest.mark.parametrize("mass, blocks", [
+    (0.0, {"controller.estimator": "!Feedforward {}"}),
+    (8.0, {"controller.estimator": "!NoEstimator {}", "controller.tare": "!Weigh {}"}),
+])
+def test_the_fused_tick_runs_the_open_loop_ablations_as_the_stage_diagram(mass, blocks):
+    """F_aw of F_mw and F_gw, no state: over the first move (1.2 s), as the every-kind runs."""
+    _assert_fused_equals_stages(Scenario().with_(**SHORT, **{"payload.mass": mass}, **blocks), 1.2)
+
+
+def test_the_fused_tick_runs_the_robust_variant_of_its_scenario():
+    """robust.yaml: !Pid (its F_mw follows the weighed mass), !LoadMatched {skip_stale},
+    !Weigh, over its first move (1.2 s)."""
+    _assert_fused_equals_stages(load_scenario("robust"), 1.2)
+
+
+def test_the_fused_tick_runs_the_real_arm_loop_of_the_panda_scenario():
+    """panda.yaml: the delay-tolerant compare-add, its aligner and in-flight model, and
+    the simple null-space term, on seven joints (the first 0.8 s of its path)."""
+    scenario = load_scenario("panda")
+    assert isinstance(scenario.controller.null_space, SimpleNullSpace)
+    _assert_fused_equals_stages(scenario, 0.8)
+
+
+def test_the_fused_tick_adds_the_dynamically_consistent_null_space_term():
+    _assert_fused_equals_stages(load_scenario("panda").with_(**{"controller.null_space": "!DynamicNullSpace {}"}), 0.4)
+
+
+def test_the_fused_tick_runs_the_force_task_of_the_contact_scenario():
+    """contact.yaml (!Pid, !CappedZeta, the force task): the probe touches the face at
+    1.1 s, and the force loop presses it to 1.6 s."""
+    _assert_fused_equals_stages(load_scenario("contact"), 1.6)
 
 
 def test_the_default_is_the_stage_diagram_and_fused_is_one_system():
@@ -61,13 +121,8 @@ def _leaky(a):
 
 
 @pytest.mark.parametrize("overrides, blocks, named", [
-    ({"controller.estimator": "!LoadMatched {}"}, None,
-     "blocks['estimator'] (rmfc.systems.robust.load_matched_estimator.LoadMatchedEstimator)"),
-    ({"controller.servo": "!Pid {}"}, None, "blocks['servo'] (rmfc.systems.robust.mass_centre_pid_servo."),
-    ({"controller.null_space": "!SimpleNullSpace {}"}, None, "blocks['null_space'] ("),
     ({}, {"estimator": _leaky}, "blocks['estimator'] (test_fused_tick._Leaky)"),
     ({"controller": "!Osc {}"}, None, "controller !Osc"),
-    ({"payload.source": "online"}, None, "payload_estimator (rmfc.systems.extensions.online_payload_estimator."),
 ])
 def test_fused_refuses_in_one_line_naming_a_block_it_has_no_step_for(overrides, blocks, named):
     scenario = Scenario().with_(controller_tick="fused", **overrides)

@@ -160,6 +160,28 @@ def test_a_force_task_block_is_refused_without_a_contact_task():
         MakeRmfcController(Scenario(), {"force_task": ForceTaskFactory(surface)})
 
 
+class _GravityWithoutLoad(LeafSystem):
+    """A gravity model without the slot's optional ``load_mass_com``."""
+
+    def __init__(self, n: int):
+        super().__init__()
+        self.DeclareVectorInputPort("estimated_state", 2 * n)
+        self.DeclareVectorOutputPort("F_S_gravity", 6, lambda c, o: o.SetFromVector(np.zeros(6)))
+
+
+@pytest.mark.parametrize("keys, why", [
+    ({"controller.tare": "!Weigh {}"}, "controller.tare !Weigh"),
+    ({"payload.source": "online", "payload.mass": 3.0}, "payload.source online"),
+])
+def test_a_weighed_or_estimated_load_is_refused_by_a_gravity_model_that_cannot_take_it(keys, why):
+    """The gravity model's slot declares ``load_mass_com`` as an input it must have once
+    something provides the load: the wiring refuses it, naming who provides it."""
+    blocks = {"wrist_gravity": lambda a: _GravityWithoutLoad(a.plant.num_velocities())}
+    with pytest.raises(BlockError, match=rf"blocks\['wrist_gravity'\] \(.*_GravityWithoutLoad\): {why} feeds its "
+                                         r"'load_mass_com', which it lacks"):
+        MakeRmfcController(Scenario().with_(**keys), blocks)
+
+
 def test_blocks_are_refused_for_a_baseline():
     with pytest.raises(BlockError, match="only the rmfc controller"):
         MakeController(Scenario().with_(**{"controller.kind": "osc"}), {"servo": _servo_with("F_S_desired", 6)})

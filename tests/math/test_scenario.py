@@ -1,11 +1,12 @@
 """Scenario loading: strict YAML, the shipped paper.yaml, one-line errors."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-from rmfc.scenario import Scenario, ScenarioError, load_scenario, set_point_poses, validate
+from rmfc.scenario import Scenario, ScenarioError, load_scenario, read_yaml, set_point_poses, validate
+from rmfc.systems.robust.delay_tolerant_estimator import DelayTolerant
+from rmfc.systems.robust.load_matched_estimator import LoadMatched
+from rmfc.systems.stages.force_convergent_estimator import ForceConvergent
 
 from helpers import REPO
 PAPER_YAML = REPO / "scenarios" / "paper.yaml"
@@ -118,3 +119,33 @@ def test_a_shipped_scenario_loads_by_name_from_any_folder(tmp_path, monkeypatch)
     assert load_scenario("iiwa_like.yaml").name == "iiwa_like"
     with pytest.raises(ScenarioError, match=r"^nope: no such file, nor a shipped scenario \(chain12, .*paper"):
         load_scenario("nope")
+
+
+def test_yaml_1_2_numbers_are_floats_in_a_file_and_in_an_override(tmp_path):
+    loaded = load_scenario(_write(tmp_path, "controller:\n  wn: 1e1\n  servo_period: 2E-3\nname: 1e3\n"))
+    assert (loaded.controller.wn, loaded.controller.servo_period, loaded.name) == (10.0, 0.002, "1e3")
+    assert Scenario().with_(**{"controller.wn": read_yaml("1e1")}).controller.wn == 10.0
+
+
+def test_an_override_keeps_the_kind_it_does_not_name_and_takes_a_config_as_given():
+    matched = Scenario().with_(**{"controller.estimator": LoadMatched(ratio=0.2, skip_stale=True)})
+    assert matched.with_(**{"controller.estimator": {"ratio": 0.3}}).controller.estimator == LoadMatched(ratio=0.3, skip_stale=True)
+    assert matched.with_(**{"controller.estimator": read_yaml("!LoadMatched {}")}).controller.estimator == LoadMatched()  # afresh
+    osc = Scenario().with_(controller=read_yaml("!Osc {wn: 12}"))
+    assert osc.with_(**{"controller.wn": 3}).controller.kind == "osc"
+    # a kind that subclasses another is a kind of its own, both ways
+    tolerant = Scenario().with_(**{"controller.estimator": DelayTolerant()})
+    assert type(tolerant.controller.estimator) is DelayTolerant
+    assert type(tolerant.with_(**{"controller.estimator": ForceConvergent()}).controller.estimator) is ForceConvergent
+
+
+@pytest.mark.parametrize("overrides, message", [
+    ({"controller.N": 2.0}, "override controller.N: expected int, got 2.0"),
+    ({"controller.servo": "!Pid"}, "override controller.servo: !Pid needs a mapping after it: !Pid {}"),
+    ({"payload.p_SP": [0.0, "x", 0.1]}, "override payload.p_SP[1]: expected float, got 'x'"),
+    ({"payload.mass": read_yaml("!Osc {}")}, "override payload.mass: a tag (!Osc) is not allowed here"),
+])
+def test_a_bad_override_names_its_path(overrides, message):
+    with pytest.raises(ScenarioError) as e:
+        Scenario().with_(**overrides)
+    assert str(e.value) == message

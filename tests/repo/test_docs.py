@@ -10,7 +10,8 @@ from helpers import REPO
 from rmfc.app.report import table_markdown
 from rmfc.app.schema_doc import schema_markdown
 from rmfc.app.simulate import metrics, simulate
-from rmfc.controller_config import SLOT_CONFIGS, DampingConfig
+from rmfc.contact_config import ContactConfig
+from rmfc.controller_config import PAYLOAD_SOURCES, SENSOR_MODELS, SLOT_CONFIGS, ControllerConfig, DampingConfig
 from rmfc.scenario import Scenario
 
 SHIPPED = ("README.md", "docs", "rmfc", "systems", "diagrams", "app", "models", "scenarios",
@@ -80,8 +81,29 @@ def test_the_results_page_shows_the_papers_table_with_the_columns_table_md_has()
     assert len(rows) == 8
 
 
-def test_the_paper_scenarios_comments_name_every_tag_of_its_slots():
-    text = (REPO / "scenarios" / "paper.yaml").read_text()
-    for union in (*SLOT_CONFIGS.values(), DampingConfig):
+#: Every table of kinds a scenario chooses from: each tag's Union, each string key's table.
+UNIONS = (*SLOT_CONFIGS.values(), DampingConfig, ControllerConfig, ContactConfig)
+TABLES = {"sensor.model": SENSOR_MODELS, "payload.source": PAYLOAD_SOURCES}
+
+
+def test_the_schema_page_lists_every_kind_of_every_union_and_table():
+    text = (REPO / "docs" / "scenario.md").read_text()
+    for union in UNIONS:
         for member in get_args(union):
-            assert f"!{member.__name__}" in text, member.__name__
+            assert re.search(rf"!{member.__name__}\b", text), member.__name__
+    for key, table in TABLES.items():
+        for name in table:
+            assert f"`{name}`" in text, (key, name)
+
+
+def test_the_paper_scenarios_comments_point_to_the_schema_page_and_list_no_kinds():
+    """The comments list no kinds by hand (a new kind would leave them stale): they point
+    to docs/scenario.md, written from the Unions."""
+    text = (REPO / "scenarios" / "paper.yaml").read_text()
+    assert "docs/scenario.md" in text
+    comments = "\n".join(line.partition("#")[2] for line in text.splitlines())
+    for union in UNIONS:  # the kind in use may be named; two are a list
+        named = [m.__name__ for m in get_args(union) if re.search(rf"!{m.__name__}\b", comments)]
+        assert len(named) <= 1, f"scenarios/paper.yaml's comments list kinds: {named}"
+    for key, table in TABLES.items():
+        assert " | ".join(table) not in comments, key

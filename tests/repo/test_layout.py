@@ -20,7 +20,8 @@ FOLDERS = {
 FACADE = ("rmfc", 5)
 #: The scenario's schema: each slot's configs live with their blocks in systems/, and the
 #: schema gathers them, so it sits above systems/ and below the diagrams built from it.
-SCHEMA = {"rmfc.controller_config": 2.5, "rmfc.scenario": 2.5, "rmfc.scenario_yaml": 2.5}
+SCHEMA = {"rmfc.controller_config": 2.5, "rmfc.contact_config": 2.5, "rmfc.scenario": 2.5, "rmfc.scenario_checks": 2.5,
+          "rmfc.scenario_overrides": 2.5, "rmfc.scenario_schema": 2.5, "rmfc.scenario_yaml": 2.5}
 
 
 def _modules() -> dict:
