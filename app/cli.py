@@ -104,6 +104,8 @@ def _add_link(commands, writes, sets) -> None:
         also = f"; {franka} with --protocol franka" if franka != default else ""
         link.add_argument(f"--{name}-channel", help=f"default {default}{also}")
     link.add_argument("--faults", type=Path, metavar="FILE", help="YAML: loss and delay_ms per channel, seed")
+    link.add_argument("--cpu", type=int, metavar="N", help="pin the process to core N (os.sched_setaffinity; "
+                                                        "default: any), one for each end on one machine")
     robot = commands.add_parser(
         "robot", help="the station alone, in real time, on LCM (a stand-in for hardware)",
         parents=[writes, link, sets],

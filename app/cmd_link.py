@@ -37,7 +37,7 @@ def _robot_options(args) -> RobotOptions:
         raise ScenarioError(f"--rate {args.rate:g}: must be in [0.01, 1]")
     check_url(args.lcm)
     return RobotOptions(args.lcm, _channels(args), args.timeout * 1e-3, args.wait, load_faults(args.faults),
-                        args.lockstep, args.rate, args.protocol, args.timing)
+                        args.lockstep, args.rate, args.protocol, args.timing, args.cpu)
 
 
 def robot(args) -> int:
@@ -73,7 +73,8 @@ def control(args) -> int:
     if not args.startup_timeout > 0:
         raise ScenarioError(f"--startup-timeout: must be > 0 s, got {args.startup_timeout:g}")
     check_url(args.lcm)
-    options = ControlOptions(args.lcm, _channels(args), args.startup_timeout, load_faults(args.faults), args.protocol)
+    options = ControlOptions(args.lcm, _channels(args), args.startup_timeout, load_faults(args.faults), args.protocol,
+                             args.cpu)
     claim = claimed_folder(args.out, f"rmfc control {scenario.name}", args.force) if args.out else nullcontext()
     with claim:
         record = run_control(scenario, options)

@@ -6,6 +6,7 @@ from __future__ import annotations
 from functools import partial
 
 from rmfc.app.arguments import checked, default_out, naming, scenario_of, swept, with_set
+from rmfc.app.control import TICK as CONTROL_TICK
 from rmfc.app.files import claim_folder, write_atomically
 from rmfc.app.provenance import write_provenance
 from rmfc.app.records import write_json
@@ -51,7 +52,7 @@ def check(args) -> int:
 
 
 def teleop(args) -> int:
-    scenario = scenario_of(args)
+    scenario = scenario_of(args, controller_tick=CONTROL_TICK)  # a real-time command: fused unless --set
     require_free_space(scenario, "rmfc teleop")
     if args.duration is not None and not args.duration > 0:
         raise ScenarioError(f"--duration {args.duration:g}: must be > 0 s")

@@ -11,6 +11,9 @@ from rmfc.scenario import set_point_pose
 SETTLE_BAND = 0.10
 # The impact's transient: from the first touch to this long after the contact is found (s).
 IMPACT_WINDOW = 0.1
+# The touch's own bounce: contact lost within this long of the contact found is the
+# impact's; contact_lost_after_touch_ms counts what is lost after it (s).
+TOUCH_GRACE = 0.05
 
 
 def _phase_mask(contact, *names) -> np.ndarray:
@@ -100,6 +103,7 @@ def contact_metrics(result) -> dict:
         "settle_time_s": _settle_time(t, f, config.force, t_c, held),
         "contact_lost_ms": float(np.count_nonzero(lost[held]) * dS * 1e3),
         "contact_lost_after_ramp_ms": float(np.count_nonzero(lost[after_ramp]) * dS * 1e3),
+        "contact_lost_after_touch_ms": float(np.count_nonzero(lost[held & (t >= t_c + TOUCH_GRACE)]) * dS * 1e3),
         "probe_depth_peak_mm": float(probe_depth(result).max() * 1e3),
         "tangential_peak_mm": float(tangential.max() * 1e3) if slid else None,
         "tangential_rms_mm": _rms(tangential) * 1e3 if slid else None,

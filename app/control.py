@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import gc
 import time
+from typing import Callable, Optional
 
 import numpy as np
 from drake import lcmt_panda_command, lcmt_panda_status
@@ -19,8 +20,8 @@ from rmfc.systems.lcm.torque_command_sender import torque_command
 from rmfc.app.control_loop import MakeControlLoop
 from rmfc.app.guard import BRAKE_TIME, REST, ControlGuard
 from rmfc.app.lcm_link import (
-    DEFAULT_URL, Link, LinkFaults, check_interrupt, deferred_interrupts, open_bus, percentiles_ms, request_realtime,
-    restamped,
+    DEFAULT_URL, Link, LinkFaults, check_interrupt, deferred_interrupts, open_bus, percentiles_ms, pin_cpu,
+    request_realtime, restamped,
 )
 
 #: The controller tick ``rmfc control`` runs unless ``--set controller_tick=stages``.
@@ -43,6 +44,7 @@ class ControlOptions:
     startup_timeout: float = 3.0  # s, for statuses whose stamp advances
     faults: LinkFaults = dataclasses.field(default_factory=LinkFaults)
     protocol: str = "rmfc"  # or franka: Drake's Franka driver's (rmfc.diagrams.lcm_wire.PROTOCOLS)
+    cpu: Optional[int] = None  # the core the process is pinned to (None: any)
 
 
 class _Statuses:
@@ -107,16 +109,25 @@ def run_control(scenario: Scenario, options: ControlOptions, say=print) -> dict:
         return _run_control(scenario, options, say)
 
 
+def fused_or_stages(command: str, scenario: Scenario, build: Callable, say):
+    """(scenario, ``build(scenario)``); if the fused tick has no step for a block, the stage
+    Diagram instead, said in one line first: a real-time command runs either."""
+    try:
+        return scenario, build(scenario)
+    except FusedRefused as refused:
+        say(f"rmfc: {command}: controller_tick: fused: {refused.reason}: running the stage Diagram")
+        scenario = scenario.with_(controller_tick="stages")
+        return scenario, build(scenario)
+
+
 def _run_control(scenario: Scenario, options: ControlOptions, say) -> dict:
-    scheduler = request_realtime()  # first: LCM's receive thread inherits it
+    pin_cpu(options.cpu)  # first, as the scheduler: LCM's receive thread inherits both
+    scheduler = request_realtime()
     bus = open_bus(options.url)
     franka = options.protocol == "franka"
-    try:
-        diagram = MakeLcmController(scenario, bus, options.channels, options.protocol)
-    except FusedRefused as refused:  # a block without a step: the stage Diagram runs it, as it says
-        say(f"rmfc: control: controller_tick: fused: {refused.reason}: running the stage Diagram", flush=True)
-        scenario = scenario.with_(controller_tick="stages")
-        diagram = MakeLcmController(scenario, bus, options.channels, options.protocol)
+    scenario, diagram = fused_or_stages(
+        "control", scenario, lambda s: MakeLcmController(s, bus, options.channels, options.protocol),
+        lambda line: say(line, flush=True))
     statuses = _Statuses(STAMP_FIELD[options.protocol])
     bus.Subscribe(options.channels.status, statuses.handler)
     link = Link(bus, options.channels.command, options.faults.command, options.faults.seed, 2)
@@ -128,7 +139,7 @@ def _run_control(scenario: Scenario, options: ControlOptions, say) -> dict:
     if loop.name == "simulator":  # the steps called directly have no schedule for a block here
         say(f"rmfc: control: the direct loop does not run {loop.why}: the Simulator runs it", flush=True)
     record = {"url": options.url, "channels": dataclasses.asdict(options.channels), "protocol": options.protocol,
-              "faults": dataclasses.asdict(options.faults), "scheduler": scheduler,
+              "faults": dataclasses.asdict(options.faults), "scheduler": scheduler, "cpu": options.cpu,
               "controller_tick": scenario.controller_tick, "loop": loop.name}
     compute, gaps, interrupted, s0_us = [], 0, False, None
     guard, breach = ControlGuard(scenario, arm), None

@@ -13,6 +13,7 @@ from pydrake.systems.analysis import Simulator
 
 from rmfc.diagrams.over_lcm import StartBumpless
 from rmfc.diagrams.trajectory import MakePath
+from rmfc.systems.baselines.fused_baseline_tick import FusedBaselineTick
 from rmfc.systems.lcm.joint_gravity import gravity_torque
 from rmfc.systems.lcm.torque_command_sender import torque_command
 from rmfc.systems.robust.delay_tolerant_estimator import InFlightCompareAdd
@@ -31,11 +32,15 @@ def direct_refusal(diagram) -> Optional[str]:
     """Why ``DirectLoop`` cannot run ``MakeLcmController``'s ``diagram``, or None: it
     schedules the fused tick's servo (and its integral), compare-adds (against the wrench
     in flight too, with the aligner), skipped stale samples and path, and no block of
-    other instants or state (a tare, an online estimate, a force task, the open loop)."""
+    other instants or state (a tare, an online estimate, a force task, the open loop, a
+    baseline's fused tick)."""
     controller = diagram.GetSubsystemByName("controller")
     if not controller.HasSubsystemNamed("fused_tick"):
         return "the stage Diagram"
-    tick = controller.GetSubsystemByName("fused_tick").tick
+    fused = controller.GetSubsystemByName("fused_tick")
+    if isinstance(fused, FusedBaselineTick):  # a baseline's step, whose instants it has no schedule for
+        return f"a baseline's fused tick ({type(fused.step).__name__})"
+    tick = fused.tick
     extras = {"tare": tick.tare, "online": tick.online, "force_task": tick.force_task}
     named = [name for name, step in extras.items() if step is not None]
     compare_add = type(tick.compare_add)

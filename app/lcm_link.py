@@ -78,6 +78,19 @@ def request_realtime() -> str:
     return f"SCHED_FIFO {REALTIME_PRIORITY}"
 
 
+def pin_cpu(cpu: Optional[int]) -> None:
+    """Pins this process to core ``cpu`` (None: leaves it where the kernel puts it), so
+    that the robot and the controller on one machine do not take each other's core
+    between their ticks; a core it may not use is one line that says so."""
+    if cpu is None:
+        return
+    try:
+        os.sched_setaffinity(0, {cpu})
+    except (OSError, ValueError) as e:
+        raise ScenarioError(f"--cpu {cpu}: {e} (this process may use cores "
+                            f"{', '.join(map(str, sorted(os.sched_getaffinity(0))))})") from None
+
+
 _interrupted = threading.Event()
 
 

@@ -9,18 +9,15 @@ import time
 from typing import Callable, Optional
 
 import numpy as np
-from drake import lcmt_panda_command
-from pydrake.common.value import AbstractValue
-from pydrake.systems.analysis import Simulator
 
 from rmfc.scenario import Scenario
 from rmfc.diagrams.lcm_wire import COMMAND_TIMEOUT, Channels, TickOffsets
-from rmfc.diagrams.over_lcm import MakeLcmRobot
 from rmfc.diagrams.trajectory import MakePaulPath
 from rmfc.app.lcm_link import (
-    DEFAULT_URL, Link, LinkFaults, check_interrupt, deferred_interrupts, open_bus, percentiles_ms, request_realtime,
-    wall_utime,
+    DEFAULT_URL, Link, LinkFaults, check_interrupt, deferred_interrupts, open_bus, percentiles_ms, pin_cpu,
+    request_realtime, wall_utime,
 )
+from rmfc.app.robot_loop import DirectRobot
 from rmfc.app.robot_protocol import RmfcCommands, protocol
 from rmfc.app.simulate import RunResult, checked_divergence, run_result, tracked_until
 from rmfc.systems.lcm.command_watchdog import REFLEXES
@@ -59,6 +56,7 @@ class RobotOptions:
     rate: float = 1.0  # wall-clock pace: a tick of dS every dS / rate s (1: real time)
     protocol: str = "rmfc"  # or franka: as Drake's Franka driver (rmfc.diagrams.lcm_wire.PROTOCOLS)
     timing: str = "driver"  # or same-tick (TIMINGS)
+    cpu: Optional[int] = None  # the core the process is pinned to (None: any)
 
 
 @dataclasses.dataclass
@@ -93,28 +91,22 @@ def run_robot(scenario: Scenario, options: RobotOptions, say: Callable = None) -
 
 
 class _RobotLoop:
-    """One run of the stand-in robot: its diagram and links, built once, and what its
-    ticks keep. Its protocol (``options.protocol``) is asked, never named, in the loop."""
+    """One run of the stand-in robot: its robot (``DirectRobot``: the station's plant
+    under a Simulator, its samples and the driver's tick called directly) and links,
+    built once, and what its ticks keep. Its protocol (``options.protocol``) is asked,
+    never named, in the loop."""
 
     def __init__(self, scenario: Scenario, options: RobotOptions, say: Callable):
         self.scenario, self.options, self.say = scenario, options, say
         self.bus = open_bus(options.url)
         self.protocol = protocol(options.protocol)
-        self.robot = robot = MakeLcmRobot(scenario, options.timeout, protocol=options.protocol)
-        n = robot.GetSubsystemByName("station").GetOutputPort("actuation_applied").size()
+        self.robot = DirectRobot(scenario, options.timeout, options.protocol)
         faults, channels = options.faults, options.channels
         self.status_link = Link(self.bus, channels.status, faults.status, faults.seed, 0)
         self.wrench_link = Link(self.bus, channels.wrench, faults.wrench, faults.seed, 1)
-        self.simulator = Simulator(robot)
-        self.context = self.simulator.get_mutable_context()
-        self.commands = self.protocol.commands(n, options.timeout, options.lockstep)
+        self.commands = self.protocol.commands(self.robot.n, options.timeout, options.lockstep)
         self.driver_timing = options.timing == "driver"
         self.bus.Subscribe(channels.command, self.commands.handler)
-        self.command_input = robot.GetInputPort("lcmt_panda_command")
-        self.command_input.FixValue(self.context, AbstractValue.Make(lcmt_panda_command().encode()))
-        self.ports = {name: robot.GetOutputPort(name)
-                      for name in ("lcmt_panda_status", "lcmt_force_torque", "timeouts", "clamped_ticks", "stop")}
-        self.simulator.Initialize()
 
     def _clocks(self) -> None:
         """The tick's period and the run's stamps (us), and what the ticks will keep."""
@@ -124,6 +116,7 @@ class _RobotLoop:
         self.read = TickOffsets(scenario)[0]
         self.duration_us = round((MakePaulPath(scenario).duration + scenario.trajectory.settle_time) * 1e6)
         self.sent_at, self.slot_ends, self.missed, self.timeouts, self.s0_us = {}, {}, [], 0, None
+        self.work = {}  # each tick's work before it waits (s): advance, encode, publish, poll
         self.controller_gone = False
         self.slot = self.dS / self.options.rate  # wall s per tick
         self.slot_end = time.perf_counter() + self.slot
@@ -138,7 +131,7 @@ class _RobotLoop:
         if commands.latest_data is self.followed:
             return
         self.followed = commands.latest_data
-        self.command_input.FixValue(self.context, AbstractValue.Make(self.followed))
+        self.robot.follow(self.followed)
         if self.s0_us is None:
             self.s0_us = self.protocol.start_us(commands.latest_stamp, self.servo_us, self.first_stamp_us)
 
@@ -147,11 +140,11 @@ class _RobotLoop:
 
     def _publish(self) -> int:
         """Advances a tick, sends its wrench and status; returns the status's sample stamp."""
-        k, dS_us, context, ports = self.k, self.dS_us, self.context, self.ports
-        self.simulator.AdvanceTo(k * self.dS + self.read)
+        k, dS_us, robot = self.k, self.dS_us, self.robot
+        robot.advance_to(k * self.dS + self.read)
         now = time.perf_counter()
-        self.wrench_link.send(ports["lcmt_force_torque"].Eval(context), now)
-        status = ports["lcmt_panda_status"].Eval(context)
+        self.wrench_link.send(robot.wrench(), now)
+        status = robot.status()
         stamp_us = (k - self.scenario.delays.state_ticks) * dS_us  # the status's own sample
         wall_us = wall_utime()
         status = self.protocol.stamped(status, wall_us)
@@ -169,7 +162,7 @@ class _RobotLoop:
             self.follow()
 
     def _say_timeouts(self) -> None:
-        count = int(self.ports["timeouts"].Eval(self.context)[0])
+        count = int(self.robot.output("timeouts")[0])
         if count > self.timeouts:
             self.timeouts = count
             self.say(f"rmfc: robot: t = {self.k * self.dS:.3f} s: no command newer than "
@@ -180,7 +173,7 @@ class _RobotLoop:
         the end, nor after the robot stopped."""
         return self.options.lockstep and not self.controller_gone and (
             self.s0_us is None or self.k * self.dS_us < self.s0_us + self.duration_us
-            and not self.ports["stop"].Eval(self.context)[0]
+            and not self.robot.output("stop")[0]
         )
 
     def _wait_for_commands(self, stamp_us: int) -> None:
@@ -201,10 +194,12 @@ class _RobotLoop:
         while self._running():
             check_interrupt()
             self.k += 1
+            begin = time.perf_counter()
             stamp_us = self._publish()
             if self.driver_timing:
                 self._poll_once()
             self._say_timeouts()
+            self.work[self.k * self.dS_us] = time.perf_counter() - begin
             self.slot_ends[self.k * self.dS_us] = self.slot_end
             if time.perf_counter() > self.slot_end:  # the work overran its slot: slip, never burst
                 self.missed.append(self.k * self.dS_us)
@@ -222,19 +217,23 @@ class _RobotLoop:
 
     def finish(self, wall_start: float, scheduler: str, interrupted: bool) -> RobotRun:
         """The run as it ended: its lcm record, and its result from the first command on."""
-        robot, context, s0_us, options = self.robot, self.context, self.s0_us, self.options
+        robot, s0_us, options = self.robot, self.s0_us, self.options
         end_us = self.k * self.dS_us if interrupted or s0_us is None else s0_us + self.duration_us
         lcm = _lcm_record(options, self.status_link, self.wrench_link, self.commands, self.sent_at,
                           self.slot_ends, self.missed, s0_us, end_us, self.dS_us)
+        started = s0_us is not None
+        lcm["tick_ms"] = percentiles_ms([spent for tick, spent in self.work.items() if started and tick >= s0_us])
         lcm["scheduler"] = scheduler
-        lcm["holding_at_end"] = bool(robot.GetOutputPort("holding").Eval(context)[0])
-        lcm["timeout_events"] = int(self.ports["timeouts"].Eval(context)[0])
-        lcm["clamped_ticks"] = int(self.ports["clamped_ticks"].Eval(context)[0])
+        lcm["loop"] = robot.name
+        lcm["holding_at_end"] = bool(robot.output("holding")[0])
+        lcm["timeout_events"] = int(robot.output("timeouts")[0])
+        lcm["clamped_ticks"] = int(robot.output("clamped_ticks")[0])
         if s0_us is None:
             return RobotRun(None, lcm, interrupted)
         s0 = s0_us * 1e-6
-        result = run_result(self.scenario, robot, context, wall_start, MakePaulPath(self.scenario).duration, start_time=s0)
-        outcome, ended = _outcome(robot, context, s0, options.timeout)
+        result = run_result(self.scenario, robot.diagram, robot.context, wall_start,
+                            MakePaulPath(self.scenario).duration, start_time=s0)
+        outcome, ended = _outcome(robot, s0, options.timeout)
         if outcome.startswith("held") and self.commands.expired:
             outcome += f" ({self.commands.expired_why()})"
         lcm["outcome"] = outcome
@@ -246,7 +245,8 @@ class _RobotLoop:
 
 def _run_robot(scenario: Scenario, options: RobotOptions, say: Callable) -> RobotRun:
     wall_start = time.perf_counter()
-    scheduler = request_realtime()  # first: LCM's receive thread inherits it
+    pin_cpu(options.cpu)  # first, as the scheduler: LCM's receive thread inherits both
+    scheduler = request_realtime()
     loop = _RobotLoop(scenario, options, say)
     gc.disable()  # a collection can take milliseconds: none in the loop
     interrupted = False
@@ -259,13 +259,13 @@ def _run_robot(scenario: Scenario, options: RobotOptions, say: Callable) -> Robo
     return loop.finish(wall_start, scheduler, interrupted)
 
 
-def _outcome(robot, context, s0: float, timeout: float):
+def _outcome(robot, s0: float, timeout: float):
     """(the run's outcome, the path time it stopped or began the hold it ended in, or None)."""
-    code, when, value, bound = robot.GetOutputPort("stop").Eval(context)
+    code, when, value, bound = robot.output("stop")
     if code:
         return f"stopped: {REFLEXES[int(code) - 1]} at t = {when - s0:.3f} s ({value:.4g} > {bound:.4g})", when - s0
-    if robot.GetOutputPort("holding").Eval(context)[0]:
-        since = robot.GetOutputPort("hold_since").Eval(context)[0] - s0
+    if robot.output("holding")[0]:
+        since = robot.output("hold_since")[0] - s0
         return f"held: no command newer than {timeout * 1e3:g} ms since t = {since:.3f} s", since
     return "completed", None
 
@@ -321,6 +321,7 @@ def _lcm_record(options, status_link, wrench_link, commands, sent_at, slot_ends,
         "channels": dataclasses.asdict(options.channels),
         "protocol": options.protocol,
         "timing": options.timing,
+        "cpu": options.cpu,
         "faults": dataclasses.asdict(options.faults),
         "timeout_ms": options.timeout * 1e3,
         "start_stamp_s": None if s0_us is None else s0_us * 1e-6,

@@ -8,6 +8,7 @@ from typing import Callable, Optional
 
 from pydrake.systems.analysis import Simulator
 
+from rmfc.app.control import fused_or_stages
 from rmfc.app.viewer import RunControls
 from rmfc.diagrams.teleop import MakeTeleopDiagram
 from rmfc.scenario import Scenario
@@ -56,12 +57,12 @@ def run_teleop(scenario: Scenario, meshcat, duration: Optional[float] = None, re
     """Runs the teleoperation diagram until the page's Stop (Escape), Ctrl-C or
     ``duration`` simulated seconds, saying the real-time rate it reaches every
     ``report_every`` wall seconds and at the end; returns the simulated time reached."""
-    diagram = MakeTeleopDiagram(scenario, meshcat)
+    scenario, diagram = fused_or_stages("teleop", scenario, lambda s: MakeTeleopDiagram(s, meshcat), say)
     controls = RunControls(meshcat)
     simulator = Simulator(diagram)
     simulator.set_target_realtime_rate(realtime_rate)
     simulator.Initialize()
-    say(f"rmfc: teleop {scenario.name} at {meshcat.web_url()}: move the target with the sliders or the keys "
+    say(f"rmfc: teleop {scenario.name} at {meshcat.web_url()} (controller_tick {scenario.controller_tick}): move the target with the sliders or the keys "
         "Q/E S/W A/D (roll, pitch, yaw) and J/L K/I U/O (x, y, z); Escape stops")
     end = math.inf if duration is None else duration
     report = RateReport(realtime_rate, say, report_every)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -44,16 +45,26 @@ class PairFailed(RuntimeError):
 RECORDED = (0, 3, EXIT_STOPPED, EXIT_HELD)
 
 
-def run_pair(scenario: Path, url: str, folder: Path, robot_args=(), control_args=(), timeout=120.0) -> PairRun:
+def pair_cores() -> tuple:
+    """(the robot's core, the controller's): two of the cores this process may use, each
+    end on its own (``--cpu``); () on a machine with fewer."""
+    cores = sorted(os.sched_getaffinity(0))
+    return tuple(cores[:2]) if len(cores) >= 2 else ()
+
+
+def run_pair(scenario: Path, url: str, folder: Path, robot_args=(), control_args=(), timeout=120.0,
+             cores=()) -> PairRun:
     """Runs the robot (out ``folder``/robot) and then the controller (``folder``/control)
-    on ``url``, and waits for both. Raises PairFailed for an exit code other than
+    on ``url``, each pinned to its core of ``cores`` (``pair_cores``; () leaves them to
+    the kernel), and waits for both. Raises PairFailed for an exit code other than
     ``RECORDED``'s."""
     common = [scenario, "--lcm", url]
-    robot = start_rmfc(["robot", *common, "--out", folder / "robot", "--force", "--wait", 30, *robot_args], folder)
+    pinned = [("--cpu", core) for core in cores] or [(), ()]
+    robot = start_rmfc(["robot", *common, "--out", folder / "robot", "--force", "--wait", 30, *pinned[0],
+                        *robot_args], folder)
     time.sleep(ROBOT_FIRST)
-    control = start_rmfc(
-        ["control", *common, "--out", folder / "control", "--force", "--startup-timeout", 20, *control_args], folder
-    )
+    control = start_rmfc(["control", *common, "--out", folder / "control", "--force", "--startup-timeout", 20,
+                          *pinned[1], *control_args], folder)
     c_out, c_err = control.communicate(timeout=timeout)
     r_out, r_err = robot.communicate(timeout=timeout)
     for name, process, err in (("control", control, c_err), ("robot", robot, r_err)):

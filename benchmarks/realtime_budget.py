@@ -4,11 +4,13 @@
                                          [--quick] [--results FILE]
 
 Each run is `rmfc robot` + `rmfc control`, fault-free, as two real-time processes on this
-machine. Each figure is printed with its median and its range over the runs, beside the
-target of the issue "Safe on a real link": controller compute per tick (status received
-to command published) <= 0.25 ms at p99, status-to-command round trip <= 0.6 ms at p99,
->= 95 % of commands within their slot, <= 1 % missed robot deadlines. Run it on a quiet
-machine: the figures are the machine's as much as the code's.
+machine, each pinned to a core of its own when it has two (``--cpu``). Each figure is
+printed with its median and its range over the runs, beside the target of the issues
+"Safe on a real link" and 31: the robot's work per tick (advance, encode, publish, poll)
+<= 0.3 ms at p99, controller compute per tick (status received to command published)
+<= 0.2 ms at p99 and <= 0.1 ms at p50, status-to-command round trip <= 0.5 ms at p99,
+>= 98 % of commands within their slot, <= 0.5 % missed robot deadlines. Run it on a quiet machine: the figures
+are the machine's as much as the code's.
 """
 
 import argparse
@@ -20,17 +22,19 @@ from pathlib import Path
 from pair_bench import scenario_file, section
 from results_md import RESULTS, write_section
 
-from lcm_pair import run_pair
+from lcm_pair import pair_cores, run_pair
 
 # (row, target, how it reads a run's (robot metrics, control record), better when lower)
 FIGURES = [
-    ("controller compute per tick, p99 (ms)", 0.25, lambda r, c: c["compute_ms"]["p99"], True),
-    ("controller compute per tick, p50 (ms)", None, lambda r, c: c["compute_ms"]["p50"], True),
-    ("status-to-command round trip, p99 (ms)", 0.6, lambda r, c: r["lcm"]["latency_ms"]["p99"], True),
+    ("robot work per tick, p99 (ms)", 0.3, lambda r, c: r["lcm"]["tick_ms"]["p99"], True),
+    ("robot work per tick, p50 (ms)", None, lambda r, c: r["lcm"]["tick_ms"]["p50"], True),
+    ("controller compute per tick, p99 (ms)", 0.2, lambda r, c: c["compute_ms"]["p99"], True),
+    ("controller compute per tick, p50 (ms)", 0.1, lambda r, c: c["compute_ms"]["p50"], True),
+    ("status-to-command round trip, p99 (ms)", 0.5, lambda r, c: r["lcm"]["latency_ms"]["p99"], True),
     ("status-to-command round trip, p50 (ms)", None, lambda r, c: r["lcm"]["latency_ms"]["p50"], True),
-    ("commands within their slot (%)", 95.0,
+    ("commands within their slot (%)", 98.0,
      lambda r, c: 100.0 * r["lcm"]["commands_in_time"] / r["lcm"]["ticks_after_start"], False),
-    ("missed robot deadlines (%)", 1.0,
+    ("missed robot deadlines (%)", 0.5,
      lambda r, c: 100.0 * r["lcm"]["missed_deadlines_after_start"] / r["lcm"]["ticks_after_start"], True),
 ]
 
@@ -63,7 +67,7 @@ def main(argv=None) -> int:
         scenario = scenario_file(folder, args.scenario, args.quick)
         for index in range(runs):
             tick = ("--set", f"controller_tick={args.controller_tick}") if args.controller_tick else ()
-            run = run_pair(scenario, _url(index), folder, ("--rate", args.rate), tick)
+            run = run_pair(scenario, _url(index), folder, ("--rate", args.rate), tick, cores=pair_cores())
             records.append((run.robot, run.control))
             print(f"run {index + 1}: {run.robot['outcome']}", flush=True)
     rows = [_row(name, target, [read(r, c) for r, c in records], lower) for name, target, read, lower in FIGURES]
@@ -71,9 +75,11 @@ def main(argv=None) -> int:
     pace = "real time" if args.rate == 1.0 else f"{args.rate:g} of real time"
     ticks = ", ".join(sorted({c["controller_tick"] for _, c in records}))
     loops = ", ".join(sorted({c["loop"] for _, c in records}))
+    robots = ", ".join(sorted({r["lcm"]["loop"] for r, _ in records}))
+    cores = ", ".join(sorted({f"{r['lcm']['cpu']} and {c['cpu']}" for r, c in records}))
     body = (
         f"`{args.scenario}`{' (quick: a 0.7 s path)' if args.quick else ''}, fault-free, the robot at {pace}, "
-        f"the controller's tick {ticks} ({loops} loop), "
+        f"the controller's tick {ticks} ({loops} loop), the robot's {robots} loop, cores {cores}, "
         f"{runs} run{'s' if runs > 1 else ''} ({outcomes}).\n\n"
         "| figure | median | range | target | met |\n|---|---|---|---|---|\n" + "\n".join(rows) + "\n"
     )

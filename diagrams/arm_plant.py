@@ -123,7 +123,12 @@ def _beyond(plant, body) -> list:
 def AddArmPlant(builder, scenario: Scenario) -> ArmPlant:
     """Adds the arm of ``scenario.plant`` with its payload and frames, and finalizes it."""
     config = scenario.plant
-    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=config.time_step), builder)
+    # Drake's defaults, said: pairs with hydroelastic representations (a contact task's
+    # face and probe, contact.model hydroelastic) meet in hydroelastic contact, all others
+    # in point contact; the lagged approximation applies Hunt-Crossley dissipation to both.
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
+        time_step=config.time_step, contact_model="hydroelastic_with_fallback",
+        discrete_contact_approximation="lagged"), builder)
     parser = Parser(plant)
     add_model_packages(parser)
     instance, efforts = ParseModel(parser, config.model)

@@ -5,7 +5,8 @@ A controller kind is a config class in the module of its block (``!Osc`` in
 ``ControllerConfig`` (``rmfc/controller_config.py``). Its ``build(kit)`` makes the controller
 Diagram from the kit, which it reads by name and does not import (``systems/`` sits below
 ``diagrams/``), as a slot config reads its ``StageArgs``: the controller's model, the
-servo sampler, the observed wrench a force task reads, the ports every controller has.
+servo sampler, the observed wrench a force task reads, the ports every controller has, and
+the stage Diagram or, for ``controller_tick: fused``, the fused tick (``controller``, ``rmfc``).
 """
 
 from __future__ import annotations
@@ -18,14 +19,17 @@ from pydrake.systems.primitives import Adder, Gain
 
 from rmfc.controller_config import PAYLOAD_SOURCES
 from rmfc.scenario import Scenario
+from rmfc.systems.baselines.fused_baseline_tick import FusedBaselineTick
 from rmfc.systems.stages.wrist_gravity_model import WristGravityModel
 from rmfc.diagrams.controller_ports import (
+    CONTROLLER_INPUTS,
     FORCE_INPUTS,
     TRAJECTORY_INPUTS,
     AddServoSampler,
     BuildController,
     ControllerModel,
     MakeControllerModel,
+    ServoSampler,
 )
 from rmfc.diagrams.payload_experiment import IdentifiedLoad
 from rmfc.diagrams.rmfc_controller import MakeFusedRmfcController, MakeRmfcController
@@ -45,6 +49,21 @@ class ControllerKit:
     def model(self) -> ControllerModel:
         return MakeControllerModel(self.scenario)
 
+    @property
+    def fused(self) -> bool:
+        """Whether the scenario asks for the fused tick (``controller_tick: fused``)."""
+        return self.scenario.controller_tick == "fused"
+
+    @property
+    def _observes(self) -> bool:
+        """Whether a contact task reads ``F_S_observed``, which the controller then provides."""
+        return "F_S_observed" in self.scenario.contact.reads
+
+    def _wrist_gravity(self) -> WristGravityModel:
+        """F_gw of the controller's load, for ``F_S_observed``."""
+        arm = self.model.arm
+        return WristGravityModel(arm.plant, arm.sensor_frame, arm.load, arm.gravity())
+
     def add_servo_sampler(self, builder: DiagramBuilder):
         """``servo_encoders``: the state sampled every servo period, added to ``builder``."""
         return AddServoSampler(builder, self.model)
@@ -53,10 +72,9 @@ class ControllerKit:
         """With a contact task that reads it, ``F_S_observed`` = reading - F_gw
         (``wrist_gravity``, the controller's load): the net wrench that the task's guard
         reads, and a force loop, as RMFC's estimator observes it. Otherwise nothing."""
-        if "F_S_observed" not in self.scenario.contact.reads:
+        if not self._observes:
             return {}
-        arm = self.model.arm
-        gravity = builder.AddNamedSystem("wrist_gravity", WristGravityModel(arm.plant, arm.sensor_frame, arm.load, arm.gravity()))
+        gravity = builder.AddNamedSystem("wrist_gravity", self._wrist_gravity())
         negated = builder.AddNamedSystem("gravity_negated", Gain(-1.0, 6))
         observed = builder.AddNamedSystem("wrench_observed", Adder(2, 6))
         builder.Connect(gravity.GetOutputPort("F_S_gravity"), negated.get_input_port())
@@ -65,10 +83,30 @@ class ControllerKit:
         readers["wrist_wrench"] = [observed.get_input_port(0)]
         return {"F_S_observed": observed.get_output_port()}
 
+    def controller(self, name: str, step, stages) -> Diagram:
+        """The controller Diagram ``<name>_controller`` of a baseline: ``stages()``, its
+        stage Diagram, or for ``controller_tick: fused`` its ``step`` (a ``TaskSpaceStep``'s
+        protocol) as one system, ``fused_tick`` (a ``FusedBaselineTick``: the servo
+        sampler's state, the step, and the observed wrench when the task reads it)."""
+        if not self.fused:
+            return stages()
+        gravity = self._wrist_gravity().step if self._observes else None
+        builder = DiagramBuilder()
+        fused = builder.AddNamedSystem("fused_tick", FusedBaselineTick(
+            self.model.arm.plant, step, ServoSampler(self.model).step, gravity))
+        readers = {port: [fused.GetInputPort(port)] for port in CONTROLLER_INPUTS if fused.HasInputPort(port)}
+        outputs = {port: fused.GetOutputPort(port) for port in ("actuation", "F_S_observed") if fused.HasOutputPort(port)}
+        return self.finish(builder, readers, outputs, f"{name}_controller")
+
     def task_space(self, name: str, system) -> Diagram:
-        """``system`` (a task-space controller with RMFC's input names) as a controller
-        Diagram ``<name>_controller``: state and desired motion sampled every servo period,
-        as RMFC's servo sees them."""
+        """``system`` (a ``TaskSpaceController``) as a controller Diagram
+        ``<name>_controller`` (``controller``): state and desired motion sampled every servo
+        period, as RMFC's servo sees them."""
+        return self.controller(name, system.step, lambda: self._task_space_stages(name, system))
+
+    def _task_space_stages(self, name: str, system) -> Diagram:
+        """``task_space``'s stage Diagram: ``servo_encoders``, ``system`` named ``name``,
+        and the observed wrench when the task reads it."""
         builder = DiagramBuilder()
         sampler = self.add_servo_sampler(builder)
         controller = builder.AddNamedSystem(name, system)
@@ -94,5 +132,4 @@ class ControllerKit:
         """RMFC: ``MakeRmfcController`` or, for ``controller_tick: fused``,
         ``MakeFusedRmfcController``, with the load the payload source finds first."""
         load = PAYLOAD_SOURCES[self.scenario.payload.source]().identify(self)
-        fused = self.scenario.controller_tick == "fused"
-        return (MakeFusedRmfcController if fused else MakeRmfcController)(self.scenario, self.blocks, load)
+        return (MakeFusedRmfcController if self.fused else MakeRmfcController)(self.scenario, self.blocks, load)

@@ -8,13 +8,14 @@ import numpy as np
 from drake import lcmt_force_torque, lcmt_panda_status
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.lcm import LcmSubscriberSystem
-from pydrake.systems.primitives import LogVectorOutput
+from pydrake.systems.primitives import LogVectorOutput, PassThrough
 
 from rmfc.scenario import Scenario, ScenarioError, require_free_space
 from rmfc.systems.lcm.arm_status_receiver import ArmStatusReceiver
 from rmfc.systems.lcm.arm_status_sender import ArmStatusSender
 from rmfc.systems.robust.applied_wrench_model import sensor_jacobian, wrench_of_forces
 from rmfc.systems.lcm.command_watchdog import CommandWatchdog, ReflexBounds
+from rmfc.systems.lcm.driver_steps import DriverTick
 from rmfc.systems.stages.force_convergent_estimator import ForceConvergentEstimator
 from rmfc.systems.lcm.force_torque_receiver import ForceTorqueReceiver
 from rmfc.systems.lcm.force_torque_sender import ForceTorqueSender
@@ -25,7 +26,7 @@ from rmfc.diagrams.controller_ports import TRAJECTORY_INPUTS, MakeControllerMode
 from rmfc.diagrams.rmfc_diagram import LOGGED_STATION_OUTPUTS, CheckScenario, MakeController
 from rmfc.diagrams.signal_log import LogSignals
 from rmfc.diagrams.station import MakeArmStation, TorqueLimits
-from rmfc.diagrams.trajectory import MakeTrajectorySource
+from rmfc.diagrams.trajectory import InitialPositions, MakeTrajectorySource
 from rmfc.diagrams.lcm_wire import (
     COMMAND_TIMEOUT, STAMP_FIELD, Channels, EncodedMessage, HoldGains, TickOffsets, check_protocol, gravity_shifted,
 )
@@ -59,31 +60,25 @@ def MakeLcmRobot(scenario: Scenario, timeout: float = COMMAND_TIMEOUT, gains: Ho
     ``sensor_dropouts``. With ``protocol`` ``franka`` the driver adds g(q) to each
     command's torques at each tick, as FCI does, and the status reports the applied
     torques without it as ``joint_torque_desired`` (``gravity``, a ``JointGravity`` of
-    the robot's plant, and ``torque_desired``).
+    the robot's plant, and ``torque_desired``). ``rmfc robot``'s direct loop runs the
+    same robot as ``MakeRobotPlant``, the station's samples and one ``RobotDriverTick``
+    (``rmfc.app.robot_loop``; ``MakeRobotStation`` where the plant alone cannot be).
     """
     check_protocol(protocol)
-    require_free_space(scenario, "rmfc robot")
-    q0 = CheckScenario(scenario)
-    dS = scenario.sensor.period
     builder = DiagramBuilder()
-    delayed = any(dataclasses.astuple(scenario.delays))  # the senders then stamp the samples' own instants
-    station = builder.AddNamedSystem("station", MakeArmStation(scenario, reports=delayed))
+    station, delayed = _AddRobotStation(builder, scenario)
     plant = station.GetSubsystemByName("plant")
-    n = len(q0)
+    n = plant.num_positions()
+    dS = scenario.sensor.period
     watchdog = builder.AddNamedSystem("watchdog", CommandWatchdog(
-        plant, dS, TickOffsets(scenario)[1], timeout, np.full(n, gains.wn**2), np.full(n, 2 * gains.zeta * gains.wn),
-        TorqueLimits(scenario, AddArmPlant(DiagramBuilder(), scenario)), q0,
-        ReflexBounds(**dataclasses.asdict(scenario.reflexes)),
-        adds_gravity=protocol == "franka",  # FCI adds g(q) to the torques it is sent
-    ))
+        plant, dS, TickOffsets(scenario)[1], **_driver_settings(scenario, plant, timeout, gains, protocol)))
     status = builder.AddNamedSystem("status_sender", ArmStatusSender(n, dS))
     wrench = builder.AddNamedSystem("wrench_sender", ForceTorqueSender(dS))
     builder.Connect(station.GetOutputPort("estimated_state"), watchdog.GetInputPort("estimated_state"))
     builder.Connect(station.GetOutputPort("wrist_wrench"), watchdog.GetInputPort("wrist_wrench"))
-    builder.Connect(watchdog.GetOutputPort("actuation"), station.GetInputPort("actuation"))
+    _LogRobot(builder, scenario, station, watchdog.GetOutputPort("actuation"))
     builder.Connect(station.GetOutputPort("estimated_state"), status.GetInputPort("estimated_state"))
-    # The torques reported with a delayed state are those of its instant.
-    applied = station.GetOutputPort("actuation_reported" if delayed else "actuation_applied")
+    applied = _reported(station, delayed)
     builder.Connect(applied, status.GetInputPort("actuation_applied"))
     for name in ("robot_mode", "command_success_rate"):
         builder.Connect(watchdog.GetOutputPort(name), status.GetInputPort(name))
@@ -95,10 +90,6 @@ def MakeLcmRobot(scenario: Scenario, timeout: float = COMMAND_TIMEOUT, gains: Ho
         builder.Connect(station.GetOutputPort("estimated_state"), gravity.get_input_port())
         desired = gravity_shifted(builder, "torque_desired", applied, gravity.get_output_port(), -1.0)
         builder.Connect(desired, status.GetInputPort("actuation_desired"))
-    LogVectorOutput(station.GetOutputPort("state"), builder, dS).set_name("state_log")
-    LogSignals(builder, [watchdog.GetOutputPort("actuation")] + [
-        station.GetOutputPort(name) for name in LOGGED_STATION_OUTPUTS
-    ], dS)
     builder.ExportInput(watchdog.GetInputPort("lcmt_panda_command"), "lcmt_panda_command")
     builder.ExportOutput(status.get_output_port(), "lcmt_panda_status")
     builder.ExportOutput(wrench.get_output_port(), "lcmt_force_torque")
@@ -107,6 +98,101 @@ def MakeLcmRobot(scenario: Scenario, timeout: float = COMMAND_TIMEOUT, gains: Ho
     robot = builder.Build()
     robot.set_name("robot")
     return robot
+
+
+def MakeRobotStation(scenario: Scenario) -> Diagram:
+    """``MakeLcmRobot``'s station and loggers without its driver and senders, named
+    ``robot``: for ``rmfc robot``'s direct loop, which runs the driver's tick
+    (``RobotDriverTick``) and encodes the messages itself between the Simulator's steps
+    (and whose loggers hold the run's logs when it runs ``MakeRobotPlant`` instead).
+
+    .. pydrake_system::
+
+        name: robot
+        input_ports:
+        - actuation
+        output_ports:
+        - estimated_state
+        - wrist_wrench
+        - actuation_reported
+        - state_time (with delays)
+        - wrench_time (with delays)
+
+    ``actuation`` is the driver's torque, held between its ticks; ``driver`` passes it on
+    under that name (for ``signals_log``). ``actuation_reported`` is what the status
+    reports the torques as (the station's ``actuation_reported`` with delays, else
+    ``actuation_applied``), and ``state_time`` and ``wrench_time`` the samples' stamps.
+    """
+    builder = DiagramBuilder()
+    station, delayed = _AddRobotStation(builder, scenario)
+    inner = DiagramBuilder()  # a Diagram, so that its ports carry the driver's names
+    through = inner.AddSystem(PassThrough(station.GetInputPort("actuation").size()))
+    inner.ExportInput(through.get_input_port(), "actuation")
+    inner.ExportOutput(through.get_output_port(), "actuation")
+    driver = builder.AddNamedSystem("driver", inner.Build())
+    _LogRobot(builder, scenario, station, driver.GetOutputPort("actuation"))
+    builder.ExportInput(driver.GetInputPort("actuation"), "actuation")
+    for name in ("estimated_state", "wrist_wrench") + (("state_time", "wrench_time") if delayed else ()):
+        builder.ExportOutput(station.GetOutputPort(name), name)
+    builder.ExportOutput(_reported(station, delayed), "actuation_reported")
+    robot = builder.Build()
+    robot.set_name("robot")
+    return robot
+
+
+def MakeRobotPlant(scenario: Scenario) -> Diagram:
+    """The robot station's plant (and its scene graph) alone, at the station's start,
+    named ``robot_plant``: for ``rmfc robot``'s direct loop, which takes the station's
+    samples itself between the plant's steps. Its ``plant`` has its actuation input to fix."""
+    require_free_space(scenario, "rmfc robot")
+    builder = DiagramBuilder()
+    arm = AddArmPlant(builder, scenario)
+    arm.plant.SetDefaultPositions(InitialPositions(scenario, arm))  # as MakeArmStation
+    robot = builder.Build()
+    robot.set_name("robot_plant")
+    return robot
+
+
+def RobotDriverTick(scenario: Scenario, plant, timeout: float = COMMAND_TIMEOUT, gains: HoldGains = HoldGains(),
+                    protocol: str = "rmfc") -> DriverTick:
+    """The tick of ``MakeLcmRobot``'s ``watchdog``, on ``plant`` (the robot's)."""
+    return DriverTick(plant, scenario.sensor.period, **_driver_settings(scenario, plant, timeout, gains, protocol))
+
+
+def _AddRobotStation(builder, scenario: Scenario):
+    """(the robot's station, whether its samples are delayed); free space only."""
+    require_free_space(scenario, "rmfc robot")
+    CheckScenario(scenario)
+    delayed = any(dataclasses.astuple(scenario.delays))  # the senders then stamp the samples' own instants
+    return builder.AddNamedSystem("station", MakeArmStation(scenario, reports=delayed)), delayed
+
+
+def _reported(station, delayed: bool):
+    """The torques a status reports: with a delayed state, those of its instant."""
+    return station.GetOutputPort("actuation_reported" if delayed else "actuation_applied")
+
+
+def _driver_settings(scenario: Scenario, plant, timeout: float, gains: HoldGains, protocol: str) -> dict:
+    """The driver's arguments after its plant, period (and offset): ``DriverTick``'s. It
+    holds the station's start (its ``plant``'s default positions) until the first command."""
+    q0 = plant.GetDefaultPositions()
+    n = len(q0)
+    return dict(
+        timeout=timeout, kp=np.full(n, gains.wn**2), kd=np.full(n, 2 * gains.zeta * gains.wn),
+        limits=TorqueLimits(scenario, AddArmPlant(DiagramBuilder(), scenario)), q_start=q0,
+        bounds=ReflexBounds(**dataclasses.asdict(scenario.reflexes)),
+        adds_gravity=protocol == "franka",  # FCI adds g(q) to the torques it is sent
+    )
+
+
+def _LogRobot(builder, scenario: Scenario, station, actuation) -> None:
+    """The driver's ``actuation`` into the station, and the loggers every dS, as in
+    ``MakeRmfcDiagram``: ``state_log``, and ``signals_log`` with ``actuation`` and the
+    station's ``LOGGED_STATION_OUTPUTS``."""
+    dS = scenario.sensor.period
+    builder.Connect(actuation, station.GetInputPort("actuation"))
+    LogVectorOutput(station.GetOutputPort("state"), builder, dS).set_name("state_log")
+    LogSignals(builder, [actuation] + [station.GetOutputPort(name) for name in LOGGED_STATION_OUTPUTS], dS)
 
 
 def _applied_wrench_state(controller: Diagram):

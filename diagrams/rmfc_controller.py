@@ -11,11 +11,11 @@ from rmfc.controller_config import PAYLOAD_SOURCES
 from rmfc.load import LoadModel
 from rmfc.scenario import Scenario, ScenarioError
 from rmfc.systems.extensions.null_space_posture import NullSpacePosture
-from rmfc.systems.robust.applied_wrench_model import AppliedWrenchModel, AppliedWrenchStep
+from rmfc.systems.robust.applied_wrench_model import AppliedWrenchModel
 from rmfc.systems.robust.delay_tolerant_estimator import DelayTolerantEstimator
 from rmfc.systems.robust.load_matched_estimator import LoadMatchedEstimator
 from rmfc.systems.robust.mass_centre_pid_servo import MassCentrePidServo
-from rmfc.systems.robust.sample_aligner import AlignSamples, SampleAligner
+from rmfc.systems.robust.sample_aligner import SampleAligner
 from rmfc.systems.contact.hybrid_force_task import HybridForceTask
 from rmfc.systems.robust.sensor_tare import SensorTare
 from rmfc.systems.stages.force_convergent_estimator import ForceConvergentEstimator
@@ -86,22 +86,22 @@ def _add_payload_estimator(builder, model: ControllerModel, wiring: Wiring) -> d
 ALIGNER_DEPTH = 32
 
 
-def _add_in_flight_model(builder, model: ControllerModel, wiring: Wiring) -> None:
-    """The delay-tolerant loop's inputs: the wrench and status of one instant
-    (``aligner``), and what was applied then and what the sensor reads of it
-    (``applied_wrench``). The aligner provides the newest wrench and the state of its
-    instant (``FEATURE_BLOCKS``), so whatever reads those reads the aligned ones and F_o
-    is the reading of one instant."""
+def _in_flight_model(model: ControllerModel) -> tuple:
+    """(``SampleAligner``, ``AppliedWrenchModel``) of the delay-tolerant loop: the wrench and
+    status of one instant, and what was applied then and what the sensor reads of it."""
     arm, dS = model.arm, model.scenario.sensor.period
     F0 = arm.gravity_wrench(arm.load, model.q0)
-    aligner = builder.AddNamedSystem("aligner", SampleAligner(
-        dS, 1.5 * model.read_offset, ALIGNER_DEPTH, model.x0, arm.holding_torque(model.q0), F0,
-    ))
-    applied = builder.AddNamedSystem("applied_wrench", AppliedWrenchModel(
-        arm.plant, arm.sensor_frame, arm.load.spatial_inertia_matrix()
-    ))
-    wiring.add("aligner", FEATURE_BLOCKS["aligner"], aligner)
-    wiring.add("applied_wrench", FEATURE_BLOCKS["applied_wrench"], applied)
+    return (SampleAligner(dS, 1.5 * model.read_offset, ALIGNER_DEPTH, model.x0, arm.holding_torque(model.q0), F0),
+            AppliedWrenchModel(arm.plant, arm.sensor_frame, arm.load.spatial_inertia_matrix()))
+
+
+def _add_in_flight_model(builder, model: ControllerModel, wiring: Wiring) -> None:
+    """The delay-tolerant loop's inputs (``_in_flight_model``), added as ``aligner`` and
+    ``applied_wrench``. The aligner provides the newest wrench and the state of its
+    instant (``FEATURE_BLOCKS``), so whatever reads those reads the aligned ones and F_o
+    is the reading of one instant."""
+    for name, system in zip(("aligner", "applied_wrench"), _in_flight_model(model)):
+        wiring.add(name, FEATURE_BLOCKS[name], builder.AddNamedSystem(name, system))
 
 
 def _check_force_task(scenario: Scenario, stage: dict) -> None:
@@ -227,15 +227,6 @@ FUSED_BLOCKS = {
 }
 
 
-def _in_flight_steps(model: ControllerModel) -> tuple:
-    """(``AlignSamples``, ``AppliedWrenchStep``): the steps of ``_add_in_flight_model``'s
-    ``aligner`` and ``applied_wrench``, of the same arguments."""
-    arm, dS = model.arm, model.scenario.sensor.period
-    F0 = arm.gravity_wrench(arm.load, model.q0)
-    aligner = AlignSamples(dS, 1.5 * model.read_offset, ALIGNER_DEPTH, model.x0, arm.holding_torque(model.q0), F0)
-    return aligner, AppliedWrenchStep(arm.plant, arm.sensor_frame, arm.load.spatial_inertia_matrix())
-
-
 def _fused_tick(model: ControllerModel, load: Optional[LoadModel], blocks: Optional[dict]) -> FusedRmfcTick:
     """The steps of the blocks ``MakeRmfcController`` would wire, as one FusedRmfcTick;
     a block without a step the fused tick runs is refused in one line naming it."""
@@ -249,7 +240,8 @@ def _fused_tick(model: ControllerModel, load: Optional[LoadModel], blocks: Optio
         return stage[slot].step if slot in stage else None
 
     # The delay-tolerant compare-add reads the wrench in flight (MakeRmfcController's test).
-    in_flight = _in_flight_steps(model) if stage["estimator"].HasInputPort("F_S_reported") else None
+    reads_in_flight = stage["estimator"].HasInputPort("F_S_reported")
+    in_flight = tuple(system.step for system in _in_flight_model(model)) if reads_in_flight else None
     online = PAYLOAD_SOURCES[model.scenario.payload.source]().build(model)  # a block, or None
     plant = model.arm.plant
     tick = RmfcTick(plant, ServoSampler(model).step, *(stage[slot].step for slot in list(FUSED_BLOCKS)[:5]),

@@ -13,7 +13,6 @@ from rmfc.systems.monitoring.meshcat_overlay import MeshcatOverlay
 from rmfc.diagrams.arm_plant import AddArmPlant
 from rmfc.diagrams.controller_kit import ControllerKit
 from rmfc.diagrams.controller_ports import REPORT_INPUTS, TRAJECTORY_INPUTS, ReadsReports
-from rmfc.diagrams.rmfc_controller import FusedRefused
 from rmfc.diagrams.slots import BlockError
 from rmfc.diagrams.signal_log import LogSignals
 from rmfc.diagrams.station import MakeArmStation, TorqueLimits
@@ -32,9 +31,9 @@ LOGGED_CONTROLLER_OUTPUTS = ("actuation", "F_S_desired", "F_S_observed", "F_S_ap
 
 def MakeController(scenario: Scenario, blocks: Optional[dict] = None) -> Diagram:
     """The controller Diagram of ``scenario.controller``, which its config builds
-    (``build(ControllerKit)``); ``blocks`` only for RMFC, whose ``controller_tick``
-    chooses its stage Diagram (``MakeRmfcController``, the reference) or its fused tick
-    (``MakeFusedRmfcController``).
+    (``build(ControllerKit)``); ``blocks`` only for RMFC. ``controller_tick`` chooses the
+    stage Diagram (``MakeRmfcController``, a baseline's blocks: the reference) or the fused
+    tick (``MakeFusedRmfcController``, ``ControllerKit.controller``).
 
     With ``payload.source: identified`` the identification experiment runs here, on the
     simulated arm, before the controller is built from its result: the controller
@@ -43,8 +42,6 @@ def MakeController(scenario: Scenario, blocks: Optional[dict] = None) -> Diagram
     kind = scenario.controller.kind
     if blocks and kind != "rmfc":
         raise BlockError(f"blocks: only the rmfc controller has stages to swap, not {kind}")
-    if kind != "rmfc" and scenario.controller_tick == "fused":
-        raise FusedRefused(f"controller !{type(scenario.controller).__name__} has no step the fused tick runs")
     return scenario.controller.build(ControllerKit(scenario, blocks))
 
 

@@ -96,6 +96,7 @@ OPTIONAL_SLOTS = {
     "force_task": Slot(
         inputs={"F_S_motion": 6, "estimated_state": "2n", "force_command": 2, "V_WC_desired": 6, "F_S_applied": 6},
         outputs={"F_S_desired": 6, "F_S_damped": 6}, fed_by={"estimated_state": "servo_state"},
+        optional_inputs={"F_S_observed": 6},  # F_o, for a stiff face's k̂ and force integral
     ),
     "null_space": Slot(inputs={"estimated_state": "2n"}, outputs={"actuation": "n"},
                        provides={"actuation": "actuation_null_space"}),

@@ -108,9 +108,9 @@ class ContactPlan:
         # Each phase's start, from the contact instant t_c (s).
         durations = (c.ramp_time, c.dwell_time, self.slide_time, c.dwell_time, c.ramp_time, self.lift_time)
         self.starts = np.concatenate([[0.0], np.cumsum(durations)])
-        # The nominal contact: the approach (a speed-up of half a blend's length, then the
-        # cruise) reaching the face where the controller believes it.
-        self.nominal_contact_time = self.gap / c.approach_speed + 0.5 * c.blend
+        # The impact phase (``contact.impact``): the approach's last ``zone`` at the touch speed.
+        self.touch = c.impact.touch(c)
+        self.nominal_contact_time = self._reach_time(self.gap)
         self.nominal_contact_point = self.p0 - self.gap * self.n
 
     @property
@@ -118,11 +118,42 @@ class ContactPlan:
         """From the start to the end of the lift, with the nominal contact (s)."""
         return self.nominal_contact_time + self.starts[-1]
 
+    def _fast_part(self) -> tuple:
+        """(length (m), speed (m/s)) of the approach's fast part with an impact phase: a
+        rest-to-rest move at ``approach_speed - v_t`` on top of the endless cruise at the
+        touch speed v_t, so that the two together reach ``zone`` above the face at the
+        touch speed; (0, 0) without (or with a touch speed no slower)."""
+        c = self.config
+        if self.touch is None or self.touch[0] >= c.approach_speed:
+            return 0.0, 0.0
+        v_t, zone = self.touch
+        extra = c.approach_speed - v_t
+        # With the bump's duration L / extra + blend, the slow cruise's v_t (t - blend / 2)
+        # and L add to gap - zone.
+        return max(0.0, (self.gap - zone - 0.5 * v_t * c.blend) * extra / c.approach_speed), extra
+
+    def _touch_speed(self) -> float:
+        c = self.config
+        return c.approach_speed if self.touch is None else min(self.touch[0], c.approach_speed)
+
+    def _reach_time(self, distance: float) -> float:
+        """When the approach has gone ``distance`` (m), past its speed-ups (s)."""
+        length, extra = self._fast_part()
+        v_t, blend = self._touch_speed(), self.config.blend
+        end = cruise(0.0, length, extra, blend)[3] if length > 0 else 0.0
+        gone = length + v_t * (max(end, blend) - 0.5 * blend)
+        return max(end, blend) + (distance - gone) / v_t
+
     def approach(self, t):
-        """C's approach at times t: (p (k, 3), v (k, 3), a (k, 3)); it never ends by itself."""
+        """C's approach at times t: (p (k, 3), v (k, 3), a (k, 3)); it never ends by itself.
+        With an impact phase it cruises at ``approach_speed`` until ``zone`` above the face
+        as the controller believes it, then at the touch speed."""
         c = self.config
         t = np.asarray(t, dtype=float)
-        s, sd, sdd, _ = cruise(t, np.inf, c.approach_speed, c.blend)
+        s, sd, sdd, _ = cruise(t, np.inf, self._touch_speed(), c.blend)
+        length, extra = self._fast_part()
+        if length > 0:
+            s, sd, sdd = (x + y for x, y in zip((s, sd, sdd), cruise(t, length, extra, c.blend)[:3]))
         return self.p0 - np.outer(s, self.n), -np.outer(sd, self.n), -np.outer(sdd, self.n)
 
     def phase_index(self, tau):

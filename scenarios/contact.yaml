@@ -1,6 +1,8 @@
-# A force task: the Stanford arm's probe presses a face with 10 N, slides 10 cm along it
-# at 5 cm/s and lets go (docs/contact.md). The probe, a 1 cm sphere, sits at the control
-# point C, 20 cm out along the hand's axis; the hand points straight down.
+# A force task: the Stanford arm's probe presses a table top with 10 N, slides 10 cm along
+# it at 5 cm/s and lets go (docs/contact.md). The probe, a 1 cm sphere, sits at the control
+# point C, 20 cm out along the hand's axis; the hand points straight down. The table top is
+# 3e5 N/m at the probe (a wooden top on its frame: 1e5-1e6 N/m; issue 32's first face the
+# fixed damping lost), held with the stiff face's blocks (docs/contact.md, "Stiff faces").
 name: contact
 trajectory:
   length_unit: m
@@ -23,3 +25,13 @@ contact: !Surface
   approach_speed: 0.02
   slide: [0.1, 0.0]
   slide_speed: 0.05
+  stiffness: 3.0e+5
+  expected_stiffness: 1.0e+6  # the stiffest top expected: the touch at 2.5 mm/s
+  # k̂ is expected_stiffness, not taken on touch (!OnTouch): taken over the ramp's first
+  # 0.2 s it is the face's stiffness at 2-5 N, and a hydroelastic face stiffens with the
+  # force (docs/contact.md, "Stiff faces").
+  stiffness_estimate: !Assumed {}
+  normal_damping_law: !FromStiffness {}
+  impact: !SlowTouch {}
+  # No force integral (!ForceIntegral): the compare-add already integrates the force
+  # error, and a second integrator costs the loop its margin (docs/contact.md, "Stiff faces").

@@ -5,7 +5,8 @@
 The shipped ``contact`` scenario, with shorter phases so that the test runs in seconds,
 under RMFC and under the two baselines of ``rmfc sweep contact`` (``BASELINES``: the
 sweep's own variants, by name), the Panda's wipe (``panda_contact``), as short, and RMFC
-on a face 50 times stiffer (``STIFF``), which it bounces on: a real run that loses contact.
+on a face of 1e6 N/m with the fixed damping and the full-speed touch (``STIFF``: the
+stiff face's blocks ablated), which it bounces on: a real run that loses contact.
 The reference is the committed code's result on the machine that wrote it (its note
 says which); the test holds every number within 10 % of it. Regenerate it only on
 purpose, and say why in the commit.
@@ -35,7 +36,8 @@ METRICS = ("contact_time_s", "force_rms_error_N", "force_peak_error_N", "impact_
 BASELINES = ("hybrid OSC (baseline)", "impedance push 5 mm, JT PD (baseline)")
 
 
-#: RMFC on a face of 1e6 N/m (the shipped one's is 2e4): the probe bounces (issue 32).
+#: RMFC on a face of 1e6 N/m without the damping from k̂ and the slowed touch: the probe
+#: bounces (issue 32; the shipped blocks hold it, benchmarks/contact_stiffness.py).
 STIFF = "stiff face 1e6 N/m"
 
 
@@ -53,7 +55,7 @@ def short_run(name: str = "rmfc"):
     if name == "panda_contact":
         overrides, scenario = {"contact.slide": [0.0, 0.04]}, name
     if name == STIFF:
-        overrides = {"contact.stiffness": 1e6}
+        overrides = {"contact.stiffness": 1e6, "contact.normal_damping_law": "!Fixed {}", "contact.impact": "!FullSpeed {}"}
     result = simulate(load_scenario(scenario).with_(**{**SHORT, **overrides}))
     return result, metrics(result)
 

@@ -16,8 +16,11 @@ variants:
   - {name: "3 kg, bias 2 N, mass -50 %", payload.mass: 3.0, sensor.bias: [0, 0, 0, 0, 0, 2.0],
      controller.load_error.mass_factor: 0.5, controller.tare: !Weigh {}}
   - {name: "face tilted 5 deg", contact.tilt: 0.0873}
-  - {name: "hybrid OSC (baseline)", controller: !Osc {p_SC: [0, 0, 0.2], wn: 50.0}}
-  - {name: "hybrid OSC + 3 kg (baseline)", payload.mass: 3.0, controller: !Osc {p_SC: [0, 0, 0.2], wn: 50.0}}
+  # The hybrid OSC has none of the stiff face's blocks: it runs on the old soft face,
+  # 2e4 N/m (on the shipped 3e5 it loses contact 739 ms after the ramp; docs/contact.md).
+  - {name: "hybrid OSC (baseline)", controller: !Osc {p_SC: [0, 0, 0.2], wn: 50.0}, contact.stiffness: 2.0e+4}
+  - {name: "hybrid OSC + 3 kg (baseline)", payload.mass: 3.0, controller: !Osc {p_SC: [0, 0, 0.2], wn: 50.0},
+     contact.stiffness: 2.0e+4}
   - {name: "impedance push 5 mm, JT PD (baseline)", controller: !JtGravity {p_SC: [0, 0, 0.2], wn: 50.0},
      contact.push_depth: 0.005}
   - {name: "RMFC servo, push 5 mm, no force loop (ablation)", contact.push_depth: 0.005}

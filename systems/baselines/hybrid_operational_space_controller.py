@@ -7,14 +7,56 @@ import dataclasses
 from typing import ClassVar
 
 import numpy as np
-from pydrake.systems.framework import BasicVector
 
 from rmfc.contact_task import pressed_force
 from rmfc.controller_common import ControllerCommon
-from rmfc.systems.baselines.operational_space_controller import OperationalSpaceController
+from rmfc.systems.baselines.operational_space_controller import (
+    HeldUpdate,
+    OperationalSpaceController,
+    OscStep,
+    TaskSpaceController,
+)
 
 
-class HybridOperationalSpaceController(OperationalSpaceController):
+class HybridOscStep(OscStep):
+    """The hybrid OSC's arithmetic, framework apart (``HybridOperationalSpaceController``
+    gives the formulas and takes the same arguments): ``step(plant_context, x,
+    X_WC_desired, V_WC_desired, A_WC_desired, force_command, z)`` -> actuation, and z's
+    update every servo period (``held``: ``integrate``)."""
+
+    reads = OscStep.reads + ("force_command",)
+
+    def __init__(self, plant, control_frame, wn: float, sensor_frame, n_W, normal_damping: float,
+                 damping_time: float, servo_period: float, offset: float, posture_q=None, posture_gain=5.0):
+        super().__init__(plant, control_frame, wn, posture_q, posture_gain)
+        self._S = sensor_frame
+        self._n_W = np.asarray(n_W, float) / np.linalg.norm(n_W)
+        self._b, self._tau = normal_damping, damping_time
+        self.held = HeldUpdate(np.zeros(1), servo_period, offset, ("force_command", "F_S_observed"), self.integrate)
+
+    def integrate(self, plant_context, t, z, x, force_command, F_S_observed) -> np.ndarray:
+        """z after one servo period (t unused): z + f_d - f_n, f_n the normal force of F_o
+        at the state ``x``; 0 while s = 0."""
+        s, f_d = force_command
+        if s == 0.0:
+            return np.zeros(1)
+        self._plant.SetPositionsAndVelocities(plant_context, x)
+        R_WS = self._S.CalcPoseInWorld(plant_context).rotation().matrix()
+        return np.array([z[0] + f_d - pressed_force(self._n_W, R_WS, F_S_observed)])
+
+    def _task_wrench(self, Lambda, a_star, V_WC_d, V_error, force_command, z) -> np.ndarray:
+        s, f_d = force_command
+        if s == 0.0:
+            return Lambda @ a_star
+        n = self._n_W
+        v_n = n @ (V_WC_d - V_error)[3:]
+        a_star[3:] -= s * (n @ a_star[3:] + v_n / self._tau) * n
+        F = Lambda @ a_star
+        F[3:] -= s * (f_d + self._b * v_n + z[0]) * n
+        return F
+
+
+class HybridOperationalSpaceController(TaskSpaceController):
     """Khatib's hybrid motion/force control of the control point C (a baseline).
 
     .. pydrake_system::
@@ -48,7 +90,8 @@ class HybridOperationalSpaceController(OperationalSpaceController):
       compare-add closes F_mw, but on the normal only and once per servo period (the
       compare-add runs N times, at the sensor's rate); it is reset to 0 while s = 0.
 
-    With s = 0 the block is ``OperationalSpaceController``.
+    With s = 0 the block is ``OperationalSpaceController``. The arithmetic is ``step``
+    (``HybridOscStep``, whose arguments it takes).
 
     Args:
         plant, control_frame, wn, posture_q, posture_gain: as ``OperationalSpaceController``.
@@ -66,38 +109,8 @@ class HybridOperationalSpaceController(OperationalSpaceController):
 
     def __init__(self, plant, control_frame, wn: float, sensor_frame, n_W, normal_damping: float,
                  damping_time: float, servo_period: float, offset: float, posture_q=None, posture_gain=5.0):
-        super().__init__(plant, control_frame, wn, posture_q, posture_gain)
-        self._S = sensor_frame
-        self._n_W = np.asarray(n_W, float) / np.linalg.norm(n_W)
-        self._b, self._tau = normal_damping, damping_time
-        self._command = self.DeclareVectorInputPort("force_command", 2)
-        self._observed = self.DeclareVectorInputPort("F_S_observed", 6)
-        self._z = self.DeclareDiscreteState(BasicVector([0.0]))
-        self.DeclarePeriodicDiscreteUpdateEvent(servo_period, offset, self._integrate)
-
-    def _integrate(self, context, state):
-        s, f_d = self._command.Eval(context)
-        z = state.get_mutable_vector(self._z)
-        if s == 0.0:
-            z.SetAtIndex(0, 0.0)
-            return
-        self._plant.SetPositionsAndVelocities(self._plant_context, self._state.Eval(context))
-        R_WS = self._S.CalcPoseInWorld(self._plant_context).rotation().matrix()
-        f_n = pressed_force(self._n_W, R_WS, self._observed.Eval(context))
-        z.SetAtIndex(0, context.get_discrete_state(self._z).GetAtIndex(0) + f_d - f_n)
-
-    def _task_wrench(self, context, Lambda, e, V_error) -> np.ndarray:
-        s, f_d = self._command.Eval(context)
-        a_star = self._task_acceleration(context, e, V_error)
-        if s == 0.0:
-            return Lambda @ a_star
-        n = self._n_W
-        v_n = n @ (self._V_WC_d.Eval(context) - V_error)[3:]
-        a_star[3:] -= s * (n @ a_star[3:] + v_n / self._tau) * n
-        z = context.get_discrete_state(self._z).GetAtIndex(0)
-        F = Lambda @ a_star
-        F[3:] -= s * (f_d + self._b * v_n + z) * n
-        return F
+        super().__init__(plant, HybridOscStep(plant, control_frame, wn, sensor_frame, n_W, normal_damping,
+                                              damping_time, servo_period, offset, posture_q, posture_gain))
 
 
 @dataclasses.dataclass
@@ -106,7 +119,7 @@ class Osc(ControllerCommon):
 
     kind: ClassVar[str] = "osc"
     force_loop: ClassVar[bool] = True  # the hybrid OSC, with a force task
-    #: Its block with a force task; in free space, its base ``OperationalSpaceController``.
+    #: Its block with a force task; in free space, ``OperationalSpaceController``.
     block: ClassVar[type] = HybridOperationalSpaceController
 
     def model_knowledge(self, contact) -> str:

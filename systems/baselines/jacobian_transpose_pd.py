@@ -8,7 +8,35 @@ from typing import ClassVar
 import numpy as np
 
 from rmfc.controller_common import ControllerCommon
-from rmfc.systems.baselines.operational_space_controller import TaskSpaceController, task_space_inertia
+from rmfc.systems.baselines.operational_space_controller import (
+    DESIRED_MOTION,
+    TaskSpaceController,
+    TaskSpaceStep,
+    task_space_inertia,
+)
+
+
+class JtPdStep(TaskSpaceStep):
+    """The Jᵀ PD's arithmetic, framework apart (``JacobianTransposePD`` gives the formula
+    and takes the same arguments): ``step(plant_context, x, X_WC_desired, V_WC_desired)``
+    -> actuation."""
+
+    reads = DESIRED_MOTION[:2]
+
+    def __init__(self, plant, control_frame, wn: float, stiffness_inertia):
+        super().__init__(plant, control_frame)
+        Lambda0 = np.asarray(stiffness_inertia, dtype=float)
+        if Lambda0.shape != (6, 6):
+            raise ValueError(f"stiffness_inertia must be 6 x 6, got shape {Lambda0.shape}")
+        self._K_C, self._D_C = wn**2 * Lambda0, 2.0 * wn * Lambda0
+
+    def _generalized_force(self, plant_context, X_WC_d, V_WC_d):
+        J, e, V_error = self._tracking_errors(plant_context, X_WC_d, V_WC_d)
+        R_WC = self._C.CalcPoseInWorld(plant_context).rotation().matrix()
+        R = np.kron(np.eye(2), R_WC)  # rotates [angular; linear] 6-vectors from C to W
+        F_W = R @ (self._K_C @ (R.T @ e) + self._D_C @ (R.T @ V_error))
+        tau_g = self._plant.CalcGravityGeneralizedForces(plant_context)
+        return J.T @ F_W - tau_g
 
 
 class JacobianTransposePD(TaskSpaceController):
@@ -40,6 +68,7 @@ class JacobianTransposePD(TaskSpaceController):
     times ``2 wn`` along the whole path.
 
     Model knowledge: gravity of arm and load (the full static model); Lambda0 is given.
+    The arithmetic is ``step`` (``JtPdStep``, whose arguments it takes).
 
     Args:
         plant: the controller's MultibodyPlant, arm and load (gravity and kinematics
@@ -59,19 +88,7 @@ class JacobianTransposePD(TaskSpaceController):
     MODEL_KNOWLEDGE = "gravity of arm and load (full static model)"
 
     def __init__(self, plant, control_frame, wn: float, stiffness_inertia):
-        super().__init__(plant, control_frame, with_acceleration=False)
-        Lambda0 = np.asarray(stiffness_inertia, dtype=float)
-        if Lambda0.shape != (6, 6):
-            raise ValueError(f"stiffness_inertia must be 6 x 6, got shape {Lambda0.shape}")
-        self._K_C, self._D_C = wn**2 * Lambda0, 2.0 * wn * Lambda0
-
-    def _generalized_force(self, context):
-        J, e, V_error = self._tracking_errors(context)
-        R_WC = self._C.CalcPoseInWorld(self._plant_context).rotation().matrix()
-        R = np.kron(np.eye(2), R_WC)  # rotates [angular; linear] 6-vectors from C to W
-        F_W = R @ (self._K_C @ (R.T @ e) + self._D_C @ (R.T @ V_error))
-        tau_g = self._plant.CalcGravityGeneralizedForces(self._plant_context)
-        return J.T @ F_W - tau_g
+        super().__init__(plant, JtPdStep(plant, control_frame, wn, stiffness_inertia))
 
 
 @dataclasses.dataclass

@@ -8,7 +8,8 @@ has the same methods and adds nothing: free space, Paul's path.
 """
 
 import dataclasses
-from typing import ClassVar
+import math
+from typing import ClassVar, Union
 
 import numpy as np
 from pydrake.math import RollPitchYaw, RotationMatrix
@@ -16,10 +17,21 @@ from pydrake.multibody.meshcat import ContactVisualizer, ContactVisualizerParams
 
 from rmfc.contact_task import PHASES, ContactPlan, face_normal, surface_pose
 from rmfc.models.contact import AddContactScene
-from rmfc.schema import ByTag, ScenarioError, param
+from rmfc.schema import ByTag, ScenarioError, param, section
 from rmfc.systems.contact.contact_force_meter import ContactForceMeter
 from rmfc.systems.contact.contact_task_source import ContactTaskSource
+from rmfc.systems.contact.force_integral import ForceIntegral, NoIntegral
 from rmfc.systems.contact.hybrid_force_task import HybridForceTask
+from rmfc.systems.contact.impact_approach import FullSpeed, SlowTouch
+from rmfc.systems.contact.normal_damping import Fixed, FromStiffness
+from rmfc.systems.contact.stiffness_estimate import Assumed, OnTouch
+
+#: The stiff face's blocks (docs/contact.md, "Stiff faces"), each a key of the task whose
+#: first kind is its ablation: k̂ on touch, tau_n of k̂, the impact phase, the force integral.
+StiffnessEstimateConfig = Union[Assumed, OnTouch]
+NormalDampingConfig = Union[Fixed, FromStiffness]
+ImpactConfig = Union[FullSpeed, SlowTouch]
+ForceIntegralConfig = Union[NoIntegral, ForceIntegral]
 
 MAX_FORCE = 1000.0  # N, of a commanded or a threshold force
 MAX_EXTENT = 10.0  # m, of the surface's position and size
@@ -48,7 +60,9 @@ class Surface(ByTag):
     size: list[float] = param([0.4, 0.4, 0.05], "the box's extents along F's x, y, z", "m", 0, MAX_EXTENT, size=3, low_open=True)
     tilt: float = param(0.0, "the simulated box's tilt about F's x, unknown to the controller", "rad", -0.5, 0.5)
     friction: float = param(0.3, "Coulomb friction, static = dynamic, probe on face", "", 0, 10)
+    model: str = param("point", "how probe and face meet: point (Drake's compliant point contact of stiffness) or hydroelastic (a compliant-hydroelastic face of hydroelastic_modulus, a rigid probe; docs/contact.md)", choices=("point", "hydroelastic"))
     stiffness: float = param(2e4, "point-contact stiffness of the face", "N/m", 0, 1e8, low_open=True)
+    hydroelastic_modulus: float = param(1.8e9, "E of the compliant-hydroelastic face (model hydroelastic): pressure E d / H at depth d, H the box's smallest half size. 1.8e9 (a soft wood): with a 5 cm box, a 1 cm probe and 10 N, its stiffness at the force, 2 sqrt(pi E R f / H), is the shipped table top's 3e5 N/m; a point face of k matches E = k^2 H / (4 pi R f) (docs/contact.md, Hydroelastic)", "Pa", 0, 1e12, low_open=True)
     dissipation: float = param(20.0, "Hunt-Crossley dissipation of the face", "s/m", 0, 1e4)
     probe_radius: float = param(0.01, "the probe sphere's radius; its centre is the control point C", "m", 0, 1.0, low_open=True)
     force: float = param(10.0, "the commanded normal force while sliding", "N", 0, MAX_FORCE, low_open=True)
@@ -62,6 +76,11 @@ class Surface(ByTag):
     lift: float = param(0.03, "how far C rises off the face at the end", "m", 0, 1.0)
     normal_damping: float = param(400.0, "b: while pressing, the commanded reaction damps C's normal velocity with b m_e (m_e the load's mass)", "1/s", 0, 1e4)
     damping_time: float = param(0.005, "tau_d: while pressing, C's velocity error is damped by its apparent mass over tau_d, after the compare-add", "s", 0, 10, low_open=True)
+    expected_stiffness: float = param(1e6, "the stiffest face the controller expects before it touches: the impact's touch speed, and k̂ until it is estimated", "N/m", 0, 1e9, low_open=True)
+    stiffness_estimate: StiffnessEstimateConfig = section(Assumed, "k̂, the face's stiffness the other blocks use; untagged, !Assumed (expected_stiffness)")
+    normal_damping_law: NormalDampingConfig = section(Fixed, "tau_n, the damping time along the normal; untagged, !Fixed (damping_time)")
+    impact: ImpactConfig = section(FullSpeed, "the touch's speed; untagged, !FullSpeed (approach_speed throughout)")
+    integral: ForceIntegralConfig = section(NoIntegral, "integral force control along the normal; untagged, !NoIntegral (none)")
     push_depth: float = param(0.0, "0: the normal under force control; > 0: an impedance push: no force control, C's target this far into the face, ramped in and out as the force would be (needed by a controller without a force loop: !JtGravity, !JointInverseDynamics)", "m", 0, 0.1)
     lost_below: float = param(0.5, "contact counts as lost while the surface's normal force is below this", "N", 0, MAX_FORCE, low_open=True)
     max_lost_ms: float = param(20.0, "the task misses when contact is lost for longer than this in all, from the end of the force's ramp up to the end of the hold", "ms", 0, 1e6)
@@ -117,8 +136,13 @@ class Surface(ByTag):
 
     def build_force_task(self, a) -> HybridForceTask:
         """The ``force_task`` slot's block, from ``a`` (``rmfc.diagrams.blocks.StageArgs``)."""
+        dt = a.controller.servo_period
         return HybridForceTask(a.plant, a.sensor_frame, a.control_point, face_normal(self),
-                               self.normal_damping * a.load.mass, self.damping_time)
+                               self.normal_damping * a.load.mass, self.damping_time,
+                               self.stiffness_estimate.build(self.expected_stiffness, dt, self.threshold),
+                               self.normal_damping_law.build(self.damping_time, dt),
+                               self.integral.build(dt, self.force, self.threshold), period=dt,
+                               offset=0.5 * a.compute_offset)  # at the servo's sample (its read offset)
 
     def servo_load(self, load, X_SC):
         """The load as stages 1 and 2 servo it: at C, where the probe touches
@@ -144,8 +168,32 @@ class Surface(ByTag):
               f"a contact task starts at one set point (its phases make the path), got {len(set_points)}")
 
     def pressed_depth(self) -> float:
-        """How far (m) the commanded force presses the probe into the face at rest: f / k."""
-        return self.force / self.stiffness
+        """How far (m) the commanded force f presses the probe into the face at rest: f / k
+        in point contact; in hydroelastic contact an upper bound, below."""
+        if self.model == "point":
+            return self.force / self.stiffness
+        return self.hydroelastic_depth()
+
+    def face_compliance(self) -> str:
+        """The face's stiffness or modulus with its key, as a refusal names it."""
+        if self.model == "point":
+            return f"{self.stiffness:g} N/m (contact.stiffness)"
+        return f"{self.hydroelastic_modulus:g} Pa (contact.hydroelastic_modulus)"
+
+    def hydroelastic_depth(self) -> float:
+        """An upper bound (m) on the depth x at which the compliant-hydroelastic face holds
+        the rigid probe (radius R) against f at rest, for x up to R.
+
+        The face is an elastic foundation of depth H (the box's smallest half size: Drake's
+        pressure E d / H), so f = (E / H) V, V the volume the probe's cap overlaps (Drake,
+        "Estimation of Hydroelastic Parameters", hydro_params_formulas, after Gonthier 2007
+        §4.3 and Johnson 1987 §4.3); for a rigid sphere on a linear field it is exact:
+        f = (E / H) pi x^2 (R - x / 3). With R - x / 3 >= 2 R / 3 for x <= R,
+        x <= sqrt(3 f H / (2 pi E R)): 1.22 times the small-depth sqrt(f H / (pi E R)),
+        and exact at x = R, where the refusal bites.
+        """
+        H = 0.5 * min(self.size)
+        return math.sqrt(3 * self.force * H / (2 * math.pi * self.hydroelastic_modulus * self.probe_radius))
 
     def validate(self, scenario, check, X_WC0) -> None:
         """What the task asks of the rest of the scenario, each refusal through ``check(ok,
@@ -161,8 +209,9 @@ class Surface(ByTag):
         check(problem is None, *(problem or ("", "")))
         payload, contact = scenario.payload, self
         pressed = self.pressed_depth()  # an impedance push commands no force: its verdict judges its depth
+        up_to = "" if self.model == "point" else "up to "  # hydroelastic: a bound
         check(contact.push_depth > 0 or pressed < contact.probe_radius, "contact.force",
-              f"{contact.force:g} N on a face of {contact.stiffness:g} N/m (contact.stiffness) presses the probe "
+              f"{contact.force:g} N on a face of {self.face_compliance()} presses the probe {up_to}"
               f"{pressed * 1e3:.1f} mm in at rest, deeper than its radius (contact.probe_radius "
               f"{contact.probe_radius * 1e3:g} mm): its centre, the control point, would be inside the face")
         # C's damping after the compare-add acts once per servo period dt: v <- (1 - dt / tau_d) v
@@ -170,6 +219,8 @@ class Surface(ByTag):
         check(contact.push_depth > 0 or ctrl.servo_period < 2 * contact.damping_time, "contact.damping_time",
               f"{contact.damping_time:g} s: C's velocity is damped once per servo period (controller.servo_period "
               f"{ctrl.servo_period:g} s), and that damping grows the velocity unless servo_period < 2 damping_time")
+        problem = self.impact.problem(ctrl.servo_period)
+        check(problem is None, "contact.impact.reaction_time", problem or "")
         if payload.mass > 0:  # the cube is on the hand too: it must clear the face while the probe presses
             half = 0.5 * payload.edge
             corners = half * np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])

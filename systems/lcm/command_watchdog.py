@@ -4,34 +4,17 @@ from __future__ import annotations
 
 import dataclasses
 
-import numpy as np
-from drake import lcmt_panda_command, lcmt_panda_status
+from drake import lcmt_panda_command
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector
 
 from rmfc.leaf_system import LeafSystem
-from rmfc.systems.lcm.driver_steps import (
-    CommandDecoder,
-    clamp,
-    first_reflex,
-    hold_torque,
-    hold_transition,
-    is_fresh,
-    path_clock,
-    reflex_readings,
-    robot_mode,
-    taken_window,
-    torque_rate,
-)
-from rmfc.systems.lcm.joint_gravity import gravity_torque
+from rmfc.systems.lcm.driver_steps import CommandDecoder, DriverState, DriverTick, success_rate
 
 #: The reflexes, by the code the ``stop`` output gives (0: none).
 #: A Panda's own (libfranka's joint velocity, torque rate and Cartesian force reflexes, and
 #: its driver's stale commands); the path is the controller's to watch (``rmfc control``).
 REFLEXES = ("joint_velocity", "torque_rate", "wrench", "command_silence")
-
-#: How many of the last ticks ``command_success_rate`` is taken over, as FCI's.
-SUCCESS_WINDOW = 100
 
 
 @dataclasses.dataclass(frozen=True)
@@ -95,9 +78,9 @@ class CommandWatchdog(LeafSystem):
     The torque is then clamped to ``limits``; a tick with any joint clamped counts in
     ``clamped_ticks``. The torque is held between ticks (``actuation``); the counts,
     the hold and when it began, the path's start, the last fresh command's tick, the
-    stop and the last ticks' commands are discrete state. Each step's arithmetic is a
-    function of ``rmfc.systems.lcm.driver_steps``; this system reads the ports, calls
-    them and writes the state.
+    stop and the last ticks' commands are discrete state (``DriverState``). The tick is
+    ``rmfc.systems.lcm.driver_steps.DriverTick`` (``tick``); this system reads the ports
+    and the state, calls it and writes the state.
 
     Ports:
         lcmt_panda_command: the last command received, encoded (bytes, as on the
@@ -133,101 +116,29 @@ class CommandWatchdog(LeafSystem):
     def __init__(self, plant, period: float, offset: float, timeout: float,
                  kp, kd, limits, q_start, bounds: ReflexBounds, adds_gravity: bool = False):
         super().__init__()
-        self._adds_gravity = adds_gravity
-        n = plant.num_velocities()
-        self._plant = plant
-        self._plant_context = plant.CreateDefaultContext()  # scratch cache only
-        self._B_T = plant.MakeActuationMatrix().T
-        self._period, self._timeout, self._bounds = period, timeout, bounds
-        self._kp, self._kd = np.asarray(kp, dtype=float), np.asarray(kd, dtype=float)
-        self._limits = np.asarray(limits, dtype=float)
+        self.tick = DriverTick(plant, period, timeout, kp, kd, limits, q_start, bounds, adds_gravity)
         self._decode = CommandDecoder()
         self._command = self.DeclareAbstractInputPort(
             "lcmt_panda_command", AbstractValue.Make(lcmt_panda_command().encode())
         )
-        self._state = self.DeclareVectorInputPort("estimated_state", 2 * n)
+        self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
         self._wrench = self.DeclareVectorInputPort("wrist_wrench", 6)
-        q_start = np.asarray(q_start, dtype=float)
-        # Until the first tick, the torque that holds the start at rest.
-        self._torque = self.DeclareDiscreteState(BasicVector(self._hold_torque(q_start, np.zeros(n), q_start)))
-        self._q_hold = self.DeclareDiscreteState(BasicVector(q_start))
-        self._timeouts = self.DeclareDiscreteState(1)
-        self._clamped = self.DeclareDiscreteState(1)
-        self._holding = self.DeclareDiscreteState(BasicVector([1.0]))
-        # [the first command's stamp (s; -1 before it), the last fresh command's tick (s)]
-        self._clock = self.DeclareDiscreteState(BasicVector([-1.0, -1.0]))
-        self._hold_since = self.DeclareDiscreteState(1)
-        self._stop = self.DeclareDiscreteState(4)
-        self._mode = self.DeclareDiscreteState(BasicVector([float(lcmt_panda_status.kIdle)]))
-        # [utime of the last command taken (-1: none); 1 for each of the last ticks that took a new one]
-        self._taken = self.DeclareDiscreteState(BasicVector([-1.0] + [0.0] * SUCCESS_WINDOW))
-        self.DeclarePeriodicDiscreteUpdateEvent(period, offset, self._tick)
-        self.DeclareStateOutputPort("actuation", self._torque)
-        self.DeclareStateOutputPort("timeouts", self._timeouts)
-        self.DeclareStateOutputPort("clamped_ticks", self._clamped)
-        self.DeclareStateOutputPort("holding", self._holding)
-        self.DeclareStateOutputPort("hold_since", self._hold_since)
-        self.DeclareStateOutputPort("stop", self._stop)
-        self.DeclareStateOutputPort("robot_mode", self._mode)
+        # One discrete state group per DriverState field, in its order; until the first
+        # tick, the torque that holds the start at rest.
+        self._groups = [self.DeclareDiscreteState(BasicVector(value)) for value in self.tick.initial()]
+        self.DeclarePeriodicDiscreteUpdateEvent(period, offset, self._update)
+        for name in ("actuation", "timeouts", "clamped_ticks", "holding", "hold_since", "stop", "robot_mode"):
+            self.DeclareStateOutputPort(name, self._groups[DriverState._fields.index(name)])
+        taken = self._groups[DriverState._fields.index("taken")]
         self.DeclareVectorOutputPort(
             "command_success_rate", 1,
-            lambda context, out: out.SetAtIndex(0, np.mean(context.get_discrete_state(self._taken).get_value()[1:])),
-            {self.discrete_state_ticket(self._taken)},
+            lambda context, out: out.SetAtIndex(0, success_rate(context.get_discrete_state(taken).get_value())),
+            {self.discrete_state_ticket(taken)},
         )
 
-    def _gravity(self, q):
-        """g(q), the torques that hold the arm and what it carries still at q (the plant
-        context left at q)."""
-        return gravity_torque(self._plant, self._plant_context, self._B_T, q)
-
-    def _hold_torque(self, q, v, q_hold):
-        g = self._gravity(q)  # first: it leaves the plant context at q, for M(q)
-        M = self._plant.CalcMassMatrix(self._plant_context)
-        return hold_torque(M, g, self._B_T, q, v, q_hold, self._kp, self._kd)
-
-    def _increment(self, discrete_state, index) -> None:
-        count = discrete_state.get_mutable_vector(index)
-        count.SetAtIndex(0, count.GetAtIndex(0) + 1)
-
-    def _tick(self, context, discrete_state):
-        command = self._decode(self._command.Eval(context))
-        x = self._state.Eval(context)
-        q, v = x[: len(x) // 2], x[len(x) // 2:]
-        t = context.get_time()
-        was_holding = context.get_discrete_state(self._holding).GetAtIndex(0) > 0.5
-        q_hold = context.get_discrete_state(self._q_hold).get_value().copy()
-        start, last_fresh = context.get_discrete_state(self._clock).get_value()
-        hold_since = context.get_discrete_state(self._hold_since).GetAtIndex(0)
-        stop = context.get_discrete_state(self._stop).get_value().copy()
-        received = command.num_joint_torque > 0
-        discrete_state.get_mutable_vector(self._taken).SetFromVector(
-            taken_window(context.get_discrete_state(self._taken).get_value(), command.utime, received))
-        tau_command = np.asarray(command.joint_torque)
-        if received and self._adds_gravity:
-            tau_command = tau_command + self._gravity(q)
-        fresh = received and is_fresh(t, command.utime, self._timeout)
-        start, last_fresh = path_clock(start, last_fresh, t, command.utime, received, fresh)
-        if stop[0] == 0 and start >= 0:
-            applied = context.get_discrete_state(self._torque).get_value()
-            rate = torque_rate(tau_command, applied, self._limits, self._period) if fresh else 0.0
-            tripped = first_reflex(reflex_readings(v, self._wrench.Eval(context), rate, t - last_fresh, self._bounds))
-            if tripped:
-                stop[:] = tripped[0], t, *tripped[1:]
-                q_hold = q_hold if was_holding else q.copy()
-        hold, began, timed_out = hold_transition(was_holding, fresh, stop[0] > 0, received)
-        if began:
-            hold_since = t
-        if timed_out:
-            q_hold = q.copy()
-            self._increment(discrete_state, self._timeouts)
-        tau, clamped_any = clamp(self._hold_torque(q, v, q_hold) if hold else tau_command, self._limits)
-        if clamped_any:
-            self._increment(discrete_state, self._clamped)
-        mode = robot_mode(stop[0] > 0, hold)
-        discrete_state.get_mutable_vector(self._torque).SetFromVector(tau)
-        discrete_state.get_mutable_vector(self._q_hold).SetFromVector(q_hold)
-        discrete_state.get_mutable_vector(self._holding).SetAtIndex(0, float(hold))
-        discrete_state.get_mutable_vector(self._clock).SetFromVector([start, last_fresh])
-        discrete_state.get_mutable_vector(self._hold_since).SetAtIndex(0, hold_since)
-        discrete_state.get_mutable_vector(self._stop).SetFromVector(stop)
-        discrete_state.get_mutable_vector(self._mode).SetAtIndex(0, float(mode))
+    def _update(self, context, discrete_state):
+        state = DriverState(*(context.get_discrete_state(group).get_value() for group in self._groups))
+        after = self.tick(state, self._decode(self._command.Eval(context)), self._state.Eval(context),
+                          self._wrench.Eval(context), context.get_time())
+        for group, value in zip(self._groups, after):
+            discrete_state.get_mutable_vector(group).SetFromVector(value)

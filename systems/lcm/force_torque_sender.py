@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import struct
+
 from drake import lcmt_force_torque
 from pydrake.common.value import AbstractValue
 
@@ -41,9 +43,16 @@ class ForceTorqueSender(LeafSystem):
         )
 
     def _calc(self, context, output):
-        message = lcmt_force_torque()
-        message.timestamp = sample_stamp(context, self._stamp, self._period)
-        message.tx, message.ty, message.tz, message.fx, message.fy, message.fz = (
-            self._wrench.Eval(context).tolist()
-        )
-        output.set_value(message.encode())
+        output.set_value(wrench_message(sample_stamp(context, self._stamp, self._period), self._wrench.Eval(context)))
+
+
+def wrench_message(timestamp: int, wrench) -> bytes:
+    """The encoded ``lcmt_force_torque`` of the sample stamped ``timestamp`` (us) of
+    ``wrench``, [moment; force] (6; N m, N). Packed in one ``struct`` call, in the layout
+    of LCM's ``encode()`` (fingerprint, timestamp, fx fy fz tx ty tz, big-endian)."""
+    tx, ty, tz, fx, fy, fz = wrench.tolist()
+    return _WRENCH_LAYOUT.pack(_WRENCH_FINGERPRINT, timestamp, fx, fy, fz, tx, ty, tz)
+
+
+_WRENCH_FINGERPRINT = lcmt_force_torque._get_packed_fingerprint()
+_WRENCH_LAYOUT = struct.Struct(">8sq6d")

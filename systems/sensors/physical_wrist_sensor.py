@@ -62,11 +62,15 @@ class PhysicalWristSensor(LeafSystem):
         self.DeclareStateOutputPort("F_S_measured", self._reading)
         self.DeclareStateOutputPort("dropouts", self._dropped)
 
+    def sample(self, reactions, held, t: float):
+        """(the reading, whether it was dropped) of the sample at ``t`` (s) of the plant's
+        ``reactions`` (its reaction-forces output), ``held`` the reading until then: the
+        step of each sample, which ``rmfc robot``'s direct loop calls too."""
+        return self._faults.apply(reactions[self._slot].get_coeffs(), held, round(t / self._period))
+
     def _sample(self, context, discrete_state):
-        clean = self._reactions.Eval(context)[self._slot].get_coeffs()
-        held = context.get_discrete_state(self._reading).value()
-        tick = round(context.get_time() / self._period)
-        reading, dropped = self._faults.apply(clean, held, tick)
+        reading, dropped = self.sample(self._reactions.Eval(context), context.get_discrete_state(self._reading).value(),
+                                       context.get_time())
         discrete_state.set_value(self._reading, reading)
         if dropped:
             discrete_state.set_value(self._dropped, context.get_discrete_state(self._dropped).value() + 1.0)

@@ -56,7 +56,8 @@ class FusedRmfcTick(LeafSystem):
     (``!Pid``), the last sample compared (``!LoadMatched {skip_stale: true}``), the
     aligner's histories and its aligned wrench, state and torques (``in_flight``), the
     tare's groups (``TareStep.initial``), the online estimator's. A force task's damping
-    is a cache entry, as in its block.
+    is a cache entry, as in its block; its groups (a stiff face's k̂ and force integral)
+    update in the servo tick, before the tick's F_mw.
 
     Args:
         tick: the ``RmfcTick`` to run.
@@ -89,6 +90,9 @@ class FusedRmfcTick(LeafSystem):
         self._load = self._load_group()
         # The weighed mass feeds a load-matched gain, as the stage Diagram connects it.
         self._weighed_gain = self._tare is not None and tick.tare.weigh and isinstance(compare_add, LoadMatchedCompareAdd)
+        # A stiff face's k̂ and force integral: updated in the servo tick, before its F_mw.
+        self._task = ({name: self.DeclareDiscreteState(BasicVector(value)) for name, value in tick.force_task.initial.items()}
+                      if tick.force_task else {})
         self._damping = self._declare_damping() if tick.force_task else None
         self._observed = self.DeclareVectorOutputPort("F_S_observed", 6, self._calc_observed, self._measured_tickets())
         applied = self._declare_applied()
@@ -175,11 +179,13 @@ class FusedRmfcTick(LeafSystem):
         """The force task's damping, a cache of the servo's sample and the command, as the
         task's own: the command and the path change at the source's ticks, before the
         servo's."""
-        sampled = {self.discrete_state_ticket(self._x_servo), self._command.ticket(), self._V_WC_d.ticket()}
+        sampled = {self.discrete_state_ticket(self._x_servo), self._command.ticket(), self._V_WC_d.ticket(),
+                   *(self.discrete_state_ticket(group) for group in self._task.values())}
         return self.DeclareCacheEntry("damping", ValueProducer(
             allocate=lambda: AbstractValue.Make(np.zeros(6)),
             calc=lambda c, value: value.set_value(self.tick.task_damping(
-                c.get_discrete_state(self._x_servo).value(), self._command.Eval(c), self._V_WC_d.Eval(c))),
+                c.get_discrete_state(self._x_servo).value(), self._command.Eval(c), self._V_WC_d.Eval(c),
+                self._held(c, self._task))),
         ), sampled)
 
     def _measured_tickets(self) -> set:
@@ -238,17 +244,19 @@ class FusedRmfcTick(LeafSystem):
 
     # --- the updates, each reading the state before the instant ----------------------
 
-    def _desired(self, context, errors, servo_state: tuple, x_servo):
+    def _desired(self, context, errors, servo_state: tuple, x_servo, task_held=None):
         command = self._command.Eval(context) if self._command else None
-        return self.tick.desired(errors, servo_state, x_servo, command)
+        held = self._held(context, self._task) if task_held is None else task_held
+        return self.tick.desired(errors, servo_state, x_servo, command, held)
 
-    def _set_desired(self, context, discrete_state, x_servo):
+    def _set_desired(self, context, discrete_state, x_servo, task_held=None):
         errors = self.tick.errors(x_servo, self._X_WC_d.Eval(context), self._V_WC_d.Eval(context),
                                   self._A_WC_d.Eval(context))
         if self._integral is not None:  # kept for z's update, which changes F_mw too
             discrete_state.set_value(self._integral[0], np.concatenate(errors))
         if self._F_mw is not None:
-            discrete_state.set_value(self._F_mw, self._desired(context, errors, self._servo_state(context), x_servo))
+            discrete_state.set_value(self._F_mw, self._desired(context, errors, self._servo_state(context), x_servo,
+                                                               task_held))
 
     def _initialize(self, context, discrete_state):
         self._set_desired(context, discrete_state, context.get_discrete_state(self._x_servo).value())
@@ -256,7 +264,18 @@ class FusedRmfcTick(LeafSystem):
     def _servo_tick(self, context, discrete_state):
         x = self._x.Eval(context)
         discrete_state.set_value(self._x_servo, x)
-        self._set_desired(context, discrete_state, x)
+        self._set_desired(context, discrete_state, x, self._task_tick(context, discrete_state))
+
+    def _task_tick(self, context, discrete_state) -> dict:
+        """The force task's groups after the tick, of the sample before it, as its block's
+        update at the servo's instants; written, and returned for the tick's F_mw."""
+        if not self._task:
+            return {}
+        held = self.tick.task_update(self._held(context, self._task), context.get_discrete_state(self._x_servo).value(),
+                                     self._command.Eval(context), self._observed.Eval(context))
+        for name, value in held.items():
+            discrete_state.set_value(self._task[name], value)
+        return held
 
     def _integrate(self, context, discrete_state):
         errors_group, z_group = self._integral

@@ -63,16 +63,22 @@ class RmfcTick:
         """(X_me, Xdot_me, Xddot_md) of the servo's sampled state and the path's sample."""
         return self._error(self._plant_context, x_servo, X_WC_d, V_WC_d, A_WC_d)
 
-    def desired(self, errors, servo_state: tuple, x_servo, force_command):
+    def desired(self, errors, servo_state: tuple, x_servo, force_command, task_held=None):
         """F_mw: the servo's wrench at S for the errors (and its state ``servo_state``),
         with a force task the face's normal handed over to ``force_command`` at the
-        servo's sampled state ``x_servo``."""
+        servo's sampled state ``x_servo`` (and the groups the task holds, ``task_held``)."""
         F = self.servo_law(*errors, *servo_state)
-        return F if self.force_task is None else self.force_task.desired(self._plant_context, F, x_servo, force_command)
+        if self.force_task is None:
+            return F
+        return self.force_task.desired(self._plant_context, F, x_servo, force_command, task_held)
 
-    def task_damping(self, x_servo, force_command, V_WC_d):
+    def task_damping(self, x_servo, force_command, V_WC_d, task_held=None):
         """The force task's damping, added to F_aw on its way to J^T."""
-        return self.force_task.damping(self._plant_context, x_servo, force_command, V_WC_d)
+        return self.force_task.damping(self._plant_context, x_servo, force_command, V_WC_d, task_held)
+
+    def task_update(self, task_held: dict, x_servo, force_command, F_o) -> dict:
+        """The force task's groups after a servo tick (``HybridForceStep.update``)."""
+        return self.force_task.update(self._plant_context, task_held, x_servo, force_command, F_o)
 
     def gravity(self, x, mass_com=None):
         """F_gw at the state ``x``, for the load ``mass_com`` = [m_e; p_SM_S] when one is

@@ -76,7 +76,7 @@ CASES.update({
     "a force beyond the torque limits": (
         "plant:\n  torque_limits: [1000, 150, 1000, 1000, 1000, 1000]\nreflexes:\n  max_force: 1000.0\n" + _contact(force="300.0", stiffness="1.0e5"),
         "contact.force: 300 N at the nominal contact needs 191.7 N m (N) on joint2, beyond its torque limit 150"),
-    "a force that presses the probe deeper than its radius": (_contact(force="300.0"), (
+    "a force that presses the probe deeper than its radius": (_contact(force="300.0", stiffness="2.0e+4"), (
         "contact.force: 300 N on a face of 20000 N/m (contact.stiffness) presses the probe 15.0 mm in at rest, "
         "deeper than its radius (contact.probe_radius 10 mm): its centre, the control point, would be inside the face")),
     "a damping time the servo period cannot sample": (_contact(damping_time="0.0009"), (
@@ -89,7 +89,7 @@ CASES.update({
         + CONTACT[CONTACT.index("contact: !Surface"):],
         "contact.push_depth: 0: controller !JtGravity has no force loop"),
     "a payload that would touch the face before the probe": (
-        "payload:\n  mass: 3.0\n  p_SP: [0.0, 0.0, 0.17]\n" + CONTACT,
+        "payload:\n  mass: 3.0\n  p_SP: [0.0, 0.0, 0.17]\n" + _contact(stiffness="2.0e+4"),  # a foam face: 0.5 mm
         "payload.p_SP: [0.0, 0.0, 0.17]: the cube (edge 0.1016 m) would touch the face: its "
         "lowest corner starts 9.2 mm above the face, the probe 20.0 mm, and the probe goes 0.5 mm in"),
     "a contact task with two set points": (CONTACT.replace(

@@ -85,13 +85,13 @@ def test_profile_charges_every_microsecond_of_a_tick_to_one_place():
     np.testing.assert_allclose(sum(map(float, rows.values())), total, atol=0.05 * len(rows) + 1e-9)
 
 
-@pytest.mark.slow
 def _half_digit(figure: str) -> float:
     """Half a unit of a printed figure's last digit: how far rounding may have moved it."""
     decimals = len(figure.split(".")[1]) if "." in figure else 0
     return 0.5 * 10.0 ** -decimals
 
 
+@pytest.mark.slow
 def test_lcm_faults_prints_the_fault_free_row_and_each_fault_against_it(tmp_path):
     # Real time on a loaded machine may end either run in a stop: the table is checked for
     # its arithmetic and its verdicts, not for the outcomes.
@@ -124,10 +124,11 @@ def test_lcm_faults_prints_the_fault_free_row_and_each_fault_against_it(tmp_path
 def test_realtime_budget_prints_each_figure_against_its_target(tmp_path):
     out = _run("realtime_budget.py", tmp_path / "results.md")
     rows = dict(re.findall(r"^\| ([a-z][^|]+?) \| (\d+\.\d+) \| [^|]+ \| [^|]+ \| (?:yes|no|-) \|$", out, flags=re.MULTILINE))
-    assert len(rows) == 6, out
+    assert len(rows) == 8, out
     share = float(rows["commands within their slot (%)"])
     assert 0.0 <= share <= 100.0 and 0.0 <= float(rows["missed robot deadlines (%)"]) <= 100.0
-    assert float(rows["controller compute per tick, p50 (ms)"]) <= float(rows["controller compute per tick, p99 (ms)"])
+    for figure in ("controller compute per tick", "robot work per tick", "status-to-command round trip"):
+        assert float(rows[f"{figure}, p50 (ms)"]) <= float(rows[f"{figure}, p99 (ms)"]), out
     assert "<!-- begin realtime_budget -->" in (tmp_path / "results.md").read_text()
 
 
@@ -141,3 +142,36 @@ def test_diagram_instructions_prints_both_counts_and_their_ratio_for_each_load(t
         np.testing.assert_allclose(float(ratio), rmfc / floor, atol=0.006)
         assert rmfc > floor  # the controller, samplers and loggers add to the plant's work
     assert "<!-- begin diagram_instructions -->" in (tmp_path / "results.md").read_text()
+
+
+def _script(script: str, *args: str) -> str:
+    done = subprocess.run([sys.executable, str(BENCHMARKS / script), *args], capture_output=True, text=True,
+                          timeout=600, cwd=BENCHMARKS)
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+@pytest.mark.parametrize("script", ["control_loop_cost.py", "robot_loop_cost.py"])
+def test_each_loop_cost_prints_both_loops_and_their_ratio(script):
+    """The direct loop and the Simulator's, p50 and p99, and the printed ratios their quotients."""
+    out = _script(script, "--ticks", "60")
+    rows = {name: (float(a), float(b))
+            for name, a, b in re.findall(r"^\| (direct|simulator) \| (\S+) \| (\S+) \|$", out, flags=re.MULTILINE)}
+    assert set(rows) == {"direct", "simulator"}, out
+    p50, p99 = re.search(r"^\| simulator / direct \| (\S+)x \| (\S+)x \|$", out, flags=re.MULTILINE).groups()
+    for printed, column in ((p50, 0), (p99, 1)):  # each figure printed to 3 decimals, the ratio to 2
+        np.testing.assert_allclose(float(printed), rows["simulator"][column] / rows["direct"][column], rtol=0.02, atol=0.051)
+
+
+def test_contact_stiffness_quick_prints_each_run_with_the_verdict_its_figures_give(tmp_path):
+    """--quick: RMFC at 10 N on 2e4 and 1e6 N/m. A run misses exactly when contact is lost
+    for longer than contact.max_lost_ms (20) after the ramp or the force RMS exceeds
+    contact.tolerance_N (1 N); the figures here are after 50 ms of contact, so a row that
+    misses has one of them over its bound or lost time before that."""
+    out = _script("contact_stiffness.py", "--quick", "--results", str(tmp_path / "results.md"))
+    rows = re.findall(r"^\| RMFC \| (\S+) \| 10 \| (\S+) \| (\S+) \| (\S+) \| (\S+) \| (\w+) \|$", out, flags=re.MULTILINE)
+    assert [float(k) for k, *_ in rows] == [2e4, 1e6], out
+    for _, lost, rms, _, _, verdict in rows:
+        if float(lost) > 20 or float(rms) > 1.0:
+            assert verdict == "missed", out
+    assert "<!-- begin contact_stiffness_quick -->" in (tmp_path / "results.md").read_text()

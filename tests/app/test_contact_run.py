@@ -267,7 +267,7 @@ def test_a_sweep_records_a_missed_force_task_in_its_tables_runs_the_rest_and_exi
                                                                                     capsys, monkeypatch):
     (tmp_path / "s.yaml").write_text(
         "name: s\nbase: contact\nvariants:\n  - {name: stiff, contact.stiffness: 1.0e6}\n  - {name: soft}\n")
-    by_stiffness = {1e6: stiff_run[0], 2e4: run[0]}
+    by_stiffness = {1e6: stiff_run[0], 3e5: run[0]}  # the shipped table top is 3e5 N/m
 
     def simulate_fn(scenario):  # the runs of the same tasks, already made
         return _as(by_stiffness[scenario.contact.stiffness])(scenario)

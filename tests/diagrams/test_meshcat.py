@@ -13,7 +13,8 @@ from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.analysis import Simulator
 
 from rmfc.diagrams import LoggedSignals, MakeRmfcDiagram
-from rmfc.scenario import Scenario, load_scenario
+from rmfc.contact_task import ContactPlan
+from rmfc.scenario import Scenario, load_scenario, set_point_pose
 from rmfc.app.simulate import simulate
 from rmfc.systems.monitoring.meshcat_overlay import F_MW_SLIDER, F_O_SLIDER, MeshcatOverlay
 from rmfc.app.viewer import (
@@ -147,11 +148,13 @@ def test_overlay_draws_frames_path_and_wrenches_and_records_them():
 
 def test_a_contact_task_draws_the_face_the_probe_and_the_contact_force_live_and_recorded():
     meshcat = start_meshcat(0)
-    diagram = MakeRmfcDiagram(load_scenario("contact"), meshcat)
+    scenario = load_scenario("contact")
+    diagram = MakeRmfcDiagram(scenario, meshcat)
     visualizer = diagram.GetSubsystemByName("station").GetSubsystemByName("meshcat_visualizer")
     simulator = Simulator(diagram)
     visualizer.StartRecording()
-    simulator.AdvanceTo(1.3)  # the probe touches at 1.1 s
+    touch = ContactPlan(scenario.contact, set_point_pose(scenario, 0)).nominal_contact_time
+    simulator.AdvanceTo(touch + 0.2)  # pressing
     visualizer.StopRecording()
     visualizer.PublishRecording()
     force = "/drake/contact_forces/point/world+hand"  # Drake's ContactVisualizer: the face on the hand

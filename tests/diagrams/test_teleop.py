@@ -11,6 +11,7 @@ from rmfc.app.cli import main
 from rmfc.app.teleop import run_teleop
 from rmfc.app.viewer import start_meshcat
 from rmfc.diagrams.controller_ports import MakeControllerModel
+from rmfc.diagrams.rmfc_controller import FusedRefused
 from rmfc.diagrams.teleop import MakeTeleopDiagram
 from rmfc.scenario import load_scenario, set_point_pose
 from rmfc.systems.teleop.reachable_target import ReachableTarget
@@ -105,9 +106,30 @@ def test_the_set_point_approaches_a_step_smoothly_and_settles_on_the_goal():
     assert np.max(accelerations) > 0.1  # it did move
 
 
-def test_rmfc_teleop_runs_for_a_given_time_and_exits_0(capsys):
-    assert main(["teleop", "paper_8kg", "--port", "0", "--duration", "0.1"]) == 0
-    assert "rmfc: teleop: stopped at 0.10 s" in capsys.readouterr().out
+@pytest.mark.parametrize("given, tick", [([], "fused"), (["--set", "controller_tick=stages"], "stages")])
+def test_rmfc_teleop_runs_for_a_given_time_and_exits_0_on_the_fused_tick_unless_set(capsys, given, tick):
+    """A real-time command: the fused tick by default, as ``rmfc control``."""
+    assert main(["teleop", "paper_8kg", "--port", "0", "--duration", "0.1", *given]) == 0
+    out = capsys.readouterr().out
+    assert re.search(rf"^rmfc: teleop paper_8kg at \S+ \(controller_tick {tick}\): ", out, re.MULTILINE), out
+    assert "rmfc: teleop: stopped at 0.10 s" in out
+
+
+def test_teleop_runs_the_stage_diagram_and_says_so_when_the_fused_tick_has_no_step(meshcat, monkeypatch):
+    """A block the fused tick cannot run (here: every build refused while fused)."""
+    import rmfc.app.teleop as teleop
+
+    def refusing(scenario, meshcat):
+        if scenario.controller_tick == "fused":
+            raise FusedRefused("blocks['estimator'] (mine.Leaky) has no step the fused tick runs")
+        return MakeTeleopDiagram(scenario, meshcat)
+
+    monkeypatch.setattr(teleop, "MakeTeleopDiagram", refusing)
+    lines = []
+    run_teleop(load_scenario("paper_8kg").with_(controller_tick="fused"), meshcat, 0.05, say=lines.append)
+    assert lines[0] == ("rmfc: teleop: controller_tick: fused: blocks['estimator'] (mine.Leaky) has no step the "
+                        "fused tick runs: running the stage Diagram"), lines
+    assert "(controller_tick stages)" in lines[1], lines
 
 
 @pytest.mark.parametrize("asked, below", [(0.1, False), (1e3, True)])

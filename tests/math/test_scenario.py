@@ -1,7 +1,11 @@
 """Scenario loading: strict YAML, the shipped paper.yaml, one-line errors."""
 
+import dataclasses
+import typing
+
 import numpy as np
 import pytest
+from pydrake.common.yaml import yaml_load_typed
 
 from rmfc.scenario import Scenario, ScenarioError, load_scenario, read_yaml, set_point_poses, validate
 from rmfc.systems.robust.delay_tolerant_estimator import DelayTolerant
@@ -149,3 +153,25 @@ def test_a_bad_override_names_its_path(overrides, message):
     with pytest.raises(ScenarioError) as e:
         Scenario().with_(**overrides)
     assert str(e.value) == message
+
+
+def _sections(kind, seen):
+    """Every config dataclass a scenario can hold, from ``kind`` down (Unions' members too)."""
+    if dataclasses.is_dataclass(kind) and kind not in seen:
+        seen.add(kind)
+        for f in dataclasses.fields(kind):
+            _sections(f.type, seen)
+    for member in typing.get_args(kind):
+        _sections(member, seen)
+    return seen
+
+
+@pytest.mark.parametrize("config", sorted(_sections(Scenario, set()), key=lambda c: c.__name__), ids=lambda c: c.__name__)
+def test_every_float_key_of_every_section_loads_from_yaml(config):
+    """Drake's loader reads a field's type from its annotation: an annotation left a string
+    (``from __future__ import annotations`` in the config's module) fails on a value given."""
+    floats = [f.name for f in dataclasses.fields(config) if f.type is float]
+    for name in floats:
+        loaded = yaml_load_typed(schema=config, data=f"{name}: 0.375")
+        assert getattr(loaded, name) == 0.375
+    assert all(not isinstance(f.type, str) for f in dataclasses.fields(config)), config

@@ -1,0 +1,47 @@
+"""The packed encoders of the robot's messages (``status_message``, ``wrench_message``):
+the bytes of LCM's own ``encode()`` of the same message, fingerprint included."""
+
+import numpy as np
+import pytest
+from drake import lcmt_force_torque, lcmt_panda_status
+
+from rmfc.systems.lcm.arm_status_sender import status_message
+from rmfc.systems.lcm.force_torque_sender import wrench_message
+
+
+def _lcm_status(utime, x, torque, desired, mode, success) -> bytes:
+    """The status ``status_message`` packs, filled field by field and encoded by LCM."""
+    n = len(x) // 2
+    status = lcmt_panda_status()
+    status.utime = status.robot_utime = utime
+    status.num_joints = n
+    status.joint_position = status.joint_position_desired = list(x[:n])
+    status.joint_velocity = list(x[n:])
+    status.joint_velocity_desired = status.joint_acceleration_desired = status.joint_torque_external = [0.0] * n
+    status.joint_torque, status.joint_torque_desired = list(torque), list(desired)
+    status.robot_mode, status.control_mode = mode, lcmt_panda_status.CONTROL_MODE_TORQUE
+    status.control_command_success_rate = success
+    return status.encode()
+
+
+@pytest.mark.parametrize("n", [1, 6, 7, 48])
+def test_the_packed_status_is_lcms_encoding(n):
+    rng = np.random.default_rng(n)
+    for _ in range(50):
+        x, torque, desired = rng.normal(scale=1e3, size=2 * n), rng.normal(size=n), rng.normal(size=n)
+        utime, mode = int(rng.integers(-2**62, 2**62)), int(rng.integers(0, 7))
+        success = float(np.mean(rng.integers(0, 2, 100)))
+        packed = status_message(utime, x, torque, desired, mode, success)
+        assert packed == _lcm_status(utime, x, torque, desired, mode, success)
+        decoded = lcmt_panda_status.decode(packed)
+        np.testing.assert_array_equal(decoded.joint_velocity, x[n:])
+
+
+def test_the_packed_wrench_is_lcms_encoding():
+    rng = np.random.default_rng(6)
+    for _ in range(200):
+        wrench, timestamp = rng.normal(scale=50.0, size=6), int(rng.integers(-2**62, 2**62))
+        message = lcmt_force_torque()
+        message.timestamp = timestamp
+        message.tx, message.ty, message.tz, message.fx, message.fy, message.fz = wrench.tolist()
+        assert wrench_message(timestamp, wrench) == message.encode()
