@@ -1,4 +1,4 @@
-"""The force task over the face's stiffness and the commanded force (issue 32; figures, not a test).
+"""The force task over the face's stiffness and the commanded force (figures, not a test).
 
     python benchmarks/contact_stiffness.py [--quick] [--payload KG] [--noise] [--model M] [--results FILE]
 

@@ -37,7 +37,7 @@ BASELINES = ("hybrid OSC (baseline)", "impedance push 5 mm, JT PD (baseline)")
 
 
 #: RMFC on a face of 1e6 N/m without the damping from k̂ and the slowed touch: the probe
-#: bounces (issue 32; the shipped blocks hold it, benchmarks/contact_stiffness.py).
+#: bounces (the shipped blocks hold it, benchmarks/contact_stiffness.py).
 STIFF = "stiff face 1e6 N/m"
 
 
