@@ -23,11 +23,14 @@ from rmfc.scenario import load_scenario, set_point_pose
 from rmfc.systems.lcm.joint_gravity import gravity_torque
 
 HYDROELASTIC = {"contact.model": "hydroelastic"}
+#: contact_reference.SHORT, shorter still in contact (a hydroelastic step costs 13-15
+#: point ones): 0.2 s ramps and a 2 cm slide.
+HYDRO_SHORT = {**SHORT, "contact.ramp_time": 0.2, "contact.slide": [0.02, 0.0]}
 #: The closed loop's figures, ``rmfc run contact`` with HYDROELASTIC and
-#: contact_reference.SHORT, on the machine that wrote them (x86_64, Python 3.11.7,
+#: HYDRO_SHORT, on the machine that wrote them (x86_64, Python 3.11.7,
 #: drake 1.51.1); the test holds them within 10 %. On the default modulus, the shipped
 #: table top's equivalent, the task holds as on the point face (docs/contact.md, Hydroelastic).
-REFERENCE = {"force_rms_error_N": 0.005067, "contact_lost_ms": 11.0, "contact_lost_after_ramp_ms": 0.0}
+REFERENCE = {"force_rms_error_N": 0.006255, "contact_lost_ms": 10.0, "contact_lost_after_ramp_ms": 0.0}
 #: The probe is a polyhedron inside the sphere: at rest its force is the sphere's within
 #: 5 % (rmfc.models.contact.PROBE_SAG_PER_DEPTH).
 TESSELLATION = 0.05
@@ -147,7 +150,7 @@ def test_a_force_that_would_press_the_probe_deeper_than_its_radius_is_refused_in
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
     """(exit code, metrics.json's run, RunResult) of ``rmfc run contact --set
-    contact.model=hydroelastic``, shortened (contact_reference.SHORT)."""
+    contact.model=hydroelastic``, shortened (HYDRO_SHORT)."""
     out = tmp_path_factory.mktemp("hydroelastic") / "out"
     results, simulated = [], cmd_run.simulate
 
@@ -157,7 +160,7 @@ def run(tmp_path_factory):
 
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(cmd_run, "simulate", simulate)
-        code = cli.main(["run", "contact", "--out", str(out), *_set({**SHORT, **HYDROELASTIC})])
+        code = cli.main(["run", "contact", "--out", str(out), *_set({**HYDRO_SHORT, **HYDROELASTIC})])
     (record,) = json.loads((out / "metrics.json").read_text())["runs"]
     return code, record, results[0]
 
