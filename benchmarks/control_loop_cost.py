@@ -22,6 +22,7 @@ import numpy as np
 from drake import lcmt_force_torque, lcmt_panda_status
 from pydrake.lcm import DrakeLcm
 
+from pair_bench import loop_cost_table
 from results_md import write_section
 
 from rmfc.app.control_loop import DirectLoop, MakeControlLoop, SimulatorLoop
@@ -78,13 +79,7 @@ def main(argv=None) -> int:
             loop.command(decoded.utime, decoded)
             spent.append(time.perf_counter() - begin)
     gc.enable()
-    (direct, simulator) = (np.percentile(np.array(t[1:]) * 1e3, [50, 99]) for t in times)
-    body = "\n".join([
-        "| loop | p50 (ms) | p99 (ms) |", "|---|---|---|",
-        f"| direct | {direct[0]:.3f} | {direct[1]:.3f} |",
-        f"| simulator | {simulator[0]:.3f} | {simulator[1]:.3f} |",
-        f"| simulator / direct | {simulator[0] / direct[0]:.1f}x | {simulator[1] / direct[1]:.1f}x |",
-    ])
+    body = loop_cost_table("loop", *(t[1:] for t in times))
     print(f"{args.scenario}, {args.ticks} ticks each, in turn\n{body}")
     if args.results:
         write_section(args.results, "control_loop_cost", body)

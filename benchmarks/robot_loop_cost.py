@@ -18,9 +18,9 @@ import gc
 import time
 from pathlib import Path
 
-import numpy as np
 from drake import lcmt_panda_status
 
+from pair_bench import loop_cost_table
 from results_md import write_section
 
 from rmfc.app.robot_loop import DirectRobot, SimulatorRobot
@@ -56,13 +56,7 @@ def main(argv=None) -> int:
             spent.append(time.perf_counter() - begin)
     gc.enable()
     # the first ticks pay once for what Python and Drake set up
-    direct, simulator = (np.percentile(np.array(t[10:]) * 1e3, [50, 99]) for t in times)
-    body = "\n".join([
-        "| robot | p50 (ms) | p99 (ms) |", "|---|---|---|",
-        f"| direct | {direct[0]:.3f} | {direct[1]:.3f} |",
-        f"| simulator | {simulator[0]:.3f} | {simulator[1]:.3f} |",
-        f"| simulator / direct | {simulator[0] / direct[0]:.2f}x | {simulator[1] / direct[1]:.2f}x |",
-    ])
+    body = loop_cost_table("robot", *(t[10:] for t in times))
     print(f"{args.scenario}, --protocol {args.protocol}, {args.ticks} ticks each, in turn\n{body}")
     if args.results:
         write_section(args.results, "robot_loop_cost", body)
