@@ -25,6 +25,10 @@ paper: versions
 	rm -rf out/paper  # a fresh run: `rmfc paper` alone resumes what is done
 	$(VENV)/bin/rmfc paper --out out/paper
 
+# Two passes: the tests over a worker per core (pytest-xdist, a file to a worker), then the
+# `serial` ones alone, one at a time: they time the two LCM processes against the wall
+# clock, pin them to the cores and take multicast ports of their own.
 test: versions
 	bash .ci/ensure-chromium  # the browser test's chromium: apt-installs it, or says why not
-	$(VENV)/bin/pytest -q
+	$(VENV)/bin/pytest -q -n auto --dist loadfile -m "not serial"
+	$(VENV)/bin/pytest -q -m serial

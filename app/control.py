@@ -8,7 +8,7 @@ import time
 from typing import Callable, Optional
 
 import numpy as np
-from drake import lcmt_panda_command, lcmt_panda_status
+from drake import lcmt_panda_command
 
 from rmfc.scenario import Scenario
 from rmfc.diagrams.controller_ports import MakeControllerModel
@@ -16,6 +16,7 @@ from rmfc.diagrams.lcm_wire import STAMP_FIELD, Channels
 from rmfc.diagrams.over_lcm import MakeLcmController
 from rmfc.diagrams.rmfc_controller import FusedRefused
 from rmfc.diagrams.trajectory import MakePaulPath
+from rmfc.systems.lcm.arm_status_sender import decode_status
 from rmfc.systems.lcm.torque_command_sender import torque_command
 from rmfc.app.control_loop import MakeControlLoop
 from rmfc.app.guard import BRAKE_TIME, REST, ControlGuard
@@ -64,7 +65,7 @@ class _Statuses:
 
     def handler(self, data: bytes) -> None:  # called from LCM: never raises
         try:
-            status = lcmt_panda_status.decode(data)
+            status = decode_status(data)
         except ValueError:
             return
         stamp = getattr(status, self._clock)

@@ -1,4 +1,4 @@
-"""``rmfc robot``'s tick: the station's plant under a Simulator with the station's
+"""``rmfc robot``'s tick: the station's plant stepped alone with the station's
 samples taken, and the driver's tick called, directly at their instants (``DirectRobot``),
 or the whole robot Diagram under a Simulator (``SimulatorRobot``, the reference the direct
 loop is tested against).
@@ -20,7 +20,7 @@ from rmfc.diagrams.over_lcm import MakeLcmRobot, MakeRobotPlant, MakeRobotStatio
 from rmfc.diagrams.signal_log import SIGNALS_LOG
 from rmfc.scenario import Scenario
 from rmfc.systems.lcm.arm_status_sender import sample_utime, status_message
-from rmfc.systems.lcm.driver_steps import clamp, success_rate
+from rmfc.systems.lcm.driver_steps import saturate, success_rate
 from rmfc.systems.lcm.force_torque_sender import wrench_message
 from rmfc.systems.sensors.physical_wrist_sensor import PhysicalWristSensor
 
@@ -67,7 +67,7 @@ class DirectRobot:
     """The driver's tick (``RobotDriverTick``) called at the instants the Simulator runs
     ``MakeLcmRobot``'s watchdog at (k dS plus its offset), with the same state, on the
     station's samples; its torque acts until the next. The station is ``PlantStation``
-    (its plant alone under a Simulator, the samples taken in Python) when it can be,
+    (its plant stepped alone, the samples taken in Python) when it can be,
     else (a paper sensor, an actuation delay) ``SimulatedStation``, the whole station
     Diagram under a Simulator, as before. The messages are encoded as the
     senders do. Its numbers, and its logs, are those of ``SimulatorRobot``
@@ -164,10 +164,11 @@ class SimulatedStation:
 
 
 class PlantStation:
-    """``MakeRobotStation``'s numbers with its plant alone under a Simulator
-    (``MakeRobotPlant``): the plant steps in C++, and at each sample instant k dS the
-    Simulator stops before the plant's step there, where the station's loggers log, and
-    after it, where its samplers sample. The samples are taken in Python with the
+    """``MakeRobotStation``'s numbers with its plant alone (``MakeRobotPlant``), stepped
+    one step at a time as the Simulator steps it, without one (``_step``). The events of
+    the instants before the time advanced to run in Drake's order: the plant's steps at n h,
+    and at each sample instant k dS the station's loggers before the plant's step there
+    and its samplers after it. The samples are taken in Python with the
     station's own steps: the encoders' [q; v], the physical wrist sensor's reading and
     faults (``PhysicalWristSensor.sample``), the applied torque; the loggers' rows go into
     the logs of ``diagram`` (in ``context``, never simulated) as its loggers log them. A
@@ -187,10 +188,12 @@ class PlantStation:
         station = diagram.GetSubsystemByName("station")
         self._sensor = station.GetSubsystemByName("wrist_sensor")
         self._limits, self._period, self._time_step = limits, scenario.sensor.period, scenario.plant.time_step
-        self._plant_diagram = MakeRobotPlant(scenario)
-        self._simulator = Simulator(self._plant_diagram)
-        plant = self._plant_diagram.GetSubsystemByName("plant")
-        self._plant_context = plant.GetMyMutableContextFromRoot(self._simulator.get_mutable_context())
+        plant_diagram = MakeRobotPlant(scenario)
+        self._root = plant_diagram.CreateDefaultContext()
+        self._plant = plant = plant_diagram.GetSubsystemByName("plant")
+        self._plant_context = plant.GetMyMutableContextFromRoot(self._root)
+        self._n, self._time = 0, 0.0  # the plant's next step's index; the time advanced to
+        self._step_reactions = None  # the reactions of the last step before the next sample
         self._plant_state, self._reactions = plant.get_state_output_port(), plant.get_reaction_forces_output_port()
         self._station, self._context = diagram, context
         self._logs = [diagram.GetSubsystemByName(name).FindMutableLog(context) for name in ("state_log", SIGNALS_LOG)]
@@ -212,27 +215,42 @@ class PlantStation:
         }
         self._actuation = plant.get_actuation_input_port().FixValue(self._plant_context, actuation)
         self.actuate(actuation)
-        self._simulator.Initialize()
+        plant_diagram.ExecuteInitializationEvents(self._root)  # as Simulator.Initialize
 
     def advance_to(self, t: float) -> None:
-        """To ``t``, taking the samples of the instants passed."""
-        while self._k * self._period < t:
-            t_k = self._k * self._period  # Drake's instant: offset 0 plus k periods
-            self._simulator.AdvanceTo(t_k)
-            self._log(t_k, self._plant_state.Eval(self._plant_context))
-            # The plant's step at t_k is an unrestricted update, which Drake runs before
-            # the samplers' discrete updates: they read the state and reactions after it,
-            # which hold until its next step.
-            self._simulator.AdvanceTo(min(t, t_k + 0.5 * self._time_step))
-            self._sample(t_k)
-            self._k += 1
-        if self._plant_context.get_time() < t:  # a call that would not move costs 4 us
-            self._simulator.AdvanceTo(t)
+        """To ``t``, running the events of the instants before it as the Simulator's
+        ``AdvanceTo(t)`` does (those at ``t`` wait), at Drake's instants (offset 0 plus
+        n periods): at an instant of both, the loggers log before the plant's step (a
+        publish, at the end of the Simulator's step to it), and the samplers sample after
+        it (the plant's step is an unrestricted update, which runs before discrete updates)."""
+        while True:
+            t_step, t_sample = self._n * self._time_step, self._k * self._period
+            if min(t_step, t_sample) >= t:
+                break
+            if t_sample <= t_step:
+                self._log(t_sample, self._plant_state.Eval(self._plant_context))
+            if t_step <= t_sample:
+                self._step(t_step)
+            if t_sample <= t_step:
+                self._sample(t_sample)
+                self._k += 1
+        self._time = t
+
+    def _step(self, t: float) -> None:
+        """The plant's step at ``t``, as the Simulator takes it (its periodic discrete update,
+        the state updated at its instant). The last step before a sample instant gives the
+        reactions the sample reads: those of its own state and torque, which the station's
+        sampled port reports after it (the plant's ports here are live)."""
+        context = self._plant_context
+        if self._k * self._period < (self._n + 1) * self._time_step:
+            self._step_reactions = self._reactions.Eval(context)
+        self._root.SetTime(t)
+        context.SetDiscreteState(self._plant.EvalUniquePeriodicDiscreteUpdate(context))
+        self._n += 1
 
     def _sample(self, t: float) -> None:
-        context = self._plant_context
-        x = self._plant_state.Eval(context)
-        self._reading, dropped = self._sensor.sample(self._reactions.Eval(context), self._reading, t)
+        x = self._plant_state.Eval(self._plant_context)
+        self._reading, dropped = self._sensor.sample(self._step_reactions, self._reading, t)
         self._dropouts += dropped
         for name, value in (("estimated_state", x), ("wrist_wrench", self._reading),
                             ("actuation_reported", self._applied)):
@@ -247,7 +265,7 @@ class PlantStation:
 
     def actuate(self, tau) -> None:
         """``tau`` is the driver's torque from now on; the plant gets it clamped."""
-        self._tau, self._applied = tau, clamp(tau, self._limits)[0]
+        self._tau, self._applied = tau, saturate(tau, self._limits)
         self._actuation.GetMutableData().get_mutable_value().SetFromVector(self._applied)
 
     def estimated_state(self):
@@ -261,7 +279,7 @@ class PlantStation:
         return self._samples["actuation_reported"][0] if self._delayed else self._applied
 
     def stamp(self, name: str) -> int:
-        t = self._plant_context.get_time()
+        t = self._time
         if not self._delayed:
             return sample_utime(t, self._period)
         self._context.SetTime(t)

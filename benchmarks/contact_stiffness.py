@@ -3,10 +3,11 @@
     python benchmarks/contact_stiffness.py [--quick] [--payload KG] [--noise] [--model M] [--results FILE]
 
 The shipped ``contact`` scenario (RMFC with the stiff face's blocks: k̂ on touch, the
-normal damping from k̂, the slowed touch, the force integral; docs/contact.md, "Stiff
-faces") on faces of 5e3 to 1e7 N/m pressed with 5, 10 and 20 N; at 10 N, RMFC with each
-block ablated (its key's first kind), the hybrid OSC and a JT PD push (its depth tuned to
-the force on that face, as an impedance user would). Each run is ``rmfc run contact --set
+normal damping from k̂, the slowed touch, the force integral, the friction feedforward
+along the slide; docs/contact.md, "Stiff faces") on faces of 5e3 to 1e7 N/m pressed with
+5, 10 and 20 N; at 10 N, RMFC with each block ablated (its key's first kind), the hybrid
+OSC and a JT PD push (its depth tuned to the force on that face, as an impedance user
+would). Each run is ``rmfc run contact --set
 contact.stiffness=K --set contact.force=F [...]`` in process, one at a time. The columns
 are the issue's targets, after the first 50 ms of contact: contact lost (ms), force RMS
 over the slide (N), impact peak over the commanded force, tangential peak (mm).
@@ -36,6 +37,7 @@ ABLATIONS = {
     "fixed damping": {"contact.normal_damping_law": "!Fixed {}"},
     "full-speed touch": {"contact.impact": "!FullSpeed {}"},
     "with the force integral": {"contact.integral": "!ForceIntegral {}"},
+    "no friction feedforward": {"contact.friction_feedforward": "!NoFeedforward {}"},
 }
 #: On the stiffest faces, at every force: RMFC with a 1 ms servo (N = 1) and its slowed touch
 #: planned for the face's stiffness (the face's mode is faster than a 2 ms servo can damp).

@@ -6,7 +6,7 @@ not a timed test).
 Builds ``MakeLcmController`` twice on one in-memory LCM bus, with ``controller_tick: fused``,
 and runs ``app/control_loop.py``'s two loops side by side on the same statuses (the arm at
 rest at its start, holding itself; the wrist reading the load's weight), one tick each in
-turn: a tick is the status decoded, the controller ticked and the command encoded, as
+turn: a tick is the status decoded (as `rmfc control` decodes it), the controller ticked and the command encoded, as
 ``rmfc control`` times it less the publish. Prints p50 and p99 of each (ms) and their
 ratio; with ``--results``, writes them as the section ``control_loop_cost``.
 """
@@ -26,6 +26,7 @@ from pair_bench import loop_cost_table
 from results_md import write_section
 
 from rmfc.app.control_loop import DirectLoop, MakeControlLoop, SimulatorLoop
+from rmfc.systems.lcm.arm_status_sender import decode_status
 from rmfc.diagrams.controller_ports import MakeControllerModel
 from rmfc.diagrams.lcm_wire import Channels
 from rmfc.diagrams.over_lcm import MakeLcmController
@@ -72,7 +73,7 @@ def main(argv=None) -> int:
         bus.HandleSubscriptions(0)
         for loop, spent in zip(loops, times):
             begin = time.perf_counter()
-            decoded = lcmt_panda_status.decode(data)
+            decoded = decode_status(data)
             if k == 0:
                 loop.start(s0, DS_US, np.asarray(decoded.joint_position),
                            np.asarray(decoded.joint_torque_desired))

@@ -120,15 +120,16 @@ def _beyond(plant, body) -> list:
     return found
 
 
-def AddArmPlant(builder, scenario: Scenario) -> ArmPlant:
-    """Adds the arm of ``scenario.plant`` with its payload and frames, and finalizes it."""
+def AddArmPlant(builder, scenario: Scenario, sampled_outputs: bool = True) -> ArmPlant:
+    """Adds the arm of ``scenario.plant`` with its payload and frames, and finalizes it;
+    its dynamics output ports sampled at its steps (Drake's default), else live."""
     config = scenario.plant
     # Drake's defaults, said: pairs with hydroelastic representations (a contact task's
     # face and probe, contact.model hydroelastic) meet in hydroelastic contact, all others
     # in point contact; the lagged approximation applies Hunt-Crossley dissipation to both.
     plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
         time_step=config.time_step, contact_model="hydroelastic_with_fallback",
-        discrete_contact_approximation="lagged"), builder)
+        discrete_contact_approximation="lagged", use_sampled_output_ports=sampled_outputs), builder)
     parser = Parser(plant)
     add_model_packages(parser)
     instance, efforts = ParseModel(parser, config.model)

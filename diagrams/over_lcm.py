@@ -143,10 +143,14 @@ def MakeRobotStation(scenario: Scenario) -> Diagram:
 def MakeRobotPlant(scenario: Scenario) -> Diagram:
     """The robot station's plant (and its scene graph) alone, at the station's start,
     named ``robot_plant``: for ``rmfc robot``'s direct loop, which takes the station's
-    samples itself between the plant's steps. Its ``plant`` has its actuation input to fix."""
+    samples itself between the plant's steps. Its ``plant`` has its actuation input to fix,
+    and live output ports: the loop reads the reactions a sample takes before the step
+    whose reactions the station's sampled port reports after it, and steps it with its
+    discrete update, without the sampled ports' state copied and its reactions computed
+    at every step."""
     require_free_space(scenario, "rmfc robot")
     builder = DiagramBuilder()
-    arm = AddArmPlant(builder, scenario)
+    arm = AddArmPlant(builder, scenario, sampled_outputs=False)
     arm.plant.SetDefaultPositions(InitialPositions(scenario, arm))  # as MakeArmStation
     robot = builder.Build()
     robot.set_name("robot_plant")

@@ -35,3 +35,7 @@ contact: !Surface
   impact: !SlowTouch {}
   # No force integral (!ForceIntegral): the compare-add already integrates the force
   # error, and a second integrator costs the loop its margin (docs/contact.md, "Stiff faces").
+  # The face's friction (0.3 x f_d, against the slide) fed forward at C along the desired
+  # slide velocity: the servo's integral is bounded to a few N on the hand's 0.5 kg, so
+  # without it 20 N lags the slide by 2.8 mm; with it, 0.1 mm (docs/contact.md, "Stiff faces").
+  friction_feedforward: !CoulombFeedforward {friction: 0.3}

@@ -11,6 +11,7 @@ from pydrake.systems.framework import BasicVector, ValueProducer
 from rmfc.contact_task import pressed_force
 from rmfc.leaf_system import LeafSystem
 from rmfc.systems.contact.force_integral import NoForceIntegral
+from rmfc.systems.contact.friction_feedforward import NoFrictionFeedforward
 from rmfc.systems.contact.normal_damping import FixedNormalDamping
 from rmfc.systems.contact.stiffness_estimate import AssumedStiffness
 
@@ -24,12 +25,14 @@ class HybridForceStep:
 
     The stiff face's blocks (docs/contact.md, "Stiff faces"): ``estimate`` k̂ (a
     ``stiffness_estimate`` step), ``normal_damping_law`` tau_n of k̂ (``normal_damping``'s),
-    ``integral`` the force integral z (``force_integral``'s). ``initial`` is their groups'
-    first values (none: the task holds nothing), updated every ``period`` at ``offset``.
+    ``integral`` the force integral z (``force_integral``'s), ``friction`` the friction
+    feedforward along the desired slide (``friction_feedforward``'s). ``initial`` is their
+    groups' first values (none: the task holds nothing), updated every ``period`` at ``offset``.
     """
 
     def __init__(self, plant, sensor_frame, control_point, n_W, normal_damping: float, damping_time: float,
-                 estimate=None, normal_damping_law=None, integral=None, period: float = 1.0, offset: float = 0.0):
+                 estimate=None, normal_damping_law=None, integral=None, period: float = 1.0, offset: float = 0.0,
+                 friction=None):
         self._plant = plant
         self._S, self._C, self._W = sensor_frame, control_point, plant.world_frame()
         self._p_SC = control_point.GetFixedPoseInBodyFrame().translation()
@@ -38,6 +41,7 @@ class HybridForceStep:
         self.estimate = estimate or AssumedStiffness(np.inf)
         self.normal_damping_law = normal_damping_law or FixedNormalDamping(damping_time)
         self.integral = integral or NoForceIntegral()
+        self.friction = friction or NoFrictionFeedforward()
         self.initial = {**self.estimate.initial, **self.integral.initial}
         self.period, self.offset = period, offset
 
@@ -55,15 +59,21 @@ class HybridForceStep:
         J = plant.CalcJacobianTranslationalVelocity(c, JacobianWrtVariable.kV, self._C, np.zeros(3), self._W, self._W)
         return J, np.linalg.inv(J @ np.linalg.solve(plant.CalcMassMatrix(c), J.T))
 
-    def desired(self, plant_context, F, x, command, held=None) -> np.ndarray:
-        """F_mw (F_S_desired) of the servo's wrench ``F`` (F_S_motion)."""
+    def desired(self, plant_context, F, x, command, held=None, V_WC_desired=None) -> np.ndarray:
+        """F_mw (F_S_desired) of the servo's wrench ``F`` (F_S_motion), with the friction
+        feedforward along ``V_WC_desired``'s tangential part (none without it)."""
         s, f_d = command
         if s == 0.0:
             return F
-        n_S = self._R_WS(plant_context, x).T @ self._n_W
-        v_n = self._n_W @ self._C.CalcSpatialVelocityInWorld(plant_context).translational()
+        R_WS = self._R_WS(plant_context, x)
+        n, n_S = self._n_W, R_WS.T @ self._n_W
+        v_n = n @ self._C.CalcSpatialVelocityInWorld(plant_context).translational()
         z = self.integral.value(held or {})
-        return F + self._at_C(-s * ((n_S @ F[3:]) + f_d + z + self._b * v_n) * n_S)
+        f = -s * ((n_S @ F[3:]) + f_d + z + self._b * v_n) * n_S
+        if V_WC_desired is not None:
+            v_d = np.asarray(V_WC_desired)[3:]
+            f = f + s * (R_WS.T @ self.friction.force(f_d, v_d - n * (n @ v_d)))
+        return F + self._at_C(f)
 
     def damping(self, plant_context, x, command, V_WC_desired, held=None) -> np.ndarray:
         """What ``F_S_damped`` adds to F_aw."""
@@ -116,8 +126,9 @@ class HybridForceTask(LeafSystem):
 
     - ``F_S_desired``: the servo's wrench ``F_S_motion`` = [m; f] (F_mw) with, at C,
       its normal force replaced by the commanded reaction, damped, ``f' = f - s (n.f + f_d
-      + b_n v_n) n`` (the arm pushes the hand against the face with f_d; v_n is C's normal
-      velocity), and the moment about C unchanged; about S, ``[m + p_SC x (f' - f); f']``. The force-convergent
+      + b_n v_n) n + s f_ff`` (the arm pushes the hand against the face with f_d; v_n is C's normal
+      velocity; f_ff the ``friction`` feedforward of f_d and the desired velocity along the
+      face, ``V_WC_desired``'s), and the moment about C unchanged; about S, ``[m + p_SC x (f' - f); f']``. The force-convergent
       estimator makes the sensor read it: with the hand at rest, the face pushes back
       with f_d.
     - ``F_S_damped``: the estimator's F_aw (``F_S_applied``) plus, at C, ``-s Lambda_C
@@ -147,6 +158,7 @@ class HybridForceTask(LeafSystem):
         estimate, normal_damping_law, integral: the stiff face's steps
             (``stiffness_estimate``, ``normal_damping``, ``force_integral``), or None.
         period, offset: the servo's period and read offset (s), the groups' update.
+        friction: the friction feedforward's step (``friction_feedforward``), or None.
 
     ``estimated_state`` is [q; v] (2n), sampled with the servo's; ``V_WC_desired``
     [w; v] of C in W, the trajectory's. The damping is computed once per servo sample
@@ -155,10 +167,11 @@ class HybridForceTask(LeafSystem):
     """
 
     def __init__(self, plant, sensor_frame, control_point, n_W, normal_damping: float, damping_time: float,
-                 estimate=None, normal_damping_law=None, integral=None, period: float = 1.0, offset: float = 0.0):
+                 estimate=None, normal_damping_law=None, integral=None, period: float = 1.0, offset: float = 0.0,
+                 friction=None):
         super().__init__()
         self.step = HybridForceStep(plant, sensor_frame, control_point, n_W, normal_damping, damping_time,
-                                    estimate, normal_damping_law, integral, period, offset)
+                                    estimate, normal_damping_law, integral, period, offset, friction)
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only
         self._motion = self.DeclareVectorInputPort("F_S_motion", 6)
         self._state = self.DeclareVectorInputPort("estimated_state", plant.num_multibody_states())
@@ -185,7 +198,7 @@ class HybridForceTask(LeafSystem):
     def _calc_desired(self, context, output):
         output.SetFromVector(self.step.desired(self._plant_context, self._motion.Eval(context),
                                                self._state.Eval(context), self._command.Eval(context),
-                                               self._held(context)))
+                                               self._held(context), self._V_d.Eval(context)))
 
     def _calc_damping(self, context, value):
         value.set_value(self.step.damping(self._plant_context, self._state.Eval(context),

@@ -21,17 +21,20 @@ from rmfc.schema import ByTag, ScenarioError, param, section
 from rmfc.systems.contact.contact_force_meter import ContactForceMeter
 from rmfc.systems.contact.contact_task_source import ContactTaskSource
 from rmfc.systems.contact.force_integral import ForceIntegral, NoIntegral
+from rmfc.systems.contact.friction_feedforward import CoulombFeedforward, NoFeedforward
 from rmfc.systems.contact.hybrid_force_task import HybridForceTask
 from rmfc.systems.contact.impact_approach import FullSpeed, SlowTouch
 from rmfc.systems.contact.normal_damping import Fixed, FromStiffness
 from rmfc.systems.contact.stiffness_estimate import Assumed, OnTouch
 
 #: The stiff face's blocks (docs/contact.md, "Stiff faces"), each a key of the task whose
-#: first kind is its ablation: k̂ on touch, tau_n of k̂, the impact phase, the force integral.
+#: first kind is its ablation: k̂ on touch, tau_n of k̂, the impact phase, the force integral,
+#: the friction feedforward along the slide.
 StiffnessEstimateConfig = Union[Assumed, OnTouch]
 NormalDampingConfig = Union[Fixed, FromStiffness]
 ImpactConfig = Union[FullSpeed, SlowTouch]
 ForceIntegralConfig = Union[NoIntegral, ForceIntegral]
+FrictionFeedforwardConfig = Union[NoFeedforward, CoulombFeedforward]
 
 MAX_FORCE = 1000.0  # N, of a commanded or a threshold force
 MAX_EXTENT = 10.0  # m, of the surface's position and size
@@ -81,6 +84,7 @@ class Surface(ByTag):
     normal_damping_law: NormalDampingConfig = section(Fixed, "tau_n, the damping time along the normal; untagged, !Fixed (damping_time)")
     impact: ImpactConfig = section(FullSpeed, "the touch's speed; untagged, !FullSpeed (approach_speed throughout)")
     integral: ForceIntegralConfig = section(NoIntegral, "integral force control along the normal; untagged, !NoIntegral (none)")
+    friction_feedforward: FrictionFeedforwardConfig = section(NoFeedforward, "the face's Coulomb friction fed forward along the desired slide, on F_mw; untagged, !NoFeedforward (none)")
     push_depth: float = param(0.0, "0: the normal under force control; > 0: an impedance push: no force control, C's target this far into the face, ramped in and out as the force would be (needed by a controller without a force loop: !JtGravity, !JointInverseDynamics)", "m", 0, 0.1)
     lost_below: float = param(0.5, "contact counts as lost while the surface's normal force is below this", "N", 0, MAX_FORCE, low_open=True)
     max_lost_ms: float = param(20.0, "the task misses when contact is lost for longer than this in all, from the end of the force's ramp up to the end of the hold", "ms", 0, 1e6)
@@ -142,7 +146,8 @@ class Surface(ByTag):
                                self.stiffness_estimate.build(self.expected_stiffness, dt, self.threshold),
                                self.normal_damping_law.build(self.damping_time, dt),
                                self.integral.build(dt, self.force, self.threshold), period=dt,
-                               offset=0.5 * a.compute_offset)  # at the servo's sample (its read offset)
+                               offset=0.5 * a.compute_offset,  # at the servo's sample (its read offset)
+                               friction=self.friction_feedforward.build())
 
     def servo_load(self, load, X_SC):
         """The load as stages 1 and 2 servo it: at C, where the probe touches

@@ -103,6 +103,30 @@ def status_message(utime: int, x, torque, desired, mode: int, success: float) ->
 
 
 _STATUS_FINGERPRINT = lcmt_panda_status._get_packed_fingerprint()
+_ARRAYS = ("joint_position", "joint_position_desired", "joint_velocity", "joint_velocity_desired",
+           "joint_acceleration_desired", "joint_torque", "joint_torque_desired", "joint_torque_external")
+
+
+def decode_status(data: bytes) -> lcmt_panda_status:
+    """``lcmt_panda_status.decode(data)``, field for field (tuples, as LCM's), in one
+    ``struct`` call of the layout ``status_message`` packs: a third of LCM's cost, which
+    reads each array apart (tests/app/test_lcm_encoding.py). Raises ValueError for another
+    message's fingerprint, as LCM's does, and for a buffer short or long of its layout
+    (LCM's raises struct.error for the one and reads the other)."""
+    if data[:8] != _STATUS_FINGERPRINT or len(data) < 20:
+        raise ValueError("Decode error")
+    n = int.from_bytes(data[16:20], "big", signed=True)
+    layout = _status_layout(n) if 0 <= n <= 1024 else None
+    if layout is None or len(data) != layout.size:
+        raise ValueError("Decode error")
+    fields = layout.unpack(data)
+    status = lcmt_panda_status()
+    status.utime, status.num_joints = fields[1], n
+    for i, name in enumerate(_ARRAYS):
+        setattr(status, name, fields[3 + i * n: 3 + (i + 1) * n])
+    (status.control_command_success_rate, status.robot_mode, status.robot_utime,
+     status.control_mode) = fields[3 + 8 * n:]
+    return status
 
 
 @functools.lru_cache(maxsize=None)

@@ -61,11 +61,17 @@ def hold_transition(was_holding: bool, fresh: bool, stopped: bool, received: boo
     return hold, began, began and received and not stopped
 
 
+def saturate(tau, limits):
+    """``tau`` clamped to +-``limits``: np.clip's numbers, with minimum and maximum: a
+    quarter of its cost on a few joints, in every tick."""
+    return np.minimum(np.maximum(tau, -limits), limits)
+
+
 def clamp(tau, limits):
-    """(``tau`` clamped to +-``limits``, whether any joint was). np.clip's numbers, with
-    minimum and maximum: a quarter of its cost on a few joints, in every tick."""
-    clamped = np.minimum(np.maximum(tau, -limits), limits)
-    return clamped, bool((clamped != tau).any())
+    """(``tau`` saturated, whether any joint was). The lists' ``!=`` is
+    ``(clamped != tau).any()``'s answer (element by element, NaN unequal) at a fifth of its cost."""
+    clamped = saturate(tau, limits)
+    return clamped, clamped.tolist() != tau.tolist()
 
 
 def torque_rate(commanded, applied, period: float) -> float:
@@ -115,9 +121,9 @@ def taken_window(taken, utime: int, received: bool):
 
 def success_rate(taken) -> float:
     """``control_command_success_rate``: the share of the window's ticks that took a new
-    command: np.mean's number (a sum of zeros and ones, exact in any order, over the
-    count) without its overhead, in every status."""
-    return taken[1:].sum() / (len(taken) - 1)
+    command: np.mean's number (the window's zeros and ones summed, exactly: the ones
+    counted, over the count) without its overhead, in every status."""
+    return np.count_nonzero(taken[1:]) / (len(taken) - 1)
 
 
 class DriverState(NamedTuple):
@@ -145,6 +151,7 @@ class DriverTick:
                  adds_gravity: bool = False):
         self._plant, self._adds_gravity = plant, adds_gravity
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only
+        self._gravity = (None, None)  # (q's bytes, g(q)): the plant context is at that q
         self._B_T = plant.MakeActuationMatrix().T
         self._period, self._timeout, self._bounds = period, timeout, bounds
         self._kp, self._kd = np.asarray(kp, dtype=float), np.asarray(kd, dtype=float)
@@ -162,8 +169,12 @@ class DriverTick:
 
     def gravity(self, q):
         """g(q), the torques that hold the arm and what it carries still at q (the plant
-        context left at q)."""
-        return gravity_torque(self._plant, self._plant_context, self._B_T, q)
+        context left at q). The last one is kept: over Drake's Franka protocol a status and
+        the driver's next tick ask for that of the same sample (q bit for bit)."""
+        key = q.tobytes()
+        if self._gravity[0] != key:
+            self._gravity = (key, gravity_torque(self._plant, self._plant_context, self._B_T, q))
+        return self._gravity[1]
 
     def hold_torque(self, q, v, q_hold):
         g = self.gravity(q)  # first: it leaves the plant context at q, for M(q)

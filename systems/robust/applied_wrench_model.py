@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
+from rmfc.fast_linalg import solve
 from rmfc.leaf_system import LeafSystem
 
 _ORIGIN = np.zeros(3)  # the point of S whose Jacobian is taken, as in JacobianTransposeMap
@@ -21,7 +22,7 @@ def wrench_of_forces(J_S: np.ndarray, generalized_forces) -> np.ndarray:
     """The wrench at S ([moment; force] in S) that ``generalized_forces`` (n, B tau for
     actuator torques tau) amount to: the least-squares solve of ``J_S^T F = B tau``,
     ``F = (J_S J_S^T)^-1 J_S B tau`` for J_S (6 x n) of full rank."""
-    return np.linalg.solve(J_S @ J_S.T, J_S @ generalized_forces)
+    return solve(J_S @ J_S.T, J_S @ generalized_forces)
 
 
 class AppliedWrenchStep:
@@ -46,11 +47,17 @@ class AppliedWrenchStep:
     def share(self, plant_context, J_S) -> np.ndarray:
         """sensor_share (36, row-major), with ``plant_context`` at the q of ``J_S``."""
         M = self._plant.CalcMassMatrix(plant_context)
-        return (self._M_e @ J_S @ np.linalg.solve(M, J_S.T)).ravel()
+        return (self._M_e @ J_S @ solve(M, J_S.T)).ravel()
 
     def __call__(self, plant_context, x, tau) -> tuple:
         """(F_S_reported, sensor_share) of the state ``x`` = [q; v] and ``tau``."""
-        J_S = self.jacobian(plant_context, x[: self._n])
+        self._plant.SetPositions(plant_context, x[: self._n])
+        return self.at_context(plant_context, tau)
+
+    def at_context(self, plant_context, tau) -> tuple:
+        """(F_S_reported, sensor_share) at the positions ``plant_context`` holds
+        (``__call__``'s, once set)."""
+        J_S = sensor_jacobian(self._plant, plant_context, self._S)
         return self.reported(J_S, tau), self.share(plant_context, J_S)
 
 

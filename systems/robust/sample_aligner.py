@@ -29,30 +29,32 @@ class AlignSamples:
         self._widths = (7, 1 + len(x0) + len(tau0))
 
     @staticmethod
-    def _filed(history: np.ndarray, width: int, stamp: float, sample: np.ndarray) -> np.ndarray:
-        """The history with (stamp, sample) as its newest row, unless already filed."""
-        rows = history.reshape(-1, width)
-        if stamp <= rows[-1, 0]:
-            return rows
-        filed = np.empty_like(rows)
-        filed[:-1], filed[-1, 0], filed[-1, 1:] = rows[1:], stamp, sample
-        return filed
+    def _filed(history: np.ndarray, width: int, stamp: float, *sample) -> np.ndarray:
+        """The rows of the (flat) history with (stamp, the sample's parts) as its newest
+        row, unless already filed: one concatenation, the cheapest copy numpy has."""
+        if stamp <= history[-width]:
+            return history.reshape(-1, width)
+        return np.concatenate((history[width:], (stamp,), *sample)).reshape(-1, width)
 
     @staticmethod
     def _at(rows: np.ndarray, stamp: float) -> np.ndarray:
-        """The newest row at or before ``stamp`` (the oldest one if none is)."""
-        i = np.searchsorted(rows[:, 0], stamp + 1e-9, side="right") - 1
+        """The newest row at or before ``stamp`` (the oldest one if none is). The stamps
+        only grow, so the newest row is looked at first: it is the answer at most ticks."""
+        key = stamp + 1e-9
+        if rows[-1, 0] <= key:
+            return rows[-1, 1:]
+        i = rows[:, 0].searchsorted(key, side="right") - 1
         return rows[max(i, 0), 1:]
 
     def __call__(self, wrenches, statuses, wrench_time: float, wrench, state_time: float, x, tau, t: float):
         """(wrench history, status history, paired outputs) after filing, at time ``t``."""
-        width_w, width_s = self._widths
+        (width_w, width_s), split = self._widths, self._split
         wrenches = self._filed(wrenches, width_w, wrench_time, wrench)
-        statuses = self._filed(statuses, width_s, state_time, np.concatenate([x, tau]))
+        statuses = self._filed(statuses, width_s, state_time, x, tau)
         stamp = min(wrenches[-1, 0], statuses[-1, 0])
         age = max(0.0, t - self.offset - stamp)
         status = self._at(statuses, stamp)
-        paired = (self._at(wrenches, stamp), status[:self._split], status[self._split:], [age])
+        paired = (self._at(wrenches, stamp), status[:split], status[split:], [age])
         return wrenches.ravel(), statuses.ravel(), paired
 
 

@@ -133,7 +133,7 @@ class FusedRmfcTick(LeafSystem):
             self.DeclareStateOutputPort("F_S_desired", self._F_mw)
         else:
             self._desired_cache = self._declare_cached_output("F_S_desired", self._calc_desired,
-                                                              self._state_and_command())
+                                                              self._state_and_command() | {self._V_WC_d.ticket()})
 
     def _declare_compare_adds(self, compare_add) -> Optional[int]:
         """F_aw's group and the compare-adds of a force loop; None for the open loop
@@ -247,7 +247,7 @@ class FusedRmfcTick(LeafSystem):
     def _desired(self, context, errors, servo_state: tuple, x_servo, task_held=None):
         command = self._command.Eval(context) if self._command else None
         held = self._held(context, self._task) if task_held is None else task_held
-        return self.tick.desired(errors, servo_state, x_servo, command, held)
+        return self.tick.desired(errors, servo_state, x_servo, command, held, self._V_WC_d.Eval(context))
 
     def _set_desired(self, context, discrete_state, x_servo, task_held=None):
         errors = self.tick.errors(x_servo, self._X_WC_d.Eval(context), self._V_WC_d.Eval(context),

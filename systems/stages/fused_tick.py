@@ -57,33 +57,58 @@ class RmfcTick:
         self.servo, self.servo_law, self.compare_add, self.in_flight = servo, servo_law, compare_add, in_flight
         self.tare, self.online, self.force_task = tare, online, force_task
         self._error, self._gravity, self._jt, self._null_space = error, gravity, jacobian_transpose, null_space
+        self._plant, self._n = plant, plant.num_positions()
         self._plant_context = plant.CreateDefaultContext()  # scratch cache only, for every step
+        self._held_q = self._held_v = None  # the bytes of the q and v it holds, when known
+
+    def _at(self, x, velocities: bool = False):
+        """The scratch context at the q of the state (array) ``x`` = [q; v], and its v with
+        ``velocities``: each set only if it holds other values (bit for bit), since setting
+        them again throws away the kinematics Drake cached of them, and a tick's steps
+        often read one q (F_gw and the wrench in flight the aligned one)."""
+        n = self._n
+        q = x[:n].tobytes()
+        if q != self._held_q:
+            self._plant.SetPositions(self._plant_context, x[:n])
+            self._held_q = q
+        v = x[n:].tobytes() if velocities else self._held_v
+        if v != self._held_v:
+            self._plant.SetVelocities(self._plant_context, x[n:])
+            self._held_v = v
+        return self._plant_context
+
+    def _handed(self):
+        """The scratch context for a step that sets its state itself: then what it holds
+        is unknown."""
+        self._held_q = self._held_v = None
+        return self._plant_context
 
     def errors(self, x_servo, X_WC_d: RigidTransform, V_WC_d, A_WC_d) -> tuple:
         """(X_me, Xdot_me, Xddot_md) of the servo's sampled state and the path's sample."""
-        return self._error(self._plant_context, x_servo, X_WC_d, V_WC_d, A_WC_d)
+        return self._error.at_context(self._at(x_servo, velocities=True), X_WC_d, V_WC_d, A_WC_d)
 
-    def desired(self, errors, servo_state: tuple, x_servo, force_command, task_held=None):
+    def desired(self, errors, servo_state: tuple, x_servo, force_command, task_held=None, V_WC_d=None):
         """F_mw: the servo's wrench at S for the errors (and its state ``servo_state``),
         with a force task the face's normal handed over to ``force_command`` at the
-        servo's sampled state ``x_servo`` (and the groups the task holds, ``task_held``)."""
+        servo's sampled state ``x_servo`` (and the groups the task holds, ``task_held``;
+        the path's velocity ``V_WC_d``, for its friction feedforward)."""
         F = self.servo_law(*errors, *servo_state)
         if self.force_task is None:
             return F
-        return self.force_task.desired(self._plant_context, F, x_servo, force_command, task_held)
+        return self.force_task.desired(self._handed(), F, x_servo, force_command, task_held, V_WC_d)
 
     def task_damping(self, x_servo, force_command, V_WC_d, task_held=None):
         """The force task's damping, added to F_aw on its way to J^T."""
-        return self.force_task.damping(self._plant_context, x_servo, force_command, V_WC_d, task_held)
+        return self.force_task.damping(self._handed(), x_servo, force_command, V_WC_d, task_held)
 
     def task_update(self, task_held: dict, x_servo, force_command, F_o) -> dict:
         """The force task's groups after a servo tick (``HybridForceStep.update``)."""
-        return self.force_task.update(self._plant_context, task_held, x_servo, force_command, F_o)
+        return self.force_task.update(self._handed(), task_held, x_servo, force_command, F_o)
 
     def gravity(self, x, mass_com=None):
         """F_gw at the state ``x``, for the load ``mass_com`` = [m_e; p_SM_S] when one is
         weighed or estimated."""
-        return self._gravity(self._plant_context, x, mass_com)
+        return self._gravity.at_context(self._at(x), mass_com)
 
     def observed(self, x, F_S_measured, mass_com=None):
         """F_o: the reading less F_gw at the state ``x`` of the reading."""
@@ -94,19 +119,19 @@ class RmfcTick:
         the aligned state ``x`` and reported torques ``tau``; with ``m_e`` (kg), for that
         weighed mass (``LoadMatchedCompareAdd``)."""
         if self.in_flight is not None:
-            return self.compare_add(F_aw, F_mw, F_o, *self.in_flight[1](self._plant_context, x, tau))
+            return self.compare_add(F_aw, F_mw, F_o, *self.in_flight[1].at_context(self._at(x), tau))
         return self.compare_add(F_aw, F_mw, F_o) if m_e is None else self.compare_add(F_aw, F_mw, F_o, m_e)
 
     def tare_tick(self, held: dict, raw, x) -> dict:
         """The tare's groups after a tick (``TareStep``), of the raw reading at ``x``."""
-        return self.tare(self._plant_context, held, raw, x)
+        return self.tare(self._handed(), held, raw, x)
 
     def estimate_load(self, held: dict, x, F_S_measured) -> dict:
         """The online estimator's groups a tick changes (``OnlinePayloadStep``)."""
-        return self.online(self._plant_context, held, x, F_S_measured)
+        return self.online(self._handed(), held, x, F_S_measured)
 
     def actuation(self, x, F_aw):
         """The joint torques, J_S(q)^T F_aw in actuator order (F_aw with a force task's
         damping), plus the null-space term."""
-        tau = self._jt(self._plant_context, x, F_aw)
-        return tau if self._null_space is None else tau + self._null_space(self._plant_context, x)
+        tau = self._jt.at_context(self._at(x), F_aw)
+        return tau if self._null_space is None else tau + self._null_space(self._handed(), x)

@@ -32,9 +32,12 @@ class JacobianTransposeStep:
 
     def __call__(self, plant_context, x, F_S_applied) -> np.ndarray:
         """The actuation at the positions of ``x`` = [q; v], set on ``plant_context``."""
-        plant = self._plant
-        plant.SetPositions(plant_context, x[: self._n])
-        J_S = plant.CalcJacobianSpatialVelocity(
+        self._plant.SetPositions(plant_context, x[: self._n])
+        return self.at_context(plant_context, F_S_applied)
+
+    def at_context(self, plant_context, F_S_applied) -> np.ndarray:
+        """The actuation at the positions ``plant_context`` holds (``__call__``'s, once set)."""
+        J_S = self._plant.CalcJacobianSpatialVelocity(
             plant_context, JacobianWrtVariable.kV, self._S, _ORIGIN, self._W, self._S,
         )
         tau = J_S.T @ F_S_applied

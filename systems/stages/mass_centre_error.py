@@ -45,8 +45,12 @@ class MassCentreErrorStep:
 
     def __call__(self, plant_context, x, X_WC_d: RigidTransform, V_WC_d, A_WC_d) -> tuple:
         """The three errors, with the state ``x`` = [q; v] set on ``plant_context``."""
+        self._plant.SetPositionsAndVelocities(plant_context, x)
+        return self.at_context(plant_context, X_WC_d, V_WC_d, A_WC_d)
+
+    def at_context(self, plant_context, X_WC_d: RigidTransform, V_WC_d, A_WC_d) -> tuple:
+        """The three errors at the state ``plant_context`` holds (``__call__``'s, once set)."""
         pc = plant_context
-        self._plant.SetPositionsAndVelocities(pc, x)
         X_WE_a = self._E.CalcPoseInWorld(pc)
         # Pose: the differential motion inv(X_WE_d) X_WE_a of E, moved to M.
         dT = self._X_EC @ X_WC_d.InvertAndCompose(X_WE_a)

@@ -31,6 +31,10 @@ class WristGravityStep:
         """F_gw at the positions of ``x`` = [q; v], set on ``plant_context``; for the load
         ``mass_com`` = [m_e; p_SM_S] when given, else the constructor's."""
         self._plant.SetPositions(plant_context, x[: self._n])
+        return self.at_context(plant_context, mass_com)
+
+    def at_context(self, plant_context, mass_com=None) -> np.ndarray:
+        """F_gw at the positions ``plant_context`` holds (``__call__``'s, once set)."""
         g_S = self._g_W @ self._S.CalcPoseInWorld(plant_context).GetAsMatrix4()[:3, :3]
         G = self._G if mass_com is None else gravity_holding_map(mass_com[0], mass_com[1:])
         return G @ g_S

@@ -92,6 +92,7 @@ def _half_digit(figure: str) -> float:
 
 
 @pytest.mark.slow
+@pytest.mark.serial  # two LCM processes against the wall clock
 def test_lcm_faults_prints_the_fault_free_row_and_each_fault_against_it(tmp_path):
     # Real time on a loaded machine may end either run in a stop: the table is checked for
     # its arithmetic and its verdicts, not for the outcomes.
@@ -121,10 +122,15 @@ def test_lcm_faults_prints_the_fault_free_row_and_each_fault_against_it(tmp_path
 
 
 @pytest.mark.slow
+@pytest.mark.serial  # two LCM processes against the wall clock
 def test_realtime_budget_prints_each_figure_against_its_target(tmp_path):
     out = _run("realtime_budget.py", tmp_path / "results.md")
     rows = dict(re.findall(r"^\| ([a-z][^|]+?) \| (\d+\.\d+) \| [^|]+ \| [^|]+ \| (?:yes|no|-) \|$", out, flags=re.MULTILINE))
-    assert len(rows) == 8, out
+    assert len(rows) == 10, out
+    # farthest = max(peak, drift after a stop) >= peak = ratio x the one-process peak
+    base = float(re.search(r"in one process \(`rmfc run`\) the peak is (\d+\.\d+) mm", out).group(1))
+    peak = float(rows["peak error / one process's"]) * base
+    assert float(rows["farthest from the path or the stop point (mm)"]) >= peak - 0.0005 * (1 + base), out
     share = float(rows["commands within their slot (%)"])
     assert 0.0 <= share <= 100.0 and 0.0 <= float(rows["missed robot deadlines (%)"]) <= 100.0
     for figure in ("controller compute per tick", "robot work per tick", "status-to-command round trip"):

@@ -283,3 +283,39 @@ def test_a_sweep_records_a_missed_force_task_in_its_tables_runs_the_rest_and_exi
     rows = [row.split(" | ") for row in (tmp_path / "o" / "contact.md").read_text().splitlines()[2:]]
     assert [(row[0], row[-1]) for row in rows] == [
         ("| stiff", f"missed: {what} |"), ("| soft", "tracked |")]
+
+
+@pytest.mark.parametrize("load", [{}, {"payload.mass": 3.0, "controller.tare": "!Weigh {}"}])
+def test_the_fused_tick_feeds_the_friction_forward_as_the_stage_diagram_does(load):
+    """The shipped task (its friction feedforward on F_mw, at 20 N) to 0.3 s into the slide,
+    in the stage Diagram and in the fused tick (``controller_tick: fused``), also with a
+    weighed 3 kg load (the fused tick's F_mw then a cache, not a state): every logged signal
+    and the plant's state agree to 1e-12 relative, sample by sample; at the end the arm
+    pushes C along the slide (W's x) with the face's friction, 0.3 x 20 N = 6 N, and into
+    the face with the 20 N."""
+    from pydrake.systems.analysis import Simulator
+
+    from rmfc import MakeRmfcDiagram
+    from rmfc.contact_task import ContactPlan
+    from rmfc.diagrams.signal_log import LoggedSignals
+
+    scenario = load_scenario("contact").with_(**{**SHORT, "contact.force": 20.0, "contact.ramp_time": 0.2,
+                                                 "contact.dwell_time": 0.1, **load})
+    plan = ContactPlan(scenario.contact, set_point_pose(scenario, 0))
+    duration = round(plan.phase_starts(plan.nominal_contact_time)["slide"] + 0.3, 2)
+
+    def signals(s):
+        diagram = MakeRmfcDiagram(s)
+        simulator = Simulator(diagram)
+        simulator.AdvanceTo(duration)
+        context = simulator.get_context()
+        return LoggedSignals(diagram, context)[1], diagram.GetSubsystemByName("state_log").FindLog(context).data()
+
+    stages, stages_state = signals(scenario)
+    fused, fused_state = signals(scenario.with_(controller_tick="fused"))
+    assert fused.keys() == stages.keys()
+    for name in stages:
+        np.testing.assert_allclose(fused[name], stages[name], rtol=1e-12, atol=0, err_msg=name)
+    np.testing.assert_allclose(fused_state, stages_state, rtol=1e-12, atol=0)
+    R_WS = set_point_pose(scenario, 0).rotation().matrix()
+    np.testing.assert_allclose(R_WS @ stages["F_S_desired"][3:, -1], [6.0, 0.0, -20.0], atol=0.1)

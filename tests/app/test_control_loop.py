@@ -17,6 +17,8 @@ from rmfc.diagrams.lcm_wire import Channels
 from rmfc.diagrams.over_lcm import MakeLcmController
 from rmfc.scenario import load_scenario
 
+pytestmark = pytest.mark.serial  # wall-clock timed LCM processes, multicast ports: run alone
+
 S0_US, DS_US = 1_000_000, 1000  # the robot's clock at the start (on a servo tick), its tick
 WALL_US = 1_766_000_000_000_000  # a driver's wall clock, the franka status's utime
 LOST = {37, 38, 201}  # ticks whose status never arrives: the next one advances over them

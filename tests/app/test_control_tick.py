@@ -15,6 +15,8 @@ from rmfc.app import control
 from rmfc.diagrams import over_lcm
 from rmfc.systems.stages.force_convergent_estimator import ForceConvergentEstimator
 
+pytestmark = pytest.mark.serial  # wall-clock timed LCM processes, multicast ports: run alone
+
 
 def _url() -> str:
     """A multicast port of this test run's own (test_lcm.py's ports are below 24600)."""

@@ -13,6 +13,8 @@ from lcm_pair import ROBOT_FIRST, start_rmfc
 from rmfc.app.simulate import metrics, simulate
 from rmfc.scenario import load_scenario
 
+pytestmark = pytest.mark.serial  # wall-clock timed LCM processes, multicast ports: run alone
+
 SETTLE = ("--set", "trajectory.settle_time=0.3")  # the Panda's path, a short settle
 
 

@@ -30,7 +30,7 @@ HYDRO_SHORT = {**SHORT, "contact.ramp_time": 0.2, "contact.slide": [0.02, 0.0]}
 #: HYDRO_SHORT, on the machine that wrote them (x86_64, Python 3.11.7,
 #: drake 1.51.1); the test holds them within 10 %. On the default modulus, the shipped
 #: table top's equivalent, the task holds as on the point face (docs/contact.md, Hydroelastic).
-REFERENCE = {"force_rms_error_N": 0.006255, "contact_lost_ms": 10.0, "contact_lost_after_ramp_ms": 0.0}
+REFERENCE = {"force_rms_error_N": 0.010251, "contact_lost_ms": 10.0, "contact_lost_after_ramp_ms": 0.0}
 #: The probe is a polyhedron inside the sphere: at rest its force is the sphere's within
 #: 5 % (rmfc.models.contact.PROBE_SAG_PER_DEPTH).
 TESSELLATION = 0.05

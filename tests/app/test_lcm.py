@@ -35,6 +35,8 @@ from rmfc.systems.lcm.force_torque_sender import ForceTorqueSender
 from rmfc.systems.lcm.joint_gravity import JointGravity
 from rmfc.systems.lcm.torque_command_sender import TorqueCommandSender
 
+pytestmark = pytest.mark.serial  # wall-clock timed LCM processes, multicast ports: run alone
+
 #: The paper's path, short (3 x 0.6 s): the joints move at up to 2.5 rad/s, within the
 #: Stanford arm's speed limits.
 SHORT = """name: short8

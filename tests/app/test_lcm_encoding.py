@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from drake import lcmt_force_torque, lcmt_panda_status
 
-from rmfc.systems.lcm.arm_status_sender import status_message
+from rmfc.systems.lcm.arm_status_sender import decode_status, status_message
 from rmfc.systems.lcm.force_torque_sender import wrench_message
 
 
@@ -35,6 +35,30 @@ def test_the_packed_status_is_lcms_encoding(n):
         assert packed == _lcm_status(utime, x, torque, desired, mode, success)
         decoded = lcmt_panda_status.decode(packed)
         np.testing.assert_array_equal(decoded.joint_velocity, x[n:])
+
+
+@pytest.mark.parametrize("n", [0, 1, 7, 48])
+def test_the_packed_decoder_reads_every_field_as_lcms_decode(n):
+    rng = np.random.default_rng(100 + n)
+    for _ in range(50):
+        status = lcmt_panda_status()
+        status.num_joints = n
+        status.utime, status.robot_utime = (int(i) for i in rng.integers(-2**62, 2**62, 2))
+        for name in ("joint_position", "joint_position_desired", "joint_velocity", "joint_velocity_desired",
+                     "joint_acceleration_desired", "joint_torque", "joint_torque_desired", "joint_torque_external"):
+            setattr(status, name, list(rng.normal(size=n)))
+        status.control_command_success_rate = float(rng.random())
+        status.robot_mode, status.control_mode = (int(i) for i in rng.integers(-128, 128, 2))
+        data = status.encode()
+        ours, lcms = decode_status(data), lcmt_panda_status.decode(data)
+        for name in lcmt_panda_status.__slots__:
+            assert getattr(ours, name) == getattr(lcms, name), name
+            assert type(getattr(ours, name)) is type(getattr(lcms, name)), name
+        # Another message's fingerprint, a byte short, a byte over: refused as LCM refuses
+        # the first (LCM's own raises struct.error for the second and reads the third).
+        for bad in (b"x" + data[1:], data[:-1], data + b"\0"):
+            with pytest.raises(ValueError):
+                decode_status(bad)
 
 
 def test_the_packed_wrench_is_lcms_encoding():

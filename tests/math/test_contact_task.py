@@ -1,4 +1,5 @@
-"""The force task's plan: the moves' profiles, the phases' times and the commanded force."""
+"""The force task's plan: the moves' profiles, the phases' times and the commanded force;
+the friction feedforward along the slide."""
 
 import dataclasses
 
@@ -8,6 +9,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 
 from rmfc.contact_config import Surface
 from rmfc.contact_task import PHASES, ContactPlan, cruise, smoothstep, surface_pose
+from rmfc.systems.contact.friction_feedforward import CoulombFeedforward, NoFeedforward, coulomb_feedforward
 
 DOWN = RotationMatrix(np.array([[0.0, 1, 0], [1, 0, 0], [0, 0, -1]]))
 X_WC0 = RigidTransform(DOWN, [0.70, 0.20, 0.03])
@@ -103,3 +105,40 @@ def test_an_impedance_push_puts_the_target_into_the_face_and_commands_no_force()
 def test_an_impossible_plan_names_its_key(change, key):
     assert ContactPlan(dataclasses.replace(CONFIG, **change), X_WC0).problem()[0] == key
     assert ContactPlan(CONFIG, X_WC0).problem() is None
+
+
+def test_the_friction_feedforward_is_mu_f_d_along_the_desired_slide():
+    """0.3 x 20 N = 6 N along a 5 cm/s slide, split 3:4 along a slide at (3, 4) cm/s; below
+    the smoothing speed (5 mm/s) its share: 1 mm/s is 1/5 of it, 1.2 N; none at rest."""
+    dut = CoulombFeedforward(friction=0.3, speed=0.005).build()
+    np.testing.assert_allclose(dut.force(20.0, [0.05, 0.0, 0.0]), [6.0, 0.0, 0.0])
+    np.testing.assert_allclose(dut.force(20.0, [0.03, 0.04, 0.0]), [3.6, 4.8, 0.0])
+    np.testing.assert_allclose(dut.force(20.0, [0.0, -0.001, 0.0]), [0.0, -1.2, 0.0])
+    np.testing.assert_array_equal(dut.force(20.0, np.zeros(3)), np.zeros(3))
+    np.testing.assert_allclose(coulomb_feedforward(0.5, 10.0, [0.0, 0.0, 0.02], 0.01), [0.0, 0.0, 5.0])
+    np.testing.assert_array_equal(NoFeedforward().build().force(20.0, [0.05, 0.0, 0.0]), np.zeros(3))
+
+
+@pytest.mark.parametrize("tick", ["stages", "fused"])
+def test_the_force_task_adds_the_friction_feedforward_at_C_along_the_face(tick):
+    """The shipped task's force block, in the Diagram and in the fused tick: a slide at
+    5 cm/s along W's x (with 1 cm/s into the face, which the feedforward leaves out) adds
+    6 N along it to F_mw at C, in S, with its moment about S, p_SC x f; none at s = 0."""
+    from rmfc.diagrams.rmfc_controller import MakeFusedRmfcController, MakeRmfcController
+    from rmfc.scenario import load_scenario
+    scenario = load_scenario("contact").with_(**{"contact.force": 20.0})
+    make = MakeRmfcController if tick == "stages" else MakeFusedRmfcController
+    system = make(scenario).GetSubsystemByName("force_task" if tick == "stages" else "fused_tick")
+    dut = system.step if tick == "stages" else system.tick.force_task
+    plant = dut._plant
+    context = plant.CreateDefaultContext()
+    x = np.zeros(plant.num_multibody_states())
+    F = np.array([0.1, -0.2, 0.3, 1.0, 2.0, 3.0])
+    V_d = np.array([0.0, 0.0, 0.0, 0.05, 0.0, -0.01])  # the face's normal is W's z
+    none = dut.desired(context, F, x, [1.0, 20.0], None)
+    added = dut.desired(context, F, x, [1.0, 20.0], None, V_d) - none
+    R_WS = dut._S.CalcPoseInWorld(context).rotation().matrix()
+    f_S = R_WS.T @ np.array([6.0, 0.0, 0.0])
+    p_SC = np.asarray(scenario.controller.p_SC)
+    np.testing.assert_allclose(added, np.concatenate([np.cross(p_SC, f_S), f_S]), atol=1e-12)
+    np.testing.assert_array_equal(dut.desired(context, F, x, [0.0, 20.0], None, V_d), F)
