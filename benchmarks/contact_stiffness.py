@@ -5,9 +5,9 @@
 The shipped ``contact`` scenario (RMFC with the stiff face's blocks: k̂ on touch, the
 normal damping from k̂, the slowed touch, the force integral, the friction feedforward
 along the slide; docs/contact.md, "Stiff faces") on faces of 5e3 to 1e7 N/m pressed with
-5, 10 and 20 N; at 10 N, RMFC with each block ablated (its key's first kind), the hybrid
-OSC and a JT PD push (its depth tuned to the force on that face, as an impedance user
-would). Each run is ``rmfc run contact --set
+5, 10 and 20 N; at 10 N, RMFC with each block ablated (its key's first kind); at every
+force, the hybrid OSC and a JT PD push (its depth tuned to the force on that face, as an
+impedance user would). Each run is ``rmfc run contact --set
 contact.stiffness=K --set contact.force=F [...]`` in process, one at a time. The columns
 are the issue's targets, after the first 50 ms of contact: contact lost (ms), force RMS
 over the slide (N), impact peak over the commanded force, tangential peak (mm).
@@ -106,12 +106,14 @@ def row(name: str, k: float, force: float, figures: dict) -> str:
 
 def grid(args) -> list:
     """(name, k, force, extra) of each run: RMFC over the grid, with a 1 ms servo on the
-    stiffest faces, then the variants at 10 N."""
-    ks = (2e4, 1e6) if args.quick else STIFFNESSES
-    runs = [("RMFC", k, f, {}) for k in ks for f in ((10.0,) if args.quick else FORCES)]
-    variants = {} if args.quick else ({} if args.rmfc_only else {**ABLATIONS, **BASELINES})
+    stiffest faces, then the ablations at 10 N and the baselines over the grid."""
+    ks, forces = ((2e4, 1e6), (10.0,)) if args.quick else (STIFFNESSES, FORCES)
+    runs = [("RMFC", k, f, {}) for k in ks for f in forces]
     fast = [] if args.quick else [("RMFC, 1 ms servo", k, f, fast_servo(k)) for k in FAST_FACES for f in FORCES]
-    return runs + fast + [(name, k, 10.0, extra) for name, extra in variants.items() for k in ks]
+    if args.quick or args.rmfc_only:
+        return runs + fast
+    ablations = [(name, k, 10.0, extra) for name, extra in ABLATIONS.items() for k in ks]
+    return runs + fast + ablations + [(name, k, f, extra) for name, extra in BASELINES.items() for k in ks for f in forces]
 
 
 def main(argv=None) -> int:

@@ -1,6 +1,7 @@
 """Against ends built only from Drake's own Panda LCM systems (benchmarks/drake_panda.py):
 a PD client of them drives ``rmfc robot``, and ``rmfc control`` drives a robot of them
-with the driver's timing. Both run in lock-step, so the runs are the same on any machine."""
+with the driver's timing. Both run in lock-step, so a run that tracks is the same on any
+machine; one that diverges is not (see the old loop's case below)."""
 
 import json
 import os
@@ -46,14 +47,20 @@ def test_a_pd_client_of_drakes_panda_systems_holds_the_arm_against_rmfc_robot(tm
 @pytest.mark.slow
 @pytest.mark.parametrize("sets, code", [
     ((), 0),  # the shipped Panda loop: delay-tolerant, its self-motion held
-    (("--set", "controller.estimator=!ForceConvergent {}", "--set", "controller.null_space=!NoNullSpace {}"), 4),
+    # The old loop, with the guard's joint speed at 1 rad/s: its self-motion grows from
+    # rounding noise (the robot steps while the controller starts up, a varying number of
+    # ticks), so when and on which joint it passes the bound varies from run to run, 0.1 to
+    # 1.6 s. Braking from the URDF's 2.2-2.6 rad/s the arm then moved 12 to 142 mm (9 runs);
+    # from 1 rad/s, 8 to 24 mm (5 runs), the same bound whenever it is passed.
+    (("--set", "controller.estimator=!ForceConvergent {}", "--set", "controller.null_space=!NoNullSpace {}",
+      "--set", "guard.max_joint_velocity=1.0"), 4),
 ])
 def test_rmfc_control_against_a_driver_timed_robot_of_drakes_panda_systems(tmp_path, sets, code):
     url = _url(1 + code)
     control = start_rmfc(["control", "panda", "--protocol", "franka", "--lcm", url, "--startup-timeout", "30",
                           *SETTLE, *sets], tmp_path)
     overrides = dict(text.split("=", 1) for text in (*SETTLE, *sets)[1::2])
-    scenario = load_scenario("panda").with_(**{k: float(v) if k.endswith("time") else v for k, v in overrides.items()})
+    scenario = load_scenario("panda").with_(**{k: float(v) if k.endswith(("time", "velocity")) else v for k, v in overrides.items()})
     run = run_driver_timed_robot(scenario, url)
     stdout, stderr = control.communicate(timeout=60)
     assert control.returncode == code, stderr
@@ -65,7 +72,7 @@ def test_rmfc_control_against_a_driver_timed_robot_of_drakes_panda_systems(tmp_p
         one_process = metrics(simulate(scenario))["peak_error_mm"]["norm"]
         assert np.max(run.p_error) * 1e3 <= 2 * one_process, (np.max(run.p_error), one_process)
     else:
-        # The old loop: the Panda's self-motion runs its joints past their URDF limits.
+        # The old loop: the Panda's self-motion runs its joints past the guard's speed.
         # The controller stops itself on it, brakes, and says so; it never says completed.
         assert "; stopped: joint_velocity of panda_joint" in summary and "braked to rest" in summary, summary
         assert run.ended.startswith("no answer")
