@@ -4,7 +4,6 @@ when the direct loop has no schedule for one of its blocks."""
 
 from __future__ import annotations
 
-import struct
 from typing import Optional
 
 import numpy as np
@@ -16,6 +15,7 @@ from rmfc.diagrams.over_lcm import StartBumpless
 from rmfc.diagrams.trajectory import MakePath
 from rmfc.systems.baselines.fused_baseline_tick import FusedBaselineTick
 from rmfc.systems.lcm.joint_gravity import gravity_torque
+from rmfc.systems.lcm.force_torque_sender import decode_wrench
 from rmfc.systems.lcm.torque_command_sender import torque_command
 from rmfc.systems.robust.delay_tolerant_estimator import InFlightCompareAdd
 from rmfc.systems.robust.load_matched_estimator import LoadMatchedCompareAdd
@@ -191,11 +191,9 @@ class DirectLoop:
     def _read_wrench(self) -> None:
         if self._wrench is None:
             return
-        fingerprint, timestamp, fx, fy, fz, tx, ty, tz = _WRENCH_LAYOUT.unpack_from(self._wrench)
-        if fingerprint != _WRENCH_FINGERPRINT:
-            raise ValueError("Decode error")  # as lcmt_force_torque.decode
+        timestamp, wrench = decode_wrench(self._wrench)
         F, self._wrench_time = self._F_meas, timestamp * 1e-6
-        F[0], F[1], F[2], F[3], F[4], F[5] = tx, ty, tz, fx, fy, fz
+        F[:] = wrench
         if timestamp == 0 and not F.any():  # an empty message: the receiver's initial value
             F[:] = self._F0
 
@@ -248,12 +246,6 @@ class DirectLoop:
 
     def _desired(self):
         return self.tick.desired(self._errors, () if self._z is None else (self._z,), self._x_servo, None)
-
-
-#: ``lcmt_force_torque``'s wire layout, unpacked in one ``struct`` call instead of LCM's
-#: ``decode()`` (a third of its cost): fingerprint, timestamp, fx fy fz tx ty tz, big-endian.
-_WRENCH_LAYOUT = struct.Struct(">8sq6d")
-_WRENCH_FINGERPRINT = lcmt_force_torque._get_packed_fingerprint()
 
 
 def _initial_wrench(diagram) -> np.ndarray:

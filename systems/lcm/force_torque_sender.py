@@ -54,5 +54,16 @@ def wrench_message(timestamp: int, wrench) -> bytes:
     return _WRENCH_LAYOUT.pack(_WRENCH_FINGERPRINT, timestamp, fx, fy, fz, tx, ty, tz)
 
 
+def decode_wrench(data: bytes) -> tuple:
+    """(timestamp (us), [moment; force] as tx ty tz fx fy fz) of an encoded
+    ``lcmt_force_torque``: ``wrench_message``'s layout unpacked in one ``struct`` call, a
+    third of LCM's ``decode()``. Raises ValueError for another message's fingerprint, as
+    LCM's does."""
+    fingerprint, timestamp, fx, fy, fz, tx, ty, tz = _WRENCH_LAYOUT.unpack_from(data)
+    if fingerprint != _WRENCH_FINGERPRINT:
+        raise ValueError("Decode error")
+    return timestamp, (tx, ty, tz, fx, fy, fz)
+
+
 _WRENCH_FINGERPRINT = lcmt_force_torque._get_packed_fingerprint()
 _WRENCH_LAYOUT = struct.Struct(">8sq6d")

@@ -6,7 +6,7 @@ import pytest
 from drake import lcmt_force_torque, lcmt_panda_status
 
 from rmfc.systems.lcm.arm_status_sender import decode_status, status_message
-from rmfc.systems.lcm.force_torque_sender import wrench_message
+from rmfc.systems.lcm.force_torque_sender import decode_wrench, wrench_message
 
 
 def _lcm_status(utime, x, torque, desired, mode, success) -> bytes:
@@ -69,3 +69,18 @@ def test_the_packed_wrench_is_lcms_encoding():
         message.timestamp = timestamp
         message.tx, message.ty, message.tz, message.fx, message.fy, message.fz = wrench.tolist()
         assert wrench_message(timestamp, wrench) == message.encode()
+
+
+def test_the_packed_wrench_decoder_reads_lcms_fields():
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        message = lcmt_force_torque()
+        message.timestamp = int(rng.integers(-2**62, 2**62))
+        message.tx, message.ty, message.tz, message.fx, message.fy, message.fz = rng.normal(size=6).tolist()
+        data = message.encode()
+        timestamp, wrench = decode_wrench(data)
+        assert timestamp == message.timestamp
+        assert wrench == (message.tx, message.ty, message.tz, message.fx, message.fy, message.fz)
+        with pytest.raises(ValueError):
+            decode_wrench(b"x" + data[1:])
+
