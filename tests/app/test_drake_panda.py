@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from drake_panda import run_driver_timed_robot, run_pd_client
-from lcm_pair import ROBOT_FIRST, start_rmfc
+from lcm_pair import start_rmfc
 from rmfc.app.simulate import metrics, simulate
 from rmfc.scenario import load_scenario
 
